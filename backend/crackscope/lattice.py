@@ -1,0 +1,138 @@
+"""Lattice state: plain arrays in the layout the kernels expect (see kernels.py)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernels import CUR, HPREV, PREV, TIP, TIME
+from .params import RunParams
+
+
+@dataclass
+class LatticeState:
+    """Everything the compiled loop reads and writes, plus the window offset."""
+
+    buf: np.ndarray      # (3, nc + 2, n + 1) displacements u: prev / cur / scratch
+    vbuf: np.ndarray     # velocities, same shape with inertia, else (3, 1, 1)
+    ws: np.ndarray       # stretch-bond intact weights
+    wh: np.ndarray       # shear-bond intact weights
+    ths: np.ndarray      # per-bond stretch thresholds with disorder, else (1, 1)
+    thh: np.ndarray      # per-bond shear thresholds with disorder, else (1, 1)
+    ist: np.ndarray      # int64 [cur, prev, tip, n_events, n_stretch, n_shear]
+    fst: np.ndarray      # float64 [t, h_prev]
+    flags: np.ndarray    # per-column crossing flags (scratch)
+    col_offset: int      # global column of local column 0
+    eps0: float          # current grip strain
+    d: float
+
+    @property
+    def nc(self) -> int:
+        return self.buf.shape[1] - 2
+
+    @property
+    def n(self) -> int:
+        return self.buf.shape[2] - 1
+
+    @property
+    def u(self) -> np.ndarray:
+        """Current displacements, (columns, rows), without the ghost columns."""
+        return self.buf[self.ist[CUR], 1:-1, :]
+
+    @property
+    def t(self) -> float:
+        return float(self.fst[TIME])
+
+    @property
+    def tip_count(self) -> int:
+        """Number of consecutive broken crack-layer bonds from the left edge."""
+        return int(self.ist[TIP]) - 1 + self.col_offset
+
+
+def homogeneous_column(n: int, eps0: float, d: float, dtype) -> np.ndarray:
+    return (eps0 * d * np.arange(n + 1)).astype(dtype)
+
+
+def initial_state(p: RunParams, *, columns: int | None = None, dtype=np.float64,
+                  inertia: bool = False, thresholds: tuple | None = None,
+                  flaw: tuple[int, int] | None = None) -> LatticeState:
+    """Homogeneous strain eps0 with the initial crack cut (PHYSICS.md).
+
+    ``columns`` lets a moving window hold fewer columns than the strip;
+    ``flaw=(first, last)`` cuts the crack layer there instead of from 0 to a0/d
+    (``flaw=(0, 0)`` gives the intact lattice).  ``thresholds`` are the
+    per-bond (stretch, shear) thresholds of a disordered lattice.
+    """
+    nc = p.columns if columns is None else columns
+    n, m = p.n, p.crack_row
+    col = homogeneous_column(n, p.eps0, p.d, dtype)
+    buf = np.zeros((3, nc + 2, n + 1), dtype=dtype)
+    buf[:, 1:-1, :] = col
+    vbuf = np.zeros((3, nc + 2, n + 1) if inertia else (3, 1, 1), dtype=dtype)
+    ws = np.zeros((nc + 2, n + 1), dtype=dtype)
+    ws[1:-1, :n] = 1.0
+    wh = np.zeros((nc + 2, n + 1), dtype=dtype)
+    wh[2:-1, :] = 1.0
+    first, last = (0, p.crack_cols) if flaw is None else flaw
+    ws[1 + first:1 + min(last, nc), m] = 0.0
+    tip = 1
+    while tip <= nc and ws[tip, m] == 0.0:
+        tip += 1
+    ist = np.zeros(6, dtype=np.int64)
+    ist[CUR], ist[PREV], ist[TIP] = 0, 1, tip
+    fst = np.zeros(2, dtype=np.float64)
+    fst[TIME], fst[HPREV] = 0.0, 1.0
+    if thresholds is None:
+        ths = thh = np.zeros((1, 1), dtype=dtype)
+    else:
+        ths, thh = (np.asarray(a, dtype=dtype) for a in thresholds)
+    return LatticeState(buf, vbuf, ws, wh, ths, thh, ist, fst,
+                        np.zeros(nc + 2, dtype=np.int64), 0, p.eps0, p.d)
+
+
+def shift_window(s: LatticeState, shift: int, new_thresholds=None) -> None:
+    """Drop ``shift`` columns on the left, append homogeneous ones on the right.
+
+    The dropped columns are relaxed (behind the tip) and the appended ones are
+    at homogeneous strain (far ahead), so free edges on both sides of the
+    window are exact there.  ``new_thresholds`` gives the appended columns'
+    (stretch, shear) thresholds with disorder.
+    """
+    nc, n = s.nc, s.n
+    keep = nc - shift
+    for a in (s.buf, s.vbuf) if s.vbuf.shape[1] > 1 else (s.buf,):
+        a[:, 1:1 + keep] = a[:, 1 + shift:1 + nc]
+        a[:, 1 + keep:1 + nc] = 0.0
+    s.buf[:, 1 + keep:1 + nc, :] = homogeneous_column(n, s.eps0, s.d, s.buf.dtype)
+    for w in (s.ws, s.wh):
+        w[1:1 + keep] = w[1 + shift:1 + nc].copy()
+    s.ws[1 + keep:1 + nc, :n] = 1.0
+    s.wh[1 + keep:1 + nc, :] = 1.0
+    s.wh[1, :] = 0.0  # the new left edge is free
+    if s.ths.shape[0] > 1:
+        for th, new in zip((s.ths, s.thh), new_thresholds):
+            th[1:1 + keep] = th[1 + shift:1 + nc].copy()
+            th[1 + keep:1 + nc] = new
+    s.col_offset += shift
+    s.ist[TIP] -= shift
+
+
+def set_grip_strain(s: LatticeState, eps0: float) -> None:
+    """Move the upper grip to strain eps0 (the lower grip stays at u = 0)."""
+    s.eps0 = float(eps0)
+    s.buf[:, 1:-1, s.n] = eps0 * s.d * s.n
+
+
+def opening(s: LatticeState, m: int) -> np.ndarray:
+    """Crack-layer opening u(i, m+1) - u(i, m) for every column."""
+    u = s.u
+    return u[:, m + 1] - u[:, m]
+
+
+def elastic_energy(s: LatticeState, k: float) -> float:
+    """U = k/2 * sum over intact bonds of elongation^2."""
+    u = s.buf[s.ist[CUR]].astype(np.float64)
+    ds = np.diff(u, axis=1)
+    dh = u[1:] - u[:-1]
+    return 0.5 * k * (float(np.sum(s.ws[:, :-1] * ds**2)) + float(np.sum(s.wh[1:] * dh**2)))

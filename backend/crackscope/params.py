@@ -1,0 +1,148 @@
+"""Run parameters: the paper's defaults, derived units and validation.
+
+Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
+(``n = L/d`` bond rows), width ``W`` (``W/d + 1`` columns), initial crack ``a0``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+#: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
+#: paper's L = 200 and W = 1600 (6401 x 801 beads); override with the
+#: ``CRACKSCOPE_MAX_BEADS`` environment variable.
+DEFAULT_MAX_BEADS = 6_000_000
+
+
+def max_beads() -> int:
+    return int(os.environ.get("CRACKSCOPE_MAX_BEADS", DEFAULT_MAX_BEADS))
+
+
+def _whole(value: float, name: str) -> int:
+    q = round(value)
+    if q < 1 or abs(value - q) > 1e-9 * max(1.0, abs(value)):
+        raise ValueError(f"{name} must be a whole number, got {value:g}")
+    return int(q)
+
+
+class RunParams(BaseModel):
+    """One lattice run.  Immutable; derived quantities are properties."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    E: float = Field(100.0, gt=0, description="elastic modulus E = k/d")
+    eta: float = Field(80.0, gt=0, description="bead viscosity")
+    eps_c: float = Field(0.35, gt=0, description="critical bond strain")
+    d: float = Field(1.0, gt=0, description="lattice constant")
+    L: float = Field(200.0, gt=0, description="strip height")
+    W: float = Field(1600.0, gt=0, description="strip width")
+    a0: float = Field(400.0, gt=0, description="initial crack length")
+    eps0: float = Field(0.2, gt=0, description="applied homogeneous strain")
+
+    @model_validator(mode="after")
+    def _check_lattice(self) -> "RunParams":
+        n = _whole(self.L / self.d, "L/d")
+        w = _whole(self.W / self.d, "W/d")
+        _whole(self.a0 / self.d, "a0/d")
+        if n < 4:
+            raise ValueError(f"L/d must be at least 4, got {n}")
+        if not self.a0 < self.W:
+            raise ValueError(f"a0 must be smaller than W, got a0={self.a0:g}, W={self.W:g}")
+        beads = (w + 1) * (n + 1)
+        if beads > max_beads():
+            raise ValueError(
+                f"lattice of {beads} beads exceeds the limit of {max_beads()} "
+                "(CRACKSCOPE_MAX_BEADS)"
+            )
+        return self
+
+    # -- lattice counts -------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of bond rows, L/d (rows 0..n, grips at 0 and n)."""
+        return round(self.L / self.d)
+
+    @property
+    def columns(self) -> int:
+        """Number of bead columns, W/d + 1."""
+        return round(self.W / self.d) + 1
+
+    @property
+    def crack_cols(self) -> int:
+        """Number of crack-layer bonds cut initially, a0/d."""
+        return round(self.a0 / self.d)
+
+    @property
+    def crack_row(self) -> int:
+        """Row m below the crack layer (bonds between rows m and m+1)."""
+        n = self.n
+        return n // 2 - 1 if n % 2 == 0 else (n - 1) // 2
+
+    # -- derived physical quantities ------------------------------------
+    @property
+    def k(self) -> float:
+        return self.E * self.d
+
+    @property
+    def tau(self) -> float:
+        return self.eta / self.E
+
+    @property
+    def V0(self) -> float:
+        """The paper's velocity unit d/tau (= k/eta)."""
+        return self.d / self.tau
+
+    @property
+    def G(self) -> float:
+        return 0.5 * self.E * self.eps0**2 * self.L
+
+    @property
+    def G0(self) -> float:
+        return 0.5 * self.E * self.eps_c**2 * self.L
+
+    @property
+    def G_over_G0(self) -> float:
+        return (self.eps0 / self.eps_c) ** 2
+
+    @property
+    def lattice_speed(self) -> float:
+        """The lattice's own speed unit d*k/eta."""
+        return self.d * self.k / self.eta
+
+    @property
+    def relaxation_time(self) -> float:
+        """(L/d)^2 eta/k: the strip's longest relaxation time scale."""
+        return self.n**2 * self.eta / self.k
+
+    @property
+    def euler_dt_max(self) -> float:
+        """Forward-Euler stability limit eta/(4k)."""
+        return self.eta / (4.0 * self.k)
+
+    @property
+    def beads(self) -> int:
+        return self.columns * (self.n + 1)
+
+    def with_(self, **changes) -> "RunParams":
+        """A copy with some fields changed, validated again."""
+        return RunParams(**{**self.model_dump(), **changes})
+
+    def lower_bound_G_over_G0(self, k1: float = 2.4) -> float:
+        return k1 * self.d / self.L
+
+    def describe(self) -> str:
+        return (
+            f"E={self.E:g} eta={self.eta:g} eps_c={self.eps_c:g} d={self.d:g} "
+            f"L={self.L:g} W={self.W:g} a0={self.a0:g} eps0={self.eps0:g} "
+            f"(G/G0={self.G_over_G0:.4g})"
+        )
+
+
+PAPER_DEFAULTS = RunParams()
+
+
+def isclose(a: float, b: float) -> bool:
+    return math.isclose(a, b, rel_tol=1e-12)
