@@ -1,0 +1,44 @@
+"""Accuracy presets: each a documented choice of step, precision, window and
+steadiness tolerance.  The numbers come from ``crackscope accuracy`` (see the
+README, "What accuracy costs")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .stepper import Window
+
+
+@dataclass(frozen=True)
+class Accuracy:
+    name: str
+    dt_frac: float            # step as a fraction of the Euler limit eta/(4k)
+    dtype: str                # "float64" or "float32"
+    window: Window | None     # moving window, or None for the full strip
+    steady_tol: float | None  # stop once V is stable to this (relative); None: run to the edge
+
+    @property
+    def np_dtype(self):
+        return np.dtype(self.dtype)
+
+    def with_(self, **changes) -> "Accuracy":
+        return replace(self, **changes)
+
+
+PRESETS: dict[str, Accuracy] = {
+    "preview": Accuracy("preview", dt_frac=1.0, dtype="float32", window=Window(2.0, 1.0),
+                        steady_tol=0.02),
+    "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
+                         steady_tol=0.003),
+    "precise": Accuracy("precise", dt_frac=0.125, dtype="float64", window=None,
+                        steady_tol=None),
+}
+
+
+def get_accuracy(name: str) -> Accuracy:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"accuracy must be one of {', '.join(PRESETS)}, got {name!r}") from None

@@ -1,0 +1,1 @@
+"""Observers: read a Simulation between calls of the compiled loop."""

@@ -1,0 +1,90 @@
+"""Tip history and the steady crack speed fitted after the transient."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kernels import EV_T, EV_TIP
+
+
+def tip_history(events: np.ndarray, tip0: int, d: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, x_tip) at t = 0 and at every event that moved the tip."""
+    tips = events[:, EV_TIP]
+    prev = np.concatenate(([tip0], tips[:-1]))
+    moved = tips != prev
+    t = np.concatenate(([0.0], events[moved, EV_T]))
+    x = np.concatenate(([tip0], tips[moved])) * d
+    return t, x
+
+
+@dataclass(frozen=True)
+class SpeedFit:
+    V: float            # steady speed (slope of x_tip(t) after the transient)
+    V_err: float        # standard error from the scatter of block speeds
+    t_steady: float     # when the transient ended
+    x_steady: float     # tip position at that instant
+    blocks: int         # number of steady blocks used
+    drift: float        # (late - early) steady block speed, relative to V
+    block_speeds: tuple[float, ...] = ()
+
+    @property
+    def rel_err(self) -> float:
+        return self.V_err / self.V if self.V > 0 else math.inf
+
+
+NO_FIT = SpeedFit(math.nan, math.inf, math.nan, math.nan, 0, math.nan)
+
+
+def block_speeds(t: np.ndarray, x: np.ndarray, block: float):
+    """Mean speed over consecutive stretches of the tip path, each ``block`` long."""
+    if len(x) < 2:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    edges = np.arange(x[0], x[-1] + 1e-9, block)
+    idx = np.searchsorted(x, edges, side="left")
+    idx = np.unique(idx[idx < len(x)])
+    if len(idx) < 2:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    dx, dt = np.diff(x[idx]), np.diff(t[idx])
+    ok = dt > 0
+    return dx[ok] / dt[ok], t[idx[:-1]][ok], idx[:-1][ok]
+
+
+def fit_speed(t: np.ndarray, x: np.ndarray, *, block: float, x_max: float = math.inf,
+              tol: float = 0.01, min_blocks: int = 4) -> SpeedFit:
+    """Fit V once the transient is over.
+
+    The path is cut into blocks of length ``block``; the steady speed is the
+    median of the last third of the block speeds, and the transient ends at the
+    first block from which every later block lies within ``tol`` (or three
+    times the late scatter, whichever is larger) of it.  V is the least-squares
+    slope of x(t) from there on; V_err the standard error of the steady block
+    speeds.  Points beyond ``x_max`` (the far-edge zone) are left out.
+    """
+    keep = x <= x_max
+    t, x = t[keep], x[keep]
+    v, tb, ib = block_speeds(t, x, block)
+    if len(v) < min_blocks:
+        return NO_FIT
+    late = v[-max(2, len(v) // 3):]
+    ref = float(np.median(late))
+    if not ref > 0:
+        return NO_FIT
+    spread = float(np.median(np.abs(late - ref)))
+    band = max(tol * ref, 3.0 * 1.4826 * spread)
+    outside = np.nonzero(np.abs(v - ref) > band)[0]
+    b0 = int(outside[-1]) + 1 if len(outside) else 0
+    steady = v[b0:]
+    if len(steady) < min_blocks:
+        return NO_FIT
+    i0 = int(ib[b0])
+    ts, xs = t[i0:], x[i0:]
+    A = np.vstack([ts - ts.mean(), np.ones_like(ts)]).T
+    V = float(np.linalg.lstsq(A, xs - xs.mean(), rcond=None)[0][0])
+    err = float(np.std(steady, ddof=1) / math.sqrt(len(steady)))
+    half = len(steady) // 2
+    drift = float((np.mean(steady[half:]) - np.mean(steady[:half])) / V) if V > 0 else math.nan
+    return SpeedFit(V, err, float(tb[b0]), float(x[i0]), len(steady), drift,
+                    tuple(float(s) for s in steady))

@@ -1,0 +1,155 @@
+"""One V–G point: run a Simulation to a stop reason and fit the steady speed.
+
+``run_point`` is what the CLI, the sweep jobs and the reproduction call.  It
+knows nothing of web or jobs: progress and cancellation come in as callbacks.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from . import kernels as K
+from .accuracy import Accuracy, get_accuracy
+from .observers.tip import NO_FIT, SpeedFit, fit_speed, tip_history
+from .params import RunParams
+from .stepper import Effects, Simulation
+
+STOP_REASONS = ("completed", "steady", "arrested", "instant", "non_finite", "limit")
+
+#: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
+#: without a break: about ten times the slowest mode's time constant.
+ARREST_RELAXATION_TIMES = 1.0
+#: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
+BLOCK_L = 0.125
+
+
+class Cancelled(Exception):
+    """Raised inside run_point when the cancel callback says so."""
+
+
+@dataclass
+class RunResult:
+    params: dict
+    accuracy: str
+    stop_reason: str
+    V: float
+    V_err: float
+    G: float
+    G0: float
+    V0: float
+    G_over_G0: float
+    V_over_V0: float
+    steps: int
+    breaks_stretch: int
+    breaks_shear: int
+    sim_time: float
+    wall_s: float
+    dt: float
+    t_steady: float = math.nan
+    x_final: float = math.nan
+    message: str = ""
+    history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        out = asdict(self)
+        out.pop("history")
+        return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in out.items()}
+
+
+def _block(p: RunParams) -> float:
+    return max(4.0 * p.d, BLOCK_L * p.L)
+
+
+def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
+              dt_frac: float | None = None, effects: Effects = Effects(),
+              until_steady: float | None = None, full_strip: bool = False,
+              max_sim_time: float = math.inf, max_tip: int | None = None,
+              progress: Callable[[float], None] | None = None,
+              cancel: Callable[[], bool] | None = None,
+              keep_history: bool = False) -> RunResult:
+    """Run one point to a stop reason; see STOP_REASONS."""
+    acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    if dt_frac is not None:
+        acc = acc.with_(dt_frac=dt_frac)
+    if until_steady is not None:
+        acc = acc.with_(steady_tol=until_steady)
+    if full_strip:
+        acc = acc.with_(window=None)
+    t0 = time.perf_counter()
+    base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
+                G_over_G0=p.G_over_G0)
+    if p.eps0 >= p.eps_c:
+        return RunResult(**base, stop_reason="instant", V=math.inf, V_err=0.0,
+                         V_over_V0=math.inf, steps=0, breaks_stretch=0, breaks_shear=0,
+                         sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
+                         message="eps0 >= eps_c: the whole crack layer is at threshold at once")
+    sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
+                     window=acc.window)
+    windowed = acc.window is not None
+    x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
+    chunk = max(64, int(2e8 / sim.state.buf[0].size))
+    arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
+    fit: SpeedFit = NO_FIT
+    reason, message = "limit", ""
+    t_last = 0.0
+    while True:
+        code = sim.advance(max_steps=chunk, tip_stop=max_tip)
+        ev = sim.events()
+        if len(ev):
+            t_last = float(ev[-1, K.EV_T])
+        if code == K.STOP_NONFINITE:
+            reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
+            break
+        if sim.completed or code == K.STOP_TIP:
+            reason = "completed" if sim.completed else "limit"
+            break
+        if sim.t - t_last > arrest_after:
+            reason = "arrested"
+            break
+        if acc.steady_tol is not None and len(ev) > 8:
+            t, x = tip_history(ev, p.crack_cols, p.d)
+            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+            if _is_steady(fit, acc.steady_tol):
+                reason = "steady"
+                break
+        if sim.t >= max_sim_time:
+            break
+        if progress is not None:
+            progress(_progress(sim, p, windowed, t_last, arrest_after))
+        if cancel is not None and cancel():
+            raise Cancelled()
+    ev = sim.events()
+    t, x = tip_history(ev, p.crack_cols, p.d)
+    if reason == "arrested":
+        V, V_err = 0.0, 0.0
+    elif reason == "non_finite":
+        V, V_err = math.nan, math.nan
+    else:
+        if reason != "steady":
+            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+        V, V_err = fit.V, fit.V_err
+    if progress is not None:
+        progress(1.0)
+    s, h = sim.breaks
+    return RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
+                     steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
+                     wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
+                     x_final=sim.x_tip, message=message,
+                     history=(t, x) if keep_history else None)
+
+
+def _is_steady(fit: SpeedFit, tol: float) -> bool:
+    return (fit.blocks >= 8 and fit.rel_err < tol
+            and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
+
+
+def _progress(sim: Simulation, p: RunParams, windowed: bool, t_last: float,
+              arrest_after: float) -> float:
+    if not windowed:
+        return min(1.0, (sim.tip_count - p.crack_cols) / max(1, p.columns - p.crack_cols))
+    return min(0.99, max((sim.t - t_last) / arrest_after, 0.0))
