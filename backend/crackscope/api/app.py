@@ -1,0 +1,103 @@
+"""create_app(): the FastAPI app serving the live explorer, its API and its front end."""
+
+from __future__ import annotations
+
+import asyncio
+import importlib
+import logging
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+from fastapi import FastAPI
+from fastapi.responses import FileResponse
+from fastapi.staticfiles import StaticFiles
+
+from .. import __version__
+from .routes import health, live
+from .settings import Settings, get_settings
+
+log = logging.getLogger("crackscope.api")
+
+
+def plotly_js_path() -> Path:
+    """plotly.min.js as shipped inside the installed plotly package (no CDN)."""
+    import plotly
+
+    return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
+
+
+def _jobs_module():
+    """The jobs router's module if it has landed, else None (other errors propagate)."""
+    name = f"{__package__}.routes.jobs"
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        if exc.name != name:
+            raise
+        return None
+
+
+def _make_job_service(mod, settings: Settings):
+    cls = mod.JobService
+    for attempt in (lambda: cls(settings), lambda: cls(settings=settings), lambda: cls()):
+        try:
+            return attempt()
+        except TypeError:
+            continue
+    return cls(settings)
+
+
+@asynccontextmanager
+async def lifespan(app: FastAPI):
+    settings: Settings = app.state.settings
+    if settings.warmup:
+        from ..live import warm_up
+
+        await asyncio.to_thread(warm_up)  # compile or load the cached kernels once
+    jobs = app.state.jobs_module
+    service = None
+    if jobs is not None:
+        service = _make_job_service(jobs, settings)
+        app.state.jobs = service
+        await service.start()
+    try:
+        yield
+    finally:
+        for s in list(app.state.live.sessions):
+            s.close()
+        if service is not None:
+            await service.stop()
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    from ..live import LiveRegistry
+
+    app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
+                  description="Live explorer of crack propagation in a visco-elastic lattice "
+                              "(Aoyanagi & Okumura). WebSocket protocol: `/ws/live`, "
+                              "see `crackscope.api.schemas`.")
+    app.state.settings = settings
+    app.state.live = LiveRegistry(settings.max_live)
+    app.state.jobs = None
+    app.dependency_overrides[get_settings] = lambda: settings
+    app.include_router(health.router)
+    app.include_router(live.router)
+    jobs = _jobs_module()
+    app.state.jobs_module = jobs
+    if jobs is not None:
+        app.include_router(jobs.router)
+
+    plotly_js = plotly_js_path()
+
+    @app.get("/vendor/plotly.min.js", include_in_schema=False)
+    async def plotly_min_js() -> FileResponse:
+        return FileResponse(plotly_js, media_type="text/javascript",
+                            headers={"Cache-Control": "public, max-age=86400"})
+
+    front = Path(settings.frontend_dir)
+    if front.is_dir():
+        app.mount("/", StaticFiles(directory=front, html=True), name="frontend")
+    else:
+        log.warning("front end not found at %s; serving the API only", front)
+    return app

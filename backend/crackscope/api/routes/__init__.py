@@ -1,0 +1,1 @@
+"""One router per resource (live, health; jobs when its module is present)."""
