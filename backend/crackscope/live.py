@@ -141,7 +141,7 @@ def encode_frame(sim: Simulation, vp: S.Viewport, *, seq: int, flags: int = 0) -
         S.FRAME_MAGIC, seq & 0xFFFFFFFF, s.t, s.eps0, c0 + s.col_offset, sim.tip_count,
         s.col_offset, nc, gx, gy, sx, int(np.max(np.diff(rows))) if gy > 1 else 1,
         n, m, flags, 0)
-    return b"".join((header, rows.astype("<u2").tobytes(), ug.astype("<f4").tobytes(),
+    return b"".join((header, ug.astype("<f4").tobytes(), rows.astype("<u2").tobytes(),
                      cs.tobytes(), ch.tobytes()))
 
 
@@ -153,10 +153,10 @@ def decode_frame(data: bytes) -> dict:
     out = dict(zip(keys, h))
     gx, gy = out["gx"], out["gy"]
     o = S.FRAME_HEADER_SIZE
-    out["rows"] = np.frombuffer(data, "<u2", gy, o)
-    o += 2 * gy
     out["u"] = np.frombuffer(data, "<f4", gx * gy, o).reshape(gx, gy)
     o += 4 * gx * gy
+    out["rows"] = np.frombuffer(data, "<u2", gy, o)
+    o += 2 * gy
     out["stretch"] = np.frombuffer(data, np.uint8, gx * gy, o).reshape(gx, gy)
     o += gx * gy
     out["shear"] = np.frombuffer(data, np.uint8, gx * gy, o).reshape(gx, gy)
@@ -573,8 +573,8 @@ class LiveSession:
         sim.advance(max_steps=k)
         after = self._opening()
         self._events()
-        lo = max(before[0], after[0], ref - p.n)
-        hi = min(before[0] + len(before[1]), after[0] + len(after[1]), ref + max(4, p.n // 4))
+        lo = max(before[0], after[0], ref - max(8, p.n // 3))
+        hi = min(before[0] + len(before[1]), after[0] + len(after[1]), ref + max(4, p.n // 8))
         if hi - lo < 2:
             return
         step = max(1, (hi - lo) // 400)

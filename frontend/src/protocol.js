@@ -1,0 +1,26 @@
+// Binary frame layout: see backend/crackscope/api/schemas.py (FRAME_HEADER "<4sIdfiiiiHHHHHHHH").
+export const HEADER_SIZE = 52;
+export const STRAIN_SCALE = 250;
+export const STRAIN_BROKEN = 255;
+export const FLAG_PAUSED = 1;
+export const FLAG_ARRESTED = 2;
+
+export function decodeFrame(buf) {
+  const dv = new DataView(buf);
+  const magic = String.fromCharCode(dv.getUint8(0), dv.getUint8(1), dv.getUint8(2), dv.getUint8(3));
+  if (magic !== 'CSF1') throw new Error(`bad frame magic ${magic}`);
+  const f = {
+    seq: dv.getUint32(4, true), t: dv.getFloat64(8, true), eps0: dv.getFloat32(16, true),
+    x0: dv.getInt32(20, true), tip: dv.getInt32(24, true), win0: dv.getInt32(28, true),
+    winNc: dv.getInt32(32, true), gx: dv.getUint16(36, true), gy: dv.getUint16(38, true),
+    sx: dv.getUint16(40, true), sy: dv.getUint16(42, true), n: dv.getUint16(44, true),
+    m: dv.getUint16(46, true), flags: dv.getUint16(48, true),
+  };
+  const cells = f.gx * f.gy;
+  let o = HEADER_SIZE;
+  f.u = new Float32Array(buf, o, cells); o += 4 * cells;
+  f.rows = new Uint16Array(buf, o, f.gy); o += 2 * f.gy;
+  f.stretch = new Uint8Array(buf, o, cells); o += cells;
+  f.shear = new Uint8Array(buf, o, cells);
+  return f;
+}

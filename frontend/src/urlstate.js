@@ -1,0 +1,41 @@
+// The whole setup in the URL query, so that a link reproduces it.
+import { PAPER, SCENES } from './scenes.js';
+
+const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span'];
+export const DEFAULTS = {
+  ...PAPER, acc: 'preview', view: 'tip', x: 1, speed: 1, span: 240, scene: '',
+};
+
+export function readSetup(search = location.search) {
+  const q = new URLSearchParams(search);
+  const sc = SCENES[q.get('scene')];
+  const s = { ...DEFAULTS, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
+  for (const [k, v] of q) {
+    if (!(k in DEFAULTS)) continue;
+    if (NUM.includes(k)) {
+      const x = Number(v);
+      if (Number.isFinite(x) && x > 0) s[k] = x;
+    } else s[k] = v;
+  }
+  return s;
+}
+
+export function setupQuery(s) {
+  const q = new URLSearchParams();
+  for (const k of ['scene', 'E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'acc', 'view', 'x', 'speed', 'span']) {
+    if (s[k] !== undefined && s[k] !== '') q.set(k, String(s[k]));
+  }
+  return q.toString();
+}
+
+export function writeSetup(s) {
+  const url = `${location.pathname}?${setupQuery(s)}`;
+  history.replaceState(null, '', url);
+  return location.href;
+}
+
+// RunParams of a setup: W and a0 follow L in the paper's ratios (8L and 2L);
+// a live run is windowed, so W only bounds the initial crack.
+export function runParams(s) {
+  return { E: s.E, eta: s.eta, eps_c: s.eps_c, d: s.d, L: s.L, W: 8 * s.L, a0: 2 * s.L, eps0: s.eps0 };
+}

@@ -1,0 +1,129 @@
+// The control panel: reads and writes the form, exposes bindX(handler) hooks,
+// and never touches the simulation or the socket itself.
+import { SCENES } from '../scenes.js';
+
+const $ = (id) => document.getElementById(id);
+const PARAMS = ['E', 'eta', 'eps_c', 'd', 'L'];
+
+export class Controls {
+  constructor() {
+    this.el = {
+      scene: $('scene'), eps0: $('eps0'), eps0Num: $('eps0-value'), gRead: $('g-readout'),
+      acc: $('accuracy'), apply: $('apply'), play: $('play'), step: $('step'), reset: $('reset'),
+      speed: $('speed'), speedOut: $('speed-value'), view: document.querySelectorAll('input[name=view]'),
+      span: $('span'), x: $('exaggeration'), xOut: $('exaggeration-value'),
+      png: $('export-png'), csv: $('export-csv'), link: $('copy-link'), note: $('scene-note'),
+    };
+    for (const [name, sc] of Object.entries(SCENES)) {
+      const o = document.createElement('option');
+      o.value = name; o.textContent = sc.label;
+      this.el.scene.appendChild(o);
+    }
+    this.el.eps0.addEventListener('input', () => { this.el.eps0Num.value = this.el.eps0.value; this.readout(); });
+    this.el.eps0Num.addEventListener('input', () => { this.el.eps0.value = this.el.eps0Num.value; this.readout(); });
+    $('eps_c').addEventListener('input', () => this.syncEpsRange());
+  }
+
+  num(id) { return Number($(id).value); }
+
+  get() {
+    const s = {};
+    for (const k of PARAMS) s[k] = this.num(k);
+    s.eps0 = Number(this.el.eps0.value);
+    s.acc = this.el.acc.value;
+    s.view = [...this.el.view].find((r) => r.checked).value;
+    s.x = Number(this.el.x.value);
+    s.speed = Number(this.el.speed.value);
+    s.span = Number(this.el.span.value);
+    s.scene = this.el.scene.value;
+    return s;
+  }
+
+  set(s) {
+    for (const k of PARAMS) $(k).value = s[k];
+    this.syncEpsRange();
+    this.el.eps0.value = s.eps0;
+    this.el.eps0Num.value = s.eps0;
+    this.el.acc.value = s.acc;
+    for (const r of this.el.view) r.checked = r.value === s.view;
+    this.el.x.value = s.x; this.el.xOut.textContent = `×${Number(s.x).toFixed(1)}`;
+    this.el.speed.value = s.speed; this.el.speedOut.textContent = `${Math.round(100 * s.speed)} %`;
+    this.el.span.value = s.span;
+    this.el.scene.value = s.scene in SCENES ? s.scene : '';
+    this.el.note.textContent = SCENES[s.scene]?.note || '';
+    this.readout();
+  }
+
+  syncEpsRange() {
+    const ec = this.num('eps_c');
+    const max = (0.999 * ec).toFixed(4);
+    this.el.eps0.max = max;
+    this.el.eps0Num.max = max;
+  }
+
+  readout() {
+    const g = (Number(this.el.eps0.value) / this.num('eps_c')) ** 2;
+    const lb = (2.4 * this.num('d')) / this.num('L');
+    this.el.gRead.textContent = `G/G0 = ${g.toFixed(4)}` + (g < lb ? ' (below 2.4 d/L)' : '');
+  }
+
+  setPlaying(playing) {
+    this.el.play.textContent = playing ? 'Pause' : 'Play';
+    this.el.play.setAttribute('aria-pressed', String(playing));
+  }
+
+  bindEps0(fn) {
+    this.el.eps0.addEventListener('input', () => fn(Number(this.el.eps0.value)));
+    this.el.eps0Num.addEventListener('change', () => fn(Number(this.el.eps0Num.value)));
+  }
+  bindScene(fn) {
+    this.el.scene.addEventListener('change', () => {
+      this.el.note.textContent = SCENES[this.el.scene.value]?.note || '';
+      fn(this.el.scene.value);
+    });
+  }
+  bindApply(fn) { this.el.apply.addEventListener('click', () => fn(this.get())); }
+  bindPlay(fn) { this.el.play.addEventListener('click', fn); }
+  bindStep(fn) { this.el.step.addEventListener('click', fn); }
+  bindReset(fn) { this.el.reset.addEventListener('click', fn); }
+  bindSpeed(fn) {
+    this.el.speed.addEventListener('input', () => {
+      const v = Number(this.el.speed.value);
+      this.el.speedOut.textContent = `${Math.round(100 * v)} %`;
+      fn(v);
+    });
+  }
+  bindView(fn) {
+    for (const r of this.el.view) r.addEventListener('change', () => fn(this.get()));
+    this.el.span.addEventListener('change', () => fn(this.get()));
+  }
+  bindExaggeration(fn) {
+    this.el.x.addEventListener('input', () => {
+      const v = Number(this.el.x.value);
+      this.el.xOut.textContent = `×${v.toFixed(1)}`;
+      fn(v);
+    });
+  }
+  bindExportPNG(fn) { this.el.png.addEventListener('click', fn); }
+  bindExportCSV(fn) { this.el.csv.addEventListener('click', fn); }
+  bindCopyLink(fn) { this.el.link.addEventListener('click', fn); }
+}
+
+// the read-out strip under the canvas
+export function showStats(s, started) {
+  const fmt = (v, p = 4) => (v === null || v === undefined ? '–' : Number(v).toPrecision(p));
+  $('stat-state').textContent = s.state;
+  $('stat-t').textContent = fmt(s.t, 5);
+  $('stat-x').textContent = fmt(s.x_tip, 5);
+  $('stat-v').textContent = s.V_over_V0 === null ? '–' : `${fmt(s.V_over_V0, 3)}${s.steady ? ' (steady)' : ''}`;
+  $('stat-g').textContent = fmt(s.G_over_G0, 3);
+  $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
+  $('stat-fps').textContent = fmt(s.fps, 3);
+  if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
+}
+
+export function showMessage(text, kind = 'info') {
+  const el = $('message');
+  el.textContent = text;
+  el.dataset.kind = kind;
+}
