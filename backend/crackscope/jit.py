@@ -9,6 +9,7 @@ import numba
 FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
 
 
-def jit(parallel: bool = False):
+def jit(parallel: bool = False, inline: str = "never"):
     """njit with on-disk caching, GIL released, crackscope's fastmath set."""
-    return numba.njit(cache=True, nogil=True, parallel=parallel, fastmath=FASTMATH)
+    return numba.njit(cache=True, nogil=True, parallel=parallel, fastmath=FASTMATH,
+                      inline=inline)

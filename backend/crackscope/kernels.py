@@ -40,7 +40,47 @@ STOP_STEPS, STOP_EVENTS_FULL, STOP_TIP, STOP_NONFINITE, STOP_TIP_BREAK, STOP_TIM
 EV_T, EV_KIND, EV_COL, EV_ROW, EV_TIP = range(5)
 EVENT_FIELDS = 5
 NONFINITE_EVERY = 64
+#: below this many beads a step runs on one thread
+PARALLEL_MIN_BEADS = 40_000
 
+
+
+@jit(inline="always")
+def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
+                 SHEAR, ALL, DIS, INERTIA):
+    """Step column I of src into dst; return how many of its bonds cross."""
+    hc, h, mu, th = coef[0], coef[1], coef[2], coef[3]
+    n = src.shape[1] - 1
+    crossed = 0  # a count of booleans: the form LLVM vectorises best
+    for j in range(1, n):
+        uc = src[I, j]
+        sp = ws[I, j] * (src[I, j + 1] - uc)
+        sm = ws[I, j - 1] * (src[I, j - 1] - uc)
+        hl = wh[I, j] * (src[I - 1, j] - uc)
+        hr = wh[I + 1, j] * (src[I + 1, j] - uc)
+        lap = sp + sm + hl + hr
+        if INERTIA:
+            v = (mu * vsrc[I, j] + hc * lap) / (mu + h)
+            vdst[I, j] = v
+            dst[I, j] = uc + h * v
+        else:
+            dst[I, j] = uc + hc * lap
+        if ALL:
+            ts = ths[I, j] if DIS else th
+            crossed += sp >= ts
+            if SHEAR:
+                t = thh[I, j] if DIS else th
+                crossed += (hl >= t) | (hl <= -t)
+    if not check:
+        return 0
+    if ALL:
+        e = ws[I, 0] * (src[I, 1] - src[I, 0])
+        crossed += e >= (ths[I, 0] if DIS else th)
+    else:
+        crossed = 0
+        e = ws[I, m_row] * (src[I, m_row + 1] - src[I, m_row])
+        crossed += e >= (ths[I, m_row] if DIS else th)
+    return crossed
 
 
 @jit(parallel=True)
@@ -50,42 +90,31 @@ def sweep(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row,
 
     ``coef`` holds, in the state's dtype, (h k/eta, h, m/eta, threshold, 0):
     keeping them in that dtype keeps float32 runs in float32 arithmetic.
+    Returns the number of flagged columns.
     """
-    hc, h, mu, th = coef[0], coef[1], coef[2], coef[3]
-    nc = src.shape[0] - 2
-    n = src.shape[1] - 1
     hits = 0
-    for I in prange(1, nc + 1):
-        crossed = 0  # a count of booleans: the form LLVM vectorises best
-        for j in range(1, n):
-            uc = src[I, j]
-            sp = ws[I, j] * (src[I, j + 1] - uc)
-            sm = ws[I, j - 1] * (src[I, j - 1] - uc)
-            hl = wh[I, j] * (src[I - 1, j] - uc)
-            hr = wh[I + 1, j] * (src[I + 1, j] - uc)
-            lap = sp + sm + hl + hr
-            if INERTIA:
-                v = (mu * vsrc[I, j] + hc * lap) / (mu + h)
-                vdst[I, j] = v
-                dst[I, j] = uc + h * v
-            else:
-                dst[I, j] = uc + hc * lap
-            if ALL:
-                ts = ths[I, j] if DIS else th
-                crossed += sp >= ts
-                if SHEAR:
-                    t = thh[I, j] if DIS else th
-                    crossed += (hl >= t) | (hl <= -t)
+    for I in prange(1, src.shape[0] - 1):
+        c = sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
+                         SHEAR, ALL, DIS, INERTIA)
         if check:
-            if ALL:
-                e = ws[I, 0] * (src[I, 1] - src[I, 0])
-                crossed += e >= (ths[I, 0] if DIS else th)
-            else:
-                e = ws[I, m_row] * (src[I, m_row + 1] - src[I, m_row])
-                crossed += e >= (ths[I, m_row] if DIS else th)
-            flags[I] = crossed > 0
-            hits += crossed > 0
+            flags[I] = c > 0
+            hits += c > 0
     return hits
+
+
+@jit()
+def sweep_serial(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row,
+                 check, flags, SHEAR, ALL, DIS, INERTIA):
+    """``sweep`` on one thread: small lattices, where threads cost more than they save."""
+    hits = 0
+    for I in range(1, src.shape[0] - 1):
+        c = sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
+                         SHEAR, ALL, DIS, INERTIA)
+        if check:
+            flags[I] = c > 0
+            hits += c > 0
+    return hits
+
 
 @jit()
 def crossing_fraction(e0, e1, th):
@@ -142,7 +171,7 @@ def all_finite(u):
     for I in range(1, nc + 1):
         s += u[I, 1]
         s += u[I, u.shape[1] // 2]
-    return np.isfinite(s)
+    return abs(s) < np.inf  # False for NaN and inf (isfinite folds under fastmath)
 
 @jit(parallel=True)
 def all_finite_full(u):
@@ -152,7 +181,7 @@ def all_finite_full(u):
         s = 0.0
         for j in range(u.shape[1]):
             s += u[I, j]
-        if not np.isfinite(s):
+        if not abs(s) < np.inf:
             bad += 1
     return bad == 0
 
@@ -166,6 +195,7 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, c, dt, mu, m_row, ist, fst,
     appended to ``ev``; ``ist``/``fst`` carry the state between calls.
     """
     nc = buf.shape[1] - 2
+    par = buf[0].size >= PARALLEL_MIN_BEADS
     step_coef = np.empty(5, buf.dtype)
     step_coef[:] = (c * dt, dt, mu, th, 0.0)
     rest_coef = step_coef.copy()
@@ -177,9 +207,12 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, c, dt, mu, m_row, ist, fst,
             return STOP_TIME, steps
         p, cu = ist[PREV], ist[CUR]
         x = 3 - p - cu
-        hits = sweep(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
-                     step_coef, m_row, True, flags,
-                     SHEAR, ALL, DIS, INERTIA)
+        if par:
+            hits = sweep(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
+                         step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
+        else:
+            hits = sweep_serial(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
+                                step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
         if hits > 0:
             f, kind, bi, bj = earliest(buf[p], buf[cu], ws, wh, ths, thh,
                                        th, m_row, flags, SHEAR, ALL, DIS)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
-from .observers.tip import NO_FIT, SpeedFit, fit_speed, tip_history
+from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
 from .params import RunParams
 from .stepper import Effects, Simulation
 
@@ -58,7 +58,14 @@ class RunResult:
     def to_dict(self) -> dict:
         out = asdict(self)
         out.pop("history")
-        return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in out.items()}
+        return {k: _json_number(v) for k, v in out.items()}
+
+
+def _json_number(v):
+    """Strict-JSON form: NaN becomes null, an infinite speed the string "inf"."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    return v
 
 
 def _block(p: RunParams) -> float:
@@ -120,7 +127,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         if sim.t >= max_sim_time:
             break
         if progress is not None:
-            progress(_progress(sim, p, windowed, t_last, arrest_after))
+            progress(_progress(sim, p, windowed))
         if cancel is not None and cancel():
             raise Cancelled()
     ev = sim.events()
@@ -132,6 +139,9 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
     else:
         if reason != "steady":
             fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+        if fit.blocks == 0:
+            fit = fallback_speed(t, x)
+            message = message or "no steady state detected: V from the second half of the path"
         V, V_err = fit.V, fit.V_err
     if progress is not None:
         progress(1.0)
@@ -148,8 +158,7 @@ def _is_steady(fit: SpeedFit, tol: float) -> bool:
             and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
 
 
-def _progress(sim: Simulation, p: RunParams, windowed: bool, t_last: float,
-              arrest_after: float) -> float:
-    if not windowed:
-        return min(1.0, (sim.tip_count - p.crack_cols) / max(1, p.columns - p.crack_cols))
-    return min(0.99, max((sim.t - t_last) / arrest_after, 0.0))
+def _progress(sim: Simulation, p: RunParams, windowed: bool) -> float:
+    """Fraction done: of the strip, or of a typical path to a steady fit."""
+    span = p.columns - p.crack_cols if not windowed else 24 * _block(p) / p.d
+    return min(0.99, max(0.0, (sim.tip_count - p.crack_cols) / max(1.0, span)))

@@ -88,3 +88,18 @@ def fit_speed(t: np.ndarray, x: np.ndarray, *, block: float, x_max: float = math
     drift = float((np.mean(steady[half:]) - np.mean(steady[:half])) / V) if V > 0 else math.nan
     return SpeedFit(V, err, float(tb[b0]), float(x[i0]), len(steady), drift,
                     tuple(float(s) for s in steady))
+
+
+def fallback_speed(t: np.ndarray, x: np.ndarray) -> SpeedFit:
+    """V from the second half of the path when no steady state was detected.
+
+    V_err is half the difference of the speeds over the two quarters: an honest
+    size for what the missing steady state leaves open.
+    """
+    if len(x) < 5 or x[-1] <= x[0]:
+        return NO_FIT
+    h, q = len(x) // 2, (3 * len(x)) // 4
+    speed = lambda a, b: (x[b] - x[a]) / (t[b] - t[a]) if t[b] > t[a] else math.nan  # noqa: E731
+    V = speed(h, len(x) - 1)
+    err = 0.5 * abs(speed(q, len(x) - 1) - speed(h, q))
+    return SpeedFit(float(V), float(err), float(t[h]), float(x[h]), 0, math.nan)

@@ -1,0 +1,115 @@
+"""Physics of the time-stepping engine: invariants, symmetries, convergence, bounds."""
+
+import math
+
+import numpy as np
+import pytest
+
+from crackscope import kernels as K
+from crackscope.lattice import elastic_energy
+from crackscope.observers.tip import tip_history
+from crackscope.params import RunParams
+from crackscope.run import run_point
+from crackscope.stepper import Effects, Simulation
+
+
+@pytest.mark.parametrize("eps0", [0.01, 0.2, 0.349])
+def test_intact_lattice_stays_homogeneous(eps0):
+    p = RunParams(L=16, W=40, a0=8, eps0=eps0)
+    sim = Simulation(p, flaw=(0, 0))
+    sim.advance(max_steps=3000)
+    j = np.arange(p.n + 1)
+    want = np.broadcast_to(eps0 * p.d * j, sim.state.u.shape)
+    np.testing.assert_allclose(sim.state.u, want, rtol=0, atol=1e-13)
+    assert sim.breaks == (0, 0)
+
+
+def test_energy_never_increases_without_breaking():
+    p = RunParams(L=20, W=80, a0=30, eps0=0.1, eps_c=50.0)  # threshold out of reach
+    sim = Simulation(p, dt_frac=0.9)
+    energies = [elastic_energy(sim.state, p.k)]
+    for _ in range(60):
+        sim.advance(max_steps=25)
+        energies.append(elastic_energy(sim.state, p.k))
+    e = np.array(energies)
+    assert sim.breaks == (0, 0)
+    assert np.all(np.diff(e) <= 1e-12 * e[0])
+    assert e[-1] < 0.97 * e[0]  # the crack faces relaxed: energy really went somewhere
+
+
+def scaled_speed(p, **kw):
+    r = run_point(p, "standard", full_strip=True, dt_frac=0.5, **kw)
+    assert r.stop_reason == "completed"
+    return r.V * p.eta / (p.k * p.d)
+
+
+def test_exact_symmetries():
+    base = RunParams(L=20, W=140, a0=30, eps0=0.22)
+    ref = scaled_speed(base)
+    both = scaled_speed(base.with_(E=2 * base.E, eta=2 * base.eta))
+    assert both == pytest.approx(ref, rel=1e-9)
+    rescaled = scaled_speed(base.with_(eta=3 * base.eta, eps_c=2 * base.eps_c, eps0=2 * base.eps0))
+    assert rescaled == pytest.approx(ref, rel=1e-9)
+
+
+def mean_speed(p, dt_frac, x1, x2):
+    """Speed between two fixed tip positions: smooth in dt, no fit window."""
+    sim = Simulation(p, dt_frac=dt_frac)
+    sim.advance(tip_stop=int(x2 / p.d) + 1)
+    t, x = tip_history(sim.events(), p.crack_cols, p.d)
+    return (x2 - x1) / (np.interp(x2, x, t) - np.interp(x1, x, t))
+
+
+def test_speed_converges_at_first_order_in_dt():
+    p = RunParams(L=20, W=200, a0=30, eps0=0.2)
+    v = [mean_speed(p, f, 80.0, 150.0) for f in (0.8, 0.4, 0.2, 0.1)]
+    d = np.abs(np.diff(v))
+    orders = np.log2(d[:-1] / d[1:])
+    print("V:", v, "observed orders:", orders)
+    assert np.all(d[1:] < d[:-1])
+    assert np.all((orders > 0.8) & (orders < 1.25))
+
+
+def test_instant_above_threshold():
+    r = run_point(RunParams(eps0=0.35))
+    assert r.stop_reason == "instant" and math.isinf(r.V) and r.steps == 0
+
+
+def test_non_finite_state_stops_the_run(small):
+    sim = Simulation(small)
+    sim.state.u[10, 5] = np.nan
+    assert sim.advance(max_steps=10_000) == K.STOP_NONFINITE
+    assert sim.steps <= K.NONFINITE_EVERY * 4
+
+
+def test_full_strip_run_completes_and_counts_breaks(small):
+    r = run_point(small, "standard", full_strip=True)
+    assert r.stop_reason == "completed"
+    assert r.x_final == small.W + small.d
+    assert r.breaks_stretch >= small.columns - small.crack_cols
+    assert r.V > 0 and r.V_err < 0.05 * r.V
+
+
+def test_crack_layer_only_breaks_nothing_else():
+    p = RunParams(L=20, W=120, a0=30, eps0=0.33)
+    r = run_point(p, "standard", full_strip=True, effects=Effects(all_bonds=False))
+    assert r.stop_reason == "completed"
+    assert r.breaks_stretch == p.columns - p.crack_cols and r.breaks_shear == 0
+
+
+LOWER = RunParams(L=100, W=250, a0=100)  # ligament 1.5 L: enough for the tip field
+
+
+def test_below_lower_bound_arrests():
+    p = LOWER.with_(eps0=LOWER.eps_c * math.sqrt(1.5 * LOWER.d / LOWER.L))
+    r = run_point(p, "standard", full_strip=True)
+    assert r.stop_reason == "arrested" and r.V == 0.0
+    assert r.sim_time >= p.relaxation_time
+
+
+def test_above_lower_bound_propagates():
+    p = LOWER.with_(eps0=LOWER.eps_c * math.sqrt(4.0 * LOWER.d / LOWER.L))
+    r = run_point(p, "standard", full_strip=True, max_tip=p.crack_cols + 100)
+    assert r.stop_reason in ("steady", "limit")
+    assert r.x_final >= p.a0 + 100 and r.V > 0
+    assert r.sim_time < p.relaxation_time
