@@ -1,0 +1,136 @@
+"""Steady travelling-wave solver (steady.py) against the static solution,
+its own discretisation, and the time-stepping engine."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from crackscope.params import RunParams
+from crackscope.static import semi_infinite_tip_strain, static_threshold
+from crackscope.steady import (limits, richardson, solve_grid, steady_cli_main, steady_for_G,
+                               steady_point, tip_strain_wh)
+from crackscope.stepper import Simulation, Window
+
+
+# -- the two solvers agree --------------------------------------------------------
+@pytest.mark.parametrize("c", [0.02, 0.3, 3.0])
+def test_grid_richardson_matches_exact(c):
+    r = steady_point(11, c, M=8, levels=3, method="grid")
+    assert r.admissible
+    assert r.S == pytest.approx(r.S_wh, rel=2e-5)
+
+
+def test_first_order_convergence_in_h():
+    vals = [solve_grid(0.3, 11, M, 22, 22).S for M in (4, 8, 16, 32)]
+    ex, order = richardson(vals[1:])
+    assert 0.95 < order < 1.1               # first-order upwind
+    errs = [abs(v - tip_strain_wh(0.3, 11)) for v in vals]
+    assert all(0.45 < b / a < 0.55 for a, b in zip(errs, errs[1:]))
+
+
+def test_insensitive_to_truncation():
+    ref = solve_grid(0.3, 11, 8, 44, 44).S
+    assert solve_grid(0.3, 11, 8, 22, 22).S == pytest.approx(ref, rel=1e-6)
+    assert solve_grid(0.3, 11, 8, 33, 22).S == pytest.approx(ref, rel=1e-6)
+
+
+def test_even_n_full_solve_matches_exact():
+    r = steady_point(12, 0.5, M=4, levels=3, method="grid")
+    assert r.S == pytest.approx(r.S_wh, rel=1e-4)
+
+
+# -- limits ------------------------------------------------------------------------
+@pytest.mark.parametrize("n", [11, 50])
+def test_slow_limit_is_static_threshold(n):
+    p = RunParams(L=n, W=5 * n, a0=2 * n)
+    r = steady_point(p, p.V0 * 1e-3, method="wh")
+    assert r.G_over_G0 == pytest.approx(static_threshold(p), rel=1e-2)
+    # exact limit: at c = 1e-3 still 7e-5 above it for n = 50 (the approach scales with c n^2)
+    assert r.G_over_G0 == pytest.approx(semi_infinite_tip_strain(n) ** -2, rel=1e-3)
+    assert limits(p)["V_to_0"]["G_over_G0"] == pytest.approx(static_threshold(p), rel=1e-4)
+
+
+def test_grid_slow_limit():
+    r = steady_point(11, 0.005, M=4, method="grid")
+    assert r.G_over_G0 == pytest.approx(semi_infinite_tip_strain(11) ** -2, rel=1e-3)
+
+
+def test_fast_limit():
+    assert tip_strain_wh(1e3, 50) == pytest.approx(1.0, abs=2e-3)
+    assert steady_point(11, math.inf).G_over_G0 == 1.0
+
+
+def test_monotone_and_root_finding():
+    cs = [0.01, 0.1, 1.0, 10.0]
+    G = [steady_point(50, c, method="wh").G_over_G0 for c in cs]
+    assert all(a < b for a, b in zip(G, G[1:]))
+    r = steady_for_G(50, 0.3)
+    assert r.G_over_G0 == pytest.approx(0.3, rel=1e-8)
+    assert steady_for_G(50, 0.01).V == 0.0          # below the static bound
+
+
+def test_units_follow_params():
+    p = RunParams(E=100, eta=80, d=1.0, L=11, W=88, a0=33)
+    a = steady_point(p, 0.5, method="wh")
+    b = steady_point(p.with_(E=50, eta=40), 0.5, method="wh")   # same k/eta
+    assert a.G_over_G0 == pytest.approx(b.G_over_G0, rel=1e-12)
+    assert a.c == pytest.approx(0.5 * 80 / 100)
+    assert a.V_over_V0 == pytest.approx(0.5 / p.V0)
+
+
+# -- CLI ---------------------------------------------------------------------------
+def test_cli_json(capsys):
+    assert steady_cli_main(["--V", "0.5", "--L", "11", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("V", "G_over_G0", "eps0_over_epsc", "admissible"):
+        assert key in out
+    assert out["admissible"] is True
+
+
+@pytest.mark.parametrize("argv", [["--V", "-1", "--json"], ["--V", "abc"], ["--L", "3", "--V", "1"],
+                                  [], ["--V", "1", "--bogus"]])
+def test_cli_bad_input(argv, capsys):
+    assert steady_cli_main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+# -- against the time-stepping engine ----------------------------------------------
+def engine_V(p, dt_frac, travel_L=10, fit_L=3):
+    """Steady V from the engine: mean break interval over the last fit_L*L breaks."""
+    sim = Simulation(p, dt_frac=dt_frac, window=Window(3.0, 2.0, 0.5))
+    sim.advance(tip_stop=p.crack_cols + int(travel_L * p.n))
+    ev = sim.events()
+    assert np.all(ev[:, 1] == 0) and np.all(ev[:, 3] == p.crack_row)  # only the crack layer
+    t = ev[-int(fit_L * p.n):, 0]
+    iv = np.diff(t)
+    h = len(iv) // 2
+    assert abs(iv[:h].mean() / iv[h:].mean() - 1) < 1e-4    # steady: no drift
+    return p.d / iv.mean()
+
+
+def engine_extrapolated_V(p):
+    V = [engine_V(p, f) for f in (0.5, 0.25, 0.125)]
+    r1 = [2 * b - a for a, b in zip(V, V[1:])]
+    return (4 * r1[1] - r1[0]) / 3
+
+
+def _compare(n, G):
+    p = RunParams(L=n, W=20 * n, a0=3 * n, eps0=0.35 * math.sqrt(G))
+    V = engine_extrapolated_V(p)
+    r = steady_point(p, V, method="wh")
+    assert r.G_over_G0 == pytest.approx(G, rel=5e-3)
+    return r
+
+
+def test_engine_agreement_middle_L11():
+    r = _compare(11, 0.5)
+    assert r.G_over_G0 == pytest.approx(0.5, rel=1e-4)     # measured: 4e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n,G", [(11, 0.21), (11, 0.85), (50, 0.07), (50, 0.3), (50, 0.85)])
+def test_engine_agreement(n, G):
+    _compare(n, G)
