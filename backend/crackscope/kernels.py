@@ -260,3 +260,12 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, c, dt, mu, m_row, ist, fst,
             if not all_finite_full(buf[x]):
                 return STOP_NONFINITE, steps
     return STOP_STEPS, steps
+
+
+@jit()
+def sweep_loop(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps):
+    """``steps`` plain sweeps (threshold check on, no events): the benchmark's unit."""
+    for s in range(steps):
+        a, b = s % 2, 1 - s % 2
+        sweep(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, ths, thh, coef, m_row, True, flags,
+              True, True, False, False)
