@@ -6,9 +6,9 @@ binary frames (see ``FRAME_HEADER``).
 
 Binary frame layout (little endian)::
 
-    header   FRAME_HEADER (struct format below, FRAME_HEADER_SIZE bytes)
-    rows     uint16[gy]      lattice rows sampled (always includes m and m+1)
+    header   FRAME_HEADER (struct format below, FRAME_HEADER_SIZE = 52 bytes)
     u        float32[gx*gy]  displacement u at (column x0 + c*sx, rows[r]), column-major
+    rows     uint16[gy]      lattice rows sampled (always includes m and m+1)
     stretch  uint8[gx*gy]    max stretch-bond strain of the cell (rows[r]..rows[r+1]),
                              0..250 = 0..1 of eps_c, 255 = a broken bond in the cell
     shear    uint8[gx*gy]    max |shear-bond strain| of the cell (columns c..c+1), same code
