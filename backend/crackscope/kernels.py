@@ -18,9 +18,35 @@ compiled code; Python only sees the state between calls.
 
 The effects a scene switches on are the boolean arguments ``SHEAR`` (shear
 bonds may break), ``ALL`` (every bond may break, not just the crack layer),
-``DIS`` (per-bond thresholds) and ``INERTIA`` (bead mass).  They are invariant
-in every loop, so LLVM unswitches the loops and a switched-off effect costs no
-work per bead (``benchmarks/bench_scene_overhead.py`` measures it).
+``DIS`` (per-bond thresholds), ``INERTIA`` (bead mass) and ``ENERGY`` (the
+energy budget).  They are invariant in every loop, so LLVM unswitches the loops
+and a switched-off effect costs no work per bead
+(``benchmarks/bench_scene_overhead.py`` measures it).
+
+Step sizes.  ``hc = h k/eta`` is the *reduced* step, passed in exactly (not as
+a product of ``k/eta`` and ``dt``), and the length of the last (sub)step is
+kept as a fraction ``g`` of ``dt`` (``fst[HPREV]``).  The displacement history
+then depends on ``hc``, ``eps0 d`` and ``eps_c d`` only, so the exact
+symmetries of PHYSICS.md hold bit for bit in ``u`` (times differ by rounding).
+
+Inertia.  ``m u'' + eta u' = k lap u`` is integrated semi-implicitly:
+``v' = (mu v + h c lap)/(mu + h)``, ``u' = u + h v'`` (``mu = m/eta``,
+``c = k/eta``), stable for ``8 k h^2 - 2 eta h - 4 m < 0`` and forward Euler at
+``m = 0``.  With inertia a break inside a step is located on the path of a
+*genuine* sub-step of size ``f h`` (a quadratic in ``f``), and the state at the
+break instant is that sub-step, so every piece of a split step is a step of
+the integrator and the energy identity below holds for each.
+
+Energy (``ENERGY``).  With ``delta = u' - u`` one step satisfies exactly
+
+    U(u') + K(v') = U(u) + K(v) - [eta/h |delta|^2 - U(delta) + m/2 |v' - v|^2]
+
+(``U(delta)`` is the elastic energy of the increment, ``K`` the kinetic
+energy), because ``eta delta/h + m (v' - v)/h = -grad U(u)`` and ``U`` is
+quadratic.  The bracket is the step's dissipation; it is >= 0 whenever the step
+is stable (``U(delta) <= 4k |delta|^2 <= eta/h |delta|^2``).  ``est`` collects
+the cumulative dissipation D and the elastic energy B of the broken bonds at
+their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 """
 
 from __future__ import annotations
@@ -40,6 +66,9 @@ STOP_STEPS, STOP_EVENTS_FULL, STOP_TIP, STOP_NONFINITE, STOP_TIP_BREAK, STOP_TIM
 EV_T, EV_KIND, EV_COL, EV_ROW, EV_TIP = range(5)
 EVENT_FIELDS = 5
 NONFINITE_EVERY = 64
+# indices of the float64 energy vector ``est``
+E_DISS, E_BROKEN, E_LAST_A, E_LAST_Q, E_LAST_D = range(5)
+ENERGY_FIELDS = 5
 #: below this many beads a step runs on one thread
 PARALLEL_MIN_BEADS = 40_000
 
@@ -66,11 +95,14 @@ def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
         else:
             dst[I, j] = uc + hc * lap
         if ALL:
-            ts = ths[I, j] if DIS else th
-            crossed += sp >= ts
-            if SHEAR:
-                t = thh[I, j] if DIS else th
-                crossed += (hl >= t) | (hl <= -t)
+            if DIS:
+                crossed += sp >= ths[I, j]
+                if SHEAR:
+                    crossed += (hl >= thh[I, j]) | (hl <= -thh[I, j])
+            elif SHEAR:
+                crossed += (sp >= th) | (hl >= th) | (hl <= -th)
+            else:
+                crossed += sp >= th
     if not check:
         return 0
     if ALL:
@@ -125,8 +157,66 @@ def crossing_fraction(e0, e1, th):
     return min(max(f, 0.0), 1.0)
 
 @jit()
+def lap_at(u, ws, wh, I, j):
+    """Weighted Laplacian sum at bead (I, j); 0 on the grip rows."""
+    n = u.shape[1] - 1
+    if j <= 0 or j >= n:
+        return 0.0 * u[I, j]
+    uc = u[I, j]
+    return (ws[I, j] * (u[I, j + 1] - uc) + ws[I, j - 1] * (u[I, j - 1] - uc)
+            + wh[I, j] * (u[I - 1, j] - uc) + wh[I + 1, j] * (u[I + 1, j] - uc))
+
+
+@jit()
+def substep_fraction(e0, e1, w, lb, t, hc, h, mu):
+    """Fraction f of an inertial step at which a bond reaches t.
+
+    On a sub-step of size f h from (u, v) a bond's elongation is
+    e(f) = e0 + f h (mu w + f hc lb)/(mu + f h), with w and lb the bond's
+    differences of v and of the Laplacian sums; e(f) = t is the quadratic
+    hc h lb f^2 + h (mu w - r) f - mu r = 0, r = t - e0, whose smallest root
+    in [0, 1] is taken (the linear fraction if rounding leaves none).
+    """
+    r = t - e0
+    qa = hc * h * lb
+    qb = h * (mu * w - r)
+    qc = -mu * r
+    best = 2.0
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            sq = np.sqrt(disc)
+            q = -0.5 * (qb + sq) if qb >= 0.0 else -0.5 * (qb - sq)
+            if q != 0.0:
+                for root in (q / qa, qc / q):
+                    if 0.0 <= root <= 1.0 + 1e-9 and root < best:
+                        best = root
+    elif qb != 0.0:
+        root = -qc / qb
+        if 0.0 <= root <= 1.0 + 1e-9:
+            best = root
+    if best > 1.0 + 1e-9:
+        return crossing_fraction(e0, e1, t)
+    return min(best, 1.0)
+
+
+@jit()
 def earliest(prev, cur, ws, wh, ths, thh, th, m_row, flags, SHEAR, ALL, DIS):
-    """(f, kind, I, j) of the earliest crossing between prev and cur."""
+    """(f, kind, I, j) of the earliest crossing between prev and cur
+    (overdamped: the path inside the step is the straight line)."""
+    return earliest_at(prev, cur, prev, ws, wh, ths, thh, th, 0.0, 0.0, 0.0, m_row, flags,
+                       SHEAR, ALL, DIS, False)
+
+
+@jit()
+def earliest_at(prev, cur, vprev, ws, wh, ths, thh, th, hc, h, mu, m_row, flags,
+                SHEAR, ALL, DIS, INERTIA):
+    """(f, kind, I, j) of the earliest crossing between prev and cur.
+
+    With inertia the path inside the step is that of a sub-step (see
+    ``substep_fraction``); ``hc`` and ``h`` are the reduced and the true length
+    of the step prev -> cur and ``vprev`` the velocities at prev.
+    """
     nc = cur.shape[0] - 2
     n = cur.shape[1] - 1
     best, kind, bi, bj = 2.0, -1, -1, -1
@@ -138,7 +228,13 @@ def earliest(prev, cur, ws, wh, ths, thh, th, m_row, flags, SHEAR, ALL, DIS):
             t = ths[I, j] if DIS else th
             e1 = ws[I, j] * (cur[I, j + 1] - cur[I, j])
             if ws[I, j] > 0 and e1 >= t:
-                f = crossing_fraction(prev[I, j + 1] - prev[I, j], e1, t)
+                e0 = prev[I, j + 1] - prev[I, j]
+                if INERTIA:
+                    w = vprev[I, j + 1] - vprev[I, j]
+                    lb = lap_at(prev, ws, wh, I, j + 1) - lap_at(prev, ws, wh, I, j)
+                    f = substep_fraction(e0, e1, w, lb, t, hc, h, mu)
+                else:
+                    f = crossing_fraction(e0, e1, t)
                 if f < best:
                     best, kind, bi, bj = f, 0, I, j
         if SHEAR:
@@ -148,7 +244,13 @@ def earliest(prev, cur, ws, wh, ths, thh, th, m_row, flags, SHEAR, ALL, DIS):
                 hl = wh[I, j] * (cur[I - 1, j] - cur[I, j])
                 if wh[I, j] > 0 and (hl >= t or hl <= -t):
                     e0 = prev[I - 1, j] - prev[I, j]
-                    f = crossing_fraction(e0, hl, t if hl > 0 else -t)
+                    ts = t if hl > 0 else -t
+                    if INERTIA:
+                        w = vprev[I - 1, j] - vprev[I, j]
+                        lb = lap_at(prev, ws, wh, I - 1, j) - lap_at(prev, ws, wh, I, j)
+                        f = substep_fraction(e0, hl, w, lb, ts, hc, h, mu)
+                    else:
+                        f = crossing_fraction(e0, hl, ts)
                     if f < best:
                         best, kind, bi, bj = f, 1, I, j
     return best, kind, bi, bj
@@ -185,20 +287,81 @@ def all_finite_full(u):
             bad += 1
     return bad == 0
 
+@jit(parallel=True)
+def step_energy(src, dst, vsrc, vdst, ws, wh, INERTIA):
+    """Sums for the dissipation of the step src -> dst (see the module doc):
+    (sum delta^2, sum over intact bonds of (bond difference of delta)^2,
+    sum (v' - v)^2), delta = dst - src, accumulated in float64."""
+    nc = src.shape[0] - 2
+    n = src.shape[1] - 1
+    s2 = 0.0
+    q2 = 0.0
+    k2 = 0.0
+    for I in prange(1, nc + 1):
+        a = 0.0
+        q = 0.0
+        kv = 0.0
+        for j in range(1, n):
+            dc = np.float64(dst[I, j]) - np.float64(src[I, j])
+            du = np.float64(dst[I, j + 1]) - np.float64(src[I, j + 1])
+            dl = np.float64(dst[I - 1, j]) - np.float64(src[I - 1, j])
+            a += dc * dc
+            es = ws[I, j] * (du - dc)
+            eh = wh[I, j] * (dl - dc)
+            q += es * es + eh * eh
+            if INERTIA:
+                dv = np.float64(vdst[I, j]) - np.float64(vsrc[I, j])
+                kv += dv * dv
+        # the stretch bond from the lower grip row (its lower end never moves)
+        d1 = np.float64(dst[I, 1]) - np.float64(src[I, 1])
+        e0 = ws[I, 0] * d1
+        q += e0 * e0
+        s2 += a
+        q2 += q
+        k2 += kv
+    return s2, q2, k2
+
+
 @jit()
-def advance(buf, vbuf, ws, wh, ths, thh, th, c, dt, mu, m_row, ist, fst,
+def _energy_step(buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
+    """Add the dissipation of the step buf[a] -> buf[b] of length h to est."""
+    s2, q2, k2 = step_energy(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
+    A = eta / h * s2 if h > 0 else 0.0
+    Q = 0.5 * k * q2
+    D = A - Q + (0.5 * mu * eta * k2 if INERTIA else 0.0)
+    est[E_DISS] += D
+    est[E_LAST_A] = A
+    est[E_LAST_Q] = Q
+    est[E_LAST_D] = D
+
+
+@jit()
+def _sweep(par, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
+           SHEAR, ALL, DIS, INERTIA):
+    if par:
+        return sweep(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
+                     SHEAR, ALL, DIS, INERTIA)
+    return sweep_serial(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
+                        SHEAR, ALL, DIS, INERTIA)
+
+
+@jit()
+def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
             flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
-            SHEAR, ALL, DIS, INERTIA):
+            SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY):
     """Advance up to max_steps steps of dt, or to t_stop, or to tip_stop.
 
-    ``c = k/eta``.  Returns (stop code, steps taken).  Break events are
-    appended to ``ev``; ``ist``/``fst`` carry the state between calls.
+    ``hc = dt k/eta`` (the reduced step, given exactly); ``fst[HPREV]`` is the
+    length of the last (sub)step as a fraction of dt.  Returns (stop code,
+    steps taken).  Break events are appended to ``ev``; ``ist``/``fst`` (and
+    ``est`` with ENERGY) carry the state between calls.
     """
     nc = buf.shape[1] - 2
     par = buf[0].size >= PARALLEL_MIN_BEADS
     step_coef = np.empty(5, buf.dtype)
-    step_coef[:] = (c * dt, dt, mu, th, 0.0)
+    step_coef[:] = (hc, dt, mu, th, 0.0)
     rest_coef = step_coef.copy()
+    part_coef = step_coef.copy()
     steps = 0
     while True:
         if steps >= max_steps:
@@ -207,54 +370,75 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, c, dt, mu, m_row, ist, fst,
             return STOP_TIME, steps
         p, cu = ist[PREV], ist[CUR]
         x = 3 - p - cu
-        if par:
-            hits = sweep(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
-                         step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
-        else:
-            hits = sweep_serial(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
-                                step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
+        hits = _sweep(par, buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
+                      step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
         if hits > 0:
-            f, kind, bi, bj = earliest(buf[p], buf[cu], ws, wh, ths, thh,
-                                       th, m_row, flags, SHEAR, ALL, DIS)
+            g = fst[HPREV]
+            f, kind, bi, bj = earliest_at(buf[p], buf[cu], vbuf[p], ws, wh, ths, thh,
+                                          th, hc * g, dt * g, mu, m_row, flags,
+                                          SHEAR, ALL, DIS, INERTIA)
             if kind >= 0:
-                h = fst[HPREV]
-                t_break = fst[TIME] - h + f * h
-                interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, INERTIA)
+                t_break = fst[TIME] - g * dt + f * g * dt
+                if ENERGY:  # take back the last step's dissipation
+                    est[E_DISS] -= est[E_LAST_D]
+                if INERTIA:
+                    # the state at the break: a sub-step f g dt from prev, into x
+                    part_coef[0] = hc * (f * g)
+                    part_coef[1] = dt * (f * g)
+                    _sweep(par, buf[p], buf[x], vbuf[p], vbuf[x], ws, wh, ths, thh,
+                           part_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
+                    if ENERGY:
+                        _energy_step(buf, vbuf, p, x, ws, wh, est, dt * (f * g), k, eta,
+                                     mu, INERTIA)
+                    b = x
+                else:
+                    interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
+                    if ENERGY:  # the step's first part is the fraction f of it
+                        est[E_DISS] += f * est[E_LAST_A] - f * f * est[E_LAST_Q]
+                    b = p
                 if kind == 0:
+                    e = buf[b][bi, bj + 1] - buf[b][bi, bj]
                     ws[bi, bj] = 0.0
                     ist[NSTRETCH] += 1
                 else:
+                    e = buf[b][bi - 1, bj] - buf[b][bi, bj]
                     wh[bi, bj] = 0.0
                     ist[NSHEAR] += 1
-                rest = (1.0 - f) * h
-                rest_coef[0] = c * rest
-                rest_coef[1] = rest
-                sweep(buf[p], buf[cu], vbuf[p], vbuf[cu], ws, wh, ths, thh,
-                      rest_coef, m_row, False, flags,
-                      SHEAR, ALL, DIS, INERTIA)
+                if ENERGY:
+                    est[E_BROKEN] += 0.5 * k * np.float64(e) * np.float64(e)
+                rest = (1.0 - f) * g
+                rest_coef[0] = hc * rest
+                rest_coef[1] = dt * rest
+                _sweep(par, buf[b], buf[cu], vbuf[b], vbuf[cu], ws, wh, ths, thh,
+                       rest_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
+                if ENERGY:
+                    _energy_step(buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
+                ist[PREV] = b
                 fst[HPREV] = rest
                 old_tip = ist[TIP]
                 tip = old_tip
                 while tip <= nc and ws[tip, m_row] == 0.0:
                     tip += 1
                 ist[TIP] = tip
-                k = ist[NEV]
-                ev[k, EV_T] = t_break
-                ev[k, EV_KIND] = kind
-                ev[k, EV_COL] = bi - 1 + col_offset
-                ev[k, EV_ROW] = bj
-                ev[k, EV_TIP] = tip - 1 + col_offset
-                ist[NEV] = k + 1
+                n_ev = ist[NEV]
+                ev[n_ev, EV_T] = t_break
+                ev[n_ev, EV_KIND] = kind
+                ev[n_ev, EV_COL] = bi - 1 + col_offset
+                ev[n_ev, EV_ROW] = bj
+                ev[n_ev, EV_TIP] = tip - 1 + col_offset
+                ist[NEV] = n_ev + 1
                 if tip > nc or tip - 1 + col_offset >= tip_stop:
                     return STOP_TIP, steps
-                if k + 1 >= ev.shape[0]:
+                if n_ev + 1 >= ev.shape[0]:
                     return STOP_EVENTS_FULL, steps
                 if stop_on_tip and tip != old_tip:
                     return STOP_TIP_BREAK, steps
                 continue
+        if ENERGY:
+            _energy_step(buf, vbuf, cu, x, ws, wh, est, dt, k, eta, mu, INERTIA)
         ist[PREV], ist[CUR] = cu, x
         fst[TIME] += dt
-        fst[HPREV] = dt
+        fst[HPREV] = 1.0
         steps += 1
         if steps % NONFINITE_EVERY == 0 and not all_finite(buf[x]):
             if not all_finite_full(buf[x]):
