@@ -1,0 +1,120 @@
+"""``crackscope accuracy``: what each bit of accuracy costs in wall time.
+
+For a slow, a middle and a fast crack, run a ladder of settings and compare
+each V with a dt -> 0 Richardson extrapolation (forward Euler is first order,
+so V* = 2 V(dt/2) - V(dt) from the two finest float64 runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+from dataclasses import dataclass
+
+from .accuracy import PRESETS, Accuracy
+from .params import RunParams
+from .run import run_point
+
+EPS0 = (0.07, 0.2, 0.3)
+#: Tolerance of the steady stop in the ladder: well below the errors measured.
+LADDER_TOL = 5e-4
+
+
+@dataclass
+class Row:
+    eps0: float
+    setting: str
+    V: float
+    V_err: float
+    wall_s: float
+    rel_error: float = math.nan
+
+
+def ladder() -> list[Accuracy]:
+    base = PRESETS["standard"].with_(steady_tol=LADDER_TOL)
+    rungs = [base.with_(name=f"dt={f:g} f64", dt_frac=f) for f in (1.0, 0.5, 0.25, 0.125)]
+    rungs += [base.with_(name=f"dt={f:g} f32", dt_frac=f, dtype="float32") for f in (1.0, 0.5)]
+    return rungs
+
+
+def measure(p: RunParams, progress=print) -> tuple[list[Row], float, float]:
+    """Rows for one crack, the extrapolated V* and the observed order in dt."""
+    runs = {}
+    for acc in ladder():
+        r = run_point(p, acc)
+        runs[acc.name] = Row(p.eps0, acc.name, r.V, r.V_err, r.wall_s)
+        progress(f"  eps0={p.eps0:g} {acc.name:<12} V={r.V:.6g} ({r.wall_s:.1f} s, {r.stop_reason})")
+    v1, v2, v3 = (runs[f"dt={f:g} f64"].V for f in (0.5, 0.25, 0.125))
+    v_star = 2.0 * v3 - v2
+    order = math.log2(abs(v1 - v2) / abs(v2 - v3)) if v2 != v3 else math.nan
+    rows = list(runs.values())
+    for preset in PRESETS.values():
+        r = run_point(p, preset)
+        rows.append(Row(p.eps0, f"preset {preset.name}", r.V, r.V_err, r.wall_s))
+        progress(f"  eps0={p.eps0:g} preset {preset.name:<9} V={r.V:.6g} ({r.wall_s:.1f} s)")
+    rows.append(Row(p.eps0, "Richardson 0.5/0.25", 2 * runs["dt=0.25 f64"].V - runs["dt=0.5 f64"].V,
+                    math.nan, runs["dt=0.25 f64"].wall_s + runs["dt=0.5 f64"].wall_s))
+    for row in rows:
+        row.rel_error = abs(row.V / v_star - 1.0)
+    return rows, v_star, order
+
+
+def table_markdown(rows: list[Row], extrap: dict) -> str:
+    out = ["| ε0 | setting | V | error vs dt→0 | wall s |", "|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r.eps0:g} | {r.setting} | {r.V:.6g} | {100 * r.rel_error:.3f} % | {r.wall_s:.2f} |")
+    out.append("")
+    for eps0, (v, order) in extrap.items():
+        out.append(f"- ε0 = {eps0:g}: extrapolated V* = {v:.6g}, observed order in dt {order:.2f}")
+    return "\n".join(out)
+
+
+def write_figure(rows: list[Row], path: str) -> None:
+    import plotly.graph_objects as go
+
+    fig = go.Figure()
+    for eps0 in sorted({r.eps0 for r in rows}):
+        sel = [r for r in rows if r.eps0 == eps0 and r.rel_error > 0]
+        fig.add_trace(go.Scatter(x=[r.wall_s for r in sel], y=[r.rel_error for r in sel],
+                                 mode="markers+text", text=[r.setting for r in sel],
+                                 textposition="top center", name=f"ε0 = {eps0:g}"))
+    fig.update_layout(title="Error in V against wall time", xaxis_title="wall time (s)",
+                      yaxis_title="|V/V* − 1|", xaxis_type="log", yaxis_type="log")
+    fig.write_html(path, include_plotlyjs=True)
+
+
+def accuracy_main(argv) -> int:
+    ap = argparse.ArgumentParser(prog="crackscope accuracy")
+    ap.add_argument("--out", default="accuracy-out")
+    ap.add_argument("--eps0", default=",".join(map(str, EPS0)))
+    ap.add_argument("--L", type=float, default=200.0, help="strip height (paper: 200)")
+    args = ap.parse_args(argv)
+    try:
+        eps = [float(x) for x in args.eps0.split(",")]
+        points = [RunParams(eps0=e, L=args.L, a0=2 * args.L, W=8 * args.L) for e in eps]
+    except ValueError as exc:
+        print(f"crackscope accuracy: error: {exc}".splitlines()[0])
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    rows, extrap = [], {}
+    for p in points:
+        r, v, order = measure(p)
+        rows += r
+        extrap[p.eps0] = (v, order)
+    md = table_markdown(rows, extrap)
+    print(md)
+    with open(os.path.join(args.out, "accuracy.md"), "w") as fh:
+        fh.write(md + "\n")
+    with open(os.path.join(args.out, "accuracy.csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["eps0", "setting", "V", "V_err", "rel_error", "wall_s"])
+        w.writerows([r.eps0, r.setting, r.V, r.V_err, r.rel_error, r.wall_s] for r in rows)
+    with open(os.path.join(args.out, "accuracy.json"), "w") as fh:
+        json.dump({"rows": [r.__dict__ for r in rows],
+                   "extrapolated": {str(k): {"V": v, "order": o} for k, (v, o) in extrap.items()}},
+                  fh, indent=1, default=lambda x: None)
+    write_figure(rows, os.path.join(args.out, "accuracy.html"))
+    return 0
