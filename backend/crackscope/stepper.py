@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels as K
-from .lattice import initial_state, set_grip_strain, shift_window
+from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
 
 
@@ -38,6 +38,13 @@ class Effects:
     mass: float = 0.0             # bead mass m (inertia when > 0)
     disorder_width: float = 0.0   # relative width of the threshold distribution
     disorder_seed: int = 0
+    energy: bool = False          # keep the energy budget (dissipation, broken bonds)
+
+    def __post_init__(self):
+        if not (self.mass >= 0 and math.isfinite(self.mass)):
+            raise ValueError(f"mass must be finite and >= 0, got {self.mass}")
+        if not 0 <= self.disorder_width < 1:
+            raise ValueError(f"disorder_width must be in [0, 1), got {self.disorder_width}")
 
 
 class Simulation:
@@ -53,7 +60,10 @@ class Simulation:
         self.window = window
         self.dtype = np.dtype(dtype)
         self.inertia = effects.mass > 0
-        self.dt = dt_frac * stable_dt(p, effects.mass)
+        # the reduced step h k/eta is fixed first and exactly, then dt from it,
+        # so that runs related by the exact symmetries step identically
+        self.hc = dt_frac * reduced_stable_step(p, effects.mass)
+        self.dt = self.hc * p.eta / p.k
         self.threshold = p.eps_c * p.d
         self.mu = effects.mass / p.eta
         self._rng = np.random.default_rng(effects.disorder_seed)
@@ -71,9 +81,17 @@ class Simulation:
                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
+        # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
+        self.state.fst[K.HPREV] = 0.0
         self._ev = np.zeros((event_capacity, K.EVENT_FIELDS))
         self._events: list[np.ndarray] = []
         self.steps = 0
+        # energy budget: D and B accumulate in the compiled loop; the grips'
+        # work and the window's exchange are added here, where they happen
+        self.est = np.zeros(K.ENERGY_FIELDS)
+        self.work_grips = 0.0
+        self.work_window = 0.0
+        self.energy0 = self.mechanical_energy() if effects.energy else math.nan
 
     # -- effects ----------------------------------------------------------
     def _thresholds(self, columns: int):
@@ -101,6 +119,37 @@ class Simulation:
         return int(self.state.ist[K.NSTRETCH]), int(self.state.ist[K.NSHEAR])
 
     @property
+    def elastic_energy(self) -> float:
+        """U: k/2 times the sum of squared elongations of the intact bonds."""
+        return elastic_energy(self.state, self.p.k)
+
+    @property
+    def kinetic_energy(self) -> float:
+        """K: m/2 times the sum of squared bead velocities (0 without inertia)."""
+        if not self.inertia:
+            return 0.0
+        v = self.state.vbuf[self.state.ist[K.CUR], 1:-1, 1:-1].astype(np.float64)
+        return 0.5 * self.effects.mass * float(np.sum(v * v))
+
+    def mechanical_energy(self) -> float:
+        return self.elastic_energy + self.kinetic_energy
+
+    @property
+    def dissipated(self) -> float:
+        """D: cumulative viscous dissipation (with ``Effects(energy=True)``)."""
+        return float(self.est[K.E_DISS])
+
+    @property
+    def broken_energy(self) -> float:
+        """B: elastic energy the broken bonds held at their break instants."""
+        return float(self.est[K.E_BROKEN])
+
+    @property
+    def work(self) -> float:
+        """W: work of the grips plus the energy a moving window brought in."""
+        return self.work_grips + self.work_window
+
+    @property
     def completed(self) -> bool:
         return not self._windowed and self.tip_count >= self.p.columns
 
@@ -121,8 +170,15 @@ class Simulation:
 
     # -- control -------------------------------------------------------------
     def set_eps0(self, eps0: float) -> None:
-        """Move the grips to a new strain; the crack responds from its state."""
+        """Move the grips to a new strain; the crack responds from its state.
+
+        The move is instantaneous, the beads held: the grips' work is the
+        change of elastic energy it makes."""
+        if self.effects.energy:
+            before = self.elastic_energy
         set_grip_strain(self.state, eps0)
+        if self.effects.energy:
+            self.work_grips += self.elastic_energy - before
 
     def advance(self, *, max_steps: int = 1 << 62, t_stop: float = math.inf,
                 tip_stop: int | None = None, stop_on_tip: bool = False) -> int:
@@ -137,10 +193,11 @@ class Simulation:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
             code, steps = K.advance(
                 s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
-                self.p.k / self.p.eta, self.dt, self.mu, self.p.crack_row,
+                self.hc, self.dt, self.mu, self.p.crack_row,
                 s.ist, s.fst, s.flags, self._ev, s.col_offset,
                 max_steps - taken, t_stop, local_stop, stop_on_tip,
-                eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia)
+                eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
+                self.est, self.p.k, self.p.eta, eff.energy)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:
@@ -160,12 +217,25 @@ class Simulation:
         if self.disorder:
             new = self._thresholds(shift)
             new = tuple(a[1:-1] for a in new)
+        if self.effects.energy:
+            before = self.mechanical_energy()
         shift_window(s, int(shift), new)
+        if self.effects.energy:
+            self.work_window += self.mechanical_energy() - before
+
+
+def reduced_stable_step(p: RunParams, mass: float = 0.0) -> float:
+    """Largest stable step in units of eta/k: 1/4 overdamped; with mass m the
+    root of 8 s^2 - 2 s - 4 M = 0, M = m k/eta^2 (semi-implicit update: a mode
+    of the lattice Laplacian with eigenvalue up to 8 is stable for
+    8 k h^2 - 2 eta h - 4 m < 0, see kernels.py)."""
+    if mass <= 0:
+        return 0.25
+    M = mass * p.k / p.eta**2
+    return (1.0 + math.sqrt(1.0 + 32.0 * M)) / 8.0
 
 
 def stable_dt(p: RunParams, mass: float = 0.0) -> float:
     """Largest stable step: eta/(4k) overdamped; with mass m the root of
-    8k dt^2 - 2 eta dt - 4 m = 0 (semi-implicit update, see docs/physics.md)."""
-    if mass <= 0:
-        return p.euler_dt_max
-    return (p.eta + math.sqrt(p.eta**2 + 32.0 * p.k * mass)) / (8.0 * p.k)
+    8k dt^2 - 2 eta dt - 4 m = 0 (semi-implicit update, see kernels.py)."""
+    return reduced_stable_step(p, mass) * p.eta / p.k
