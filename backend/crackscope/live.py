@@ -17,6 +17,8 @@ never stops at an edge.
 
 from __future__ import annotations
 
+import importlib
+import logging
 import math
 import queue
 import threading
@@ -32,7 +34,9 @@ from .api import schemas as S
 from .observers.tip import NO_FIT, SpeedFit, fit_speed
 from .params import RunParams
 from .run import ARREST_RELAXATION_TIMES, BLOCK_L
-from .stepper import Simulation, Window
+from .stepper import Effects, Simulation, Window
+
+log = logging.getLogger("crackscope.live")
 
 #: Classroom presets (the front end's ``frontend/src/scenes.js`` holds the same data).
 CLASSROOM_SCENES: dict[str, dict] = {
@@ -57,23 +61,26 @@ HISTORY_MAX = 50_000      # tip-history points kept for the V fit
 POINT_REFRESH = 3.0       # s between refreshed (non-final) V-G points
 
 
-def resolve_scene(name: str) -> dict:
-    """Parameters of a named scene: crackscope.scene if it has it, else the classroom set."""
-    try:
-        from . import scene as scene_mod  # written by the scenes owner; optional
+def resolve_scene(name: str) -> tuple[dict, Effects]:
+    """(RunParams fields, effects) of a named scene: the classroom set, else a
+    preset of ``crackscope.scene`` (its effects too; the live run stays windowed)."""
+    if name in CLASSROOM_SCENES:
+        return dict(CLASSROOM_SCENES[name]["params"]), Effects()
+    modname = f"{__package__}.scene"
+    try:  # the scenes module; optional
+        scene_mod = importlib.import_module(modname)
     except ModuleNotFoundError as exc:
-        if exc.name != f"{__package__}.scene":
+        if exc.name != modname:
             raise
         scene_mod = None
-    if name in CLASSROOM_SCENES:
-        return dict(CLASSROOM_SCENES[name]["params"])
-    getter = getattr(scene_mod, "get_scene", None) if scene_mod else None
-    if getter is not None:
-        sc = getter(name)
-        params = getattr(sc, "params", None)
-        if params is not None:
-            return params.model_dump() if hasattr(params, "model_dump") else dict(params)
-    raise ValueError(f"unknown scene {name!r}; known: {', '.join(CLASSROOM_SCENES)}")
+    known = list(CLASSROOM_SCENES)
+    if scene_mod is not None:
+        names = scene_mod.preset_names()
+        known += names
+        if name in names:
+            params, effects, _acc = scene_mod.scene_to_run(scene_mod.load_preset(name))
+            return params.model_dump(), effects
+    raise ValueError(f"unknown scene {name!r}; known: {', '.join(known)}")
 
 
 def warm_up() -> None:
@@ -276,6 +283,7 @@ class LiveSession:
         self.p: RunParams | None = None
         self.acc: Accuracy | None = None
         self.scene: str | None = None
+        self.effects = Effects()
         self.state = "idle"
         self.vp = S.Viewport()
         self.speed = 1.0
@@ -353,11 +361,7 @@ class LiveSession:
             first = False
             if msg is None:
                 return
-            try:
-                self._apply(msg)
-            except (ValueError, TypeError) as exc:
-                message, detail = S.describe_error(exc)
-                self._send(S.Error(message=message, detail=_jsonable(detail)))
+            self._requeue(msg)
 
     def _apply(self, msg) -> None:
         kind = msg.type
@@ -397,7 +401,10 @@ class LiveSession:
     def _start(self, msg: S.Start) -> None:
         if msg.params is not None and msg.scene is not None:
             raise ValueError("start takes either params or scene, not both")
-        values = resolve_scene(msg.scene) if msg.scene else dict(msg.params or {})
+        if msg.scene:
+            values, self.effects = resolve_scene(msg.scene)
+        else:
+            values, self.effects = dict(msg.params or {}), Effects()
         p = RunParams(**values)
         acc = PRESETS[msg.accuracy or self.default_accuracy]
         if msg.viewport is not None:
@@ -417,7 +424,7 @@ class LiveSession:
             self._end_segment()
         window = self.acc.window or Window()  # live runs are always windowed
         self.sim = Simulation(p, dt_frac=self.acc.dt_frac, dtype=self.acc.np_dtype,
-                              window=window)
+                              window=window, effects=self.effects)
         self.p = p
         self.state = "paused" if paused else "running"
         self.step_left = 0
@@ -537,11 +544,15 @@ class LiveSession:
                 self.controls.put(msg) if msg is None else self._requeue(msg)
 
     def _requeue(self, msg) -> None:
+        """Apply one control message; a failure becomes an error message, not a dead run."""
         try:
             self._apply(msg)
         except (ValueError, TypeError) as exc:
             message, detail = S.describe_error(exc)
             self._send(S.Error(message=message, detail=_jsonable(detail)))
+        except Exception as exc:  # a bug: report it and keep the session usable
+            log.exception("live control %s failed", getattr(msg, "type", msg))
+            self._send(S.Error(message=f"internal error on {msg.type!r}: {exc!r}"))
 
     def _events(self) -> None:
         ev = take_events(self.sim)
