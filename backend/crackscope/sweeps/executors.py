@@ -1,0 +1,266 @@
+"""Where points run: a local process pool or a Dask cluster, behind one interface.
+
+``Executor.submit(params, accuracy, timeout_s)`` returns a :class:`Task`: a
+``concurrent.futures.Future`` whose result is an *outcome* dict, a ``cancel()``
+that stops the running point promptly, and ``progress()`` (a fraction, or None where
+the executor cannot see inside the point).  The job runner only sees this interface.
+
+Outcomes (what the worker function returns)::
+
+    {"ok": True,  "result": RunResult.to_dict()}
+    {"ok": False, "cancelled": True}
+    {"ok": False, "error": "timeout: ..."}
+
+Any other failure arrives as the future's exception.
+
+Cancellation reaches the running point through ``run_point``'s ``cancel`` callback,
+which the engine polls between compiled chunks (about 0.1–0.3 s):
+
+* local pool: a shared ``multiprocessing.Array`` of per-slot flags handed to each
+  worker process at start (``initargs``, the only way to share it under spawn or
+  forkserver); the parent sets the task's slot;
+* Dask: a ``distributed.Event`` named per task, polled at most every 0.25 s.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+from typing import Callable
+
+#: polls of a Dask cancel event, at most this often (seconds)
+DASK_POLL_S = 0.25
+
+
+# -- the worker side: plain functions that a worker process can import ------------
+def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
+                  progress: Callable[[float], None] | None = None,
+                  timeout_s: float | None = None) -> dict:
+    """Run one point; an outcome dict (see the module docstring)."""
+    from ..params import RunParams
+    from ..run import Cancelled, run_point
+
+    t0 = time.monotonic()
+    timed_out = [False]
+
+    def stop() -> bool:
+        if timeout_s is not None and time.monotonic() - t0 > timeout_s:
+            timed_out[0] = True
+            return True
+        return cancel()
+
+    try:
+        r = run_point(RunParams(**params), accuracy, progress=progress, cancel=stop)
+    except Cancelled:
+        if timed_out[0]:
+            return {"ok": False, "error": f"timeout: the point ran past {timeout_s:g} s "
+                                          "(CRACKSCOPE_POINT_TIMEOUT_S)"}
+        return {"ok": False, "cancelled": True}
+    return {"ok": True, "result": r.to_dict()}
+
+
+_FLAGS = None     # multiprocessing.Array('b'): cancel flag per slot
+_PROGRESS = None  # multiprocessing.Array('d'): progress per slot
+
+
+def _pool_init(flags, progress, threads: int) -> None:
+    global _FLAGS, _PROGRESS
+    _FLAGS, _PROGRESS = flags, progress
+    try:
+        import numba
+
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    except Exception:  # pragma: no cover - numba missing threads layer
+        pass
+
+
+def _pool_task(params: dict, accuracy: str, slot: int, timeout_s: float | None) -> dict:
+    def cancel() -> bool:
+        return bool(_FLAGS[slot])
+
+    def progress(f: float) -> None:
+        _PROGRESS[slot] = f
+
+    return compute_point(params, accuracy, cancel, progress, timeout_s)
+
+
+def _dask_task(params: dict, accuracy: str, event_name: str, timeout_s: float | None) -> dict:
+    from distributed import Event
+
+    ev = Event(event_name)
+    last = [0.0, False]
+
+    def cancel() -> bool:
+        now = time.monotonic()
+        if not last[1] and now - last[0] >= DASK_POLL_S:
+            last[0] = now
+            try:
+                last[1] = ev.is_set()
+            except Exception:
+                pass
+        return last[1]
+
+    return compute_point(params, accuracy, cancel, None, timeout_s)
+
+
+# -- the interface ----------------------------------------------------------------
+@dataclass
+class Task:
+    future: cf.Future
+    cancel: Callable[[], None]
+    progress: Callable[[], float | None] = lambda: None
+    release: Callable[[], None] = lambda: None
+    meta: dict = field(default_factory=dict)
+
+
+class Executor:
+    name = "executor"
+    capacity = 1  # points worth keeping in flight
+
+    def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+    def describe(self) -> dict:
+        return {"kind": self.name, "capacity": self.capacity}
+
+
+class LocalPoolExecutor(Executor):
+    """A ProcessPoolExecutor (forkserver, else spawn), one process per core by default."""
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None, context: str | None = None):
+        self.workers = max(1, workers or os.cpu_count() or 1)
+        self.capacity = self.workers
+        methods = mp.get_all_start_methods()
+        self._ctx = mp.get_context(context or ("forkserver" if "forkserver" in methods
+                                               else "spawn"))
+        self._nslots = 2 * self.workers + 2
+        self._flags = self._ctx.Array("b", self._nslots, lock=False)
+        self._prog = self._ctx.Array("d", self._nslots, lock=False)
+        self._free = list(range(self._nslots))
+        self._lock = threading.Lock()
+        self._pool: cf.ProcessPoolExecutor | None = None
+        self._threads = max(1, (os.cpu_count() or 1) // self.workers)
+
+    def _get_pool(self) -> cf.ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = cf.ProcessPoolExecutor(
+                self.workers, mp_context=self._ctx, initializer=_pool_init,
+                initargs=(self._flags, self._prog, self._threads))
+        return self._pool
+
+    def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
+        with self._lock:
+            if not self._free:
+                raise RuntimeError("no free cancel slot: more tasks in flight than capacity")
+            slot = self._free.pop()
+            self._flags[slot] = 0
+            self._prog[slot] = 0.0
+            try:
+                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
+            except cf.process.BrokenProcessPool:
+                self._pool = None  # a worker died: start a fresh pool
+                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
+            except BaseException:
+                self._free.append(slot)
+                raise
+        released = [False]
+
+        def release() -> None:
+            with self._lock:
+                if not released[0]:
+                    released[0] = True
+                    self._free.append(slot)
+
+        def cancel() -> None:
+            self._flags[slot] = 1
+
+        return Task(fut, cancel, lambda: float(self._prog[slot]), release, {"slot": slot})
+
+    def reset_if_broken(self, exc: BaseException) -> None:
+        if isinstance(exc, cf.process.BrokenProcessPool):
+            with self._lock:
+                if self._pool is not None:
+                    self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = None
+
+    def close(self) -> None:
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            for slot in range(self._nslots):
+                self._flags[slot] = 1  # stop running points promptly
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    def describe(self) -> dict:
+        return {"kind": self.name, "capacity": self.capacity, "workers": self.workers,
+                "start_method": self._ctx.get_start_method()}
+
+
+class DaskExecutor(Executor):
+    """Points as tasks on a Dask distributed cluster (``distributed.Client(address)``)."""
+
+    name = "dask"
+
+    def __init__(self, address: str, capacity: int | None = None, timeout: float = 20.0):
+        from distributed import Client
+
+        self.address = address
+        self.client = Client(address, timeout=timeout, set_as_default=False)
+        if capacity is None:
+            info = self.client.scheduler_info()
+            capacity = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())
+        self.capacity = max(1, capacity)
+
+    def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
+        from distributed import Event
+
+        name = f"crackscope-cancel-{uuid.uuid4().hex}"
+        dfut = self.client.submit(_dask_task, params, accuracy, name, timeout_s, pure=False,
+                                  key=f"crackscope-point-{uuid.uuid4().hex}")
+        out: cf.Future = cf.Future()
+        out.set_running_or_notify_cancel()
+
+        def done(f) -> None:
+            try:
+                out.set_result(f.result())
+            except BaseException as exc:  # noqa: BLE001 - forwarded to the runner
+                try:
+                    out.set_exception(exc)
+                except cf.InvalidStateError:
+                    pass
+
+        dfut.add_done_callback(done)
+
+        def cancel() -> None:
+            try:
+                Event(name, client=self.client).set()
+            except Exception:
+                dfut.cancel()
+
+        return Task(out, cancel, lambda: None, lambda: None, {"key": dfut.key, "dask": dfut})
+
+    def close(self) -> None:
+        try:
+            self.client.close(timeout=5)
+        except Exception:
+            pass
+
+    def describe(self) -> dict:
+        return {"kind": self.name, "capacity": self.capacity, "address": self.address}
+
+
+def make_executor(dask_address: str | None = None, workers: int | None = None) -> Executor:
+    """Dask when an address is given, else the local pool."""
+    if dask_address:
+        return DaskExecutor(dask_address)
+    return LocalPoolExecutor(workers)

@@ -1,0 +1,189 @@
+"""SweepSpec: base parameters, one swept parameter (a list or a range), an accuracy preset.
+
+``SweepSpec.points()`` expands it into validated :class:`~crackscope.params.RunParams`.
+Every point is validated when the spec is, so a spec that parses is a spec that runs:
+errors name the field (``base``, ``values``, ``range``, ``range.num`` ...), never a
+half-built job.
+
+Each point has an identity key, the SHA-256 of (parameters, accuracy, code version):
+the store serves an identical point from its cache instead of recomputing it, and a
+job's id is the hash of its ordered point keys (so submitting the same sweep twice is
+idempotent).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo,
+                      create_model, field_validator, model_validator)
+
+from .. import __version__
+from ..accuracy import PRESETS
+from ..params import RunParams
+
+#: Parameters a sweep may vary (the RunParams fields).
+SWEEPABLE = tuple(RunParams.model_fields)
+SweepParam = Literal[SWEEPABLE]  # type: ignore[valid-type]
+AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
+
+#: Hard ceiling on points in one spec (the server's own limit, CRACKSCOPE_MAX_POINTS_PER_JOB,
+#: is usually lower).
+HARD_MAX_POINTS = 1000
+#: Largest magnitude accepted for any parameter (keeps ratios such as W/d finite).
+MAX_VALUE = 1e6
+
+Finite = Annotated[float, Field(allow_inf_nan=False, gt=0, le=MAX_VALUE)]
+
+
+def _base_fields() -> dict:
+    out = {}
+    for name, f in RunParams.model_fields.items():
+        out[name] = (float, Field(f.default, gt=0, le=MAX_VALUE, allow_inf_nan=False,
+                                  description=f.description))
+    return out
+
+
+#: RunParams' fields, finite and bounded, each optional with the paper's default.
+BaseParams = create_model("BaseParams", __config__=ConfigDict(extra="forbid", frozen=True),
+                          **_base_fields())
+
+
+class SpecError(ValueError):
+    """A spec that parsed but cannot run; ``loc`` names the field."""
+
+    def __init__(self, loc: tuple, msg: str, value=None):
+        super().__init__(msg)
+        self.loc, self.msg, self.value = loc, msg, value
+
+    def as_detail(self) -> dict:
+        return {"type": "value_error", "loc": ["body", *self.loc], "msg": self.msg,
+                "input": self.value}
+
+
+def make_params(values: dict) -> RunParams:
+    """RunParams from a dict; every failure (also overflow) becomes a one-line ValueError."""
+    try:
+        return RunParams(**values)
+    except ValidationError as exc:
+        msgs = []
+        for e in exc.errors():
+            where = ".".join(str(x) for x in e.get("loc", ()))
+            m = e["msg"].removeprefix("Value error, ")
+            msgs.append(f"{where}: {m}" if where else m)
+        raise ValueError("; ".join(msgs)) from None
+    except (ArithmeticError, ValueError, TypeError) as exc:
+        raise ValueError(f"invalid parameters: {exc}") from None
+
+
+class SweepRange(BaseModel):
+    """``num`` values from ``start`` to ``stop`` inclusive, linear or log spacing."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    start: Finite
+    stop: Finite
+    num: int = Field(ge=1, le=HARD_MAX_POINTS)
+    spacing: Literal["linear", "log"] = "linear"
+
+    def values(self) -> list[float]:
+        if self.num == 1:
+            return [float(self.start)]
+        if self.spacing == "log":
+            v = np.geomspace(self.start, self.stop, self.num)
+        else:
+            v = np.linspace(self.start, self.stop, self.num)
+        # 12 significant digits: 0.05 + 3 * step is 0.1 (not 0.10000000000000002), so the
+        # identity key of a point does not depend on how its value was produced.
+        return [float(f"{x:.12g}") for x in v]
+
+
+def parse_range(text: str, log: bool = False) -> SweepRange:
+    """``START:STOP:NUM`` (the CLI's form)."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"a range is START:STOP:NUM, got {text!r}")
+    try:
+        start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ValueError(f"a range is START:STOP:NUM with a whole NUM, got {text!r}") from None
+    try:
+        return SweepRange(start=start, stop=stop, num=num, spacing="log" if log else "linear")
+    except ValidationError as exc:
+        e = exc.errors()[0]
+        raise ValueError(f"{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+
+
+class SweepSpec(BaseModel):
+    """A V–G sweep: ``param`` takes each of ``values`` (or the ``range``) on top of ``base``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, json_schema_extra={
+        "examples": [{"base": {"L": 20, "W": 80, "a0": 20}, "param": "eps0",
+                      "range": {"start": 0.1, "stop": 0.3, "num": 5}, "accuracy": "preview"}]})
+
+    name: str | None = Field(None, max_length=200, description="free label, not part of the id")
+    base: BaseParams = Field(default_factory=BaseParams)  # type: ignore[valid-type]
+    param: SweepParam = Field("eps0", description="the swept parameter")  # type: ignore[valid-type]
+    values: list[Finite] | None = Field(None, min_length=1, max_length=HARD_MAX_POINTS)
+    range: SweepRange | None = None
+    accuracy: AccuracyName = "standard"  # type: ignore[valid-type]
+
+    @field_validator("base")
+    @classmethod
+    def _base_runs(cls, v):
+        make_params(v.model_dump())  # the base itself must be a valid run
+        return v
+
+    @model_validator(mode="after")
+    def _one_source(self) -> "SweepSpec":
+        if (self.values is None) == (self.range is None):
+            raise ValueError("give exactly one of 'values' or 'range'")
+        return self
+
+    # -- expansion ---------------------------------------------------------
+    def swept_values(self) -> list[float]:
+        return list(self.values) if self.values is not None else self.range.values()
+
+    def points(self) -> list[RunParams]:
+        """Every point as RunParams; a SpecError (naming the field) if one cannot run."""
+        field = "values" if self.values is not None else "range"
+        base = self.base.model_dump()
+        out = []
+        for i, v in enumerate(self.swept_values()):
+            try:
+                out.append(make_params({**base, self.param: v}))
+            except ValueError as exc:
+                loc = ("values", i) if field == "values" else ("range",)
+                raise SpecError(loc, f"{self.param}={v:g} (point {i}): {exc}", v) from None
+        return out
+
+    def check(self, max_points: int | None = None) -> list[RunParams]:
+        """points(), also enforcing a server's points-per-job limit."""
+        vals = self.swept_values()
+        if max_points is not None and len(vals) > max_points:
+            loc = ("values",) if self.values is not None else ("range", "num")
+            raise SpecError(loc, f"{len(vals)} points exceed this server's limit of "
+                                 f"{max_points} per job (CRACKSCOPE_MAX_POINTS_PER_JOB)",
+                            len(vals))
+        return self.points()
+
+
+def point_key(p: RunParams, accuracy: str, version: str = __version__) -> str:
+    """Identity of a point: SHA-256 of (parameters, accuracy, code version)."""
+    blob = json.dumps({"params": {k: float(v) for k, v in p.model_dump().items()},
+                       "accuracy": accuracy, "version": version},
+                      sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def job_id(keys: list[str]) -> str:
+    """A job's id: the hash of its ordered point keys (so resubmission is idempotent)."""
+    return hashlib.sha256("\n".join(keys).encode()).hexdigest()[:16]
+
+
+def is_finite_number(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
