@@ -123,7 +123,6 @@ def test_short_strip_L_over_d_10():
     assert r.stop_reason == "completed" and r.V > 0
 
 
-@pytest.mark.slow
 def test_tall_strip_L_over_d_800():
     """L/d = 800 with a reduced width W = 80 (65k beads)."""
     p = RunParams(L=800, W=80, a0=16, eps0=0.2)
