@@ -15,15 +15,45 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
+import signal
 import statistics
+import subprocess
+import sys
 import time
+import urllib.request
+from contextlib import contextmanager
 
 import numpy as np
 import websockets.asyncio.client as wsc
 
 from crackscope.api.schemas import FRAME_HEADER
-from crackscope.api.settings import Settings
-from crackscope.api.testing import running_server
+from crackscope.api.testing import free_port
+
+
+@contextmanager
+def server_process():
+    """``crackscope.api.server.serve`` in its own process (its own GIL), as deployed."""
+    port = free_port()
+    env = {**os.environ, "CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_FRAME_RATE": "30"}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", f"from crackscope.api.server import serve; serve('127.0.0.1', {port})"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        t0 = time.monotonic()
+        while True:
+            try:
+                urllib.request.urlopen(url + "/api/health", timeout=1).read()
+                break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() - t0 > 90:
+                    raise RuntimeError("server did not start")
+                time.sleep(0.2)
+        yield url
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(10)
 
 
 def header(data: bytes) -> dict:
@@ -78,7 +108,7 @@ def main() -> None:
     ap.add_argument("--height", type=int, default=400)
     ap.add_argument("--mode", default="window", choices=("window", "tip"))
     args = ap.parse_args()
-    with running_server(Settings(max_live=2, frame_rate=30)) as (url, _app):
+    with server_process() as url:
         r = asyncio.run(bench(url, args))
     d = r["delays_ms"]
     f = r["frame"]

@@ -125,7 +125,8 @@ def _sample_rows(n: int, m: int, height: int) -> np.ndarray:
     return np.array(sorted(rows), dtype=np.intp)
 
 
-def encode_frame(sim: Simulation, vp: S.Viewport, *, seq: int, flags: int = 0) -> bytes:
+def encode_frame(sim: Simulation, vp: S.Viewport, *, seq: int, flags: int = 0,
+                 quant: int = S.QUANT_UINT16) -> bytes:
     """The window's field, downsampled to at most the viewport (see schemas)."""
     s, p = sim.state, sim.p
     u = s.u
@@ -144,6 +145,11 @@ def encode_frame(sim: Simulation, vp: S.Viewport, *, seq: int, flags: int = 0) -
     gx, gy = len(cols), len(rows)
     th = 1.0 / (p.eps_c * p.d)
     ug = np.ascontiguousarray(u[c0:c1:sx][:, rows], dtype=np.float32)
+    if quant == S.QUANT_UINT16:
+        u_scale = max(float(np.max(ug)), s.eps0 * n * p.d, 1e-30) / 65535.0
+        ub = np.rint(np.clip(ug, 0.0, None) / u_scale).astype("<u2").tobytes()
+    else:
+        u_scale, ub = 0.0, ug.astype("<f4").tobytes()
 
     ur = u[c0:c1]
     # stretch bonds (c, j)-(c, j+1), j < n: intact where ws[c + 1, j] > 0
@@ -165,21 +171,25 @@ def encode_frame(sim: Simulation, vp: S.Viewport, *, seq: int, flags: int = 0) -
     header = S.FRAME_HEADER.pack(
         S.FRAME_MAGIC, seq & 0xFFFFFFFF, s.t, s.eps0, c0 + s.col_offset, sim.tip_count,
         s.col_offset, nc, gx, gy, sx, int(np.max(np.diff(rows))) if gy > 1 else 1,
-        n, m, flags, 0)
-    return b"".join((header, ug.astype("<f4").tobytes(), rows.astype("<u2").tobytes(),
-                     cs.tobytes(), ch.tobytes()))
+        n, m, flags, quant, u_scale)
+    return b"".join((header, ub, rows.astype("<u2").tobytes(), cs.tobytes(), ch.tobytes()))
 
 
 def decode_frame(data: bytes) -> dict:
     """The inverse of ``encode_frame`` (for tests and the benchmark)."""
     h = S.FRAME_HEADER.unpack_from(data)
     keys = ("magic", "seq", "t", "eps0", "x0", "tip", "win0", "win_nc", "gx", "gy",
-            "sx", "sy", "n", "m", "flags", "quant")
+            "sx", "sy", "n", "m", "flags", "quant", "u_scale")
     out = dict(zip(keys, h))
     gx, gy = out["gx"], out["gy"]
     o = S.FRAME_HEADER_SIZE
-    out["u"] = np.frombuffer(data, "<f4", gx * gy, o).reshape(gx, gy)
-    o += 4 * gx * gy
+    if out["quant"] == S.QUANT_UINT16:
+        out["u"] = (np.frombuffer(data, "<u2", gx * gy, o).astype(np.float64)
+                    * out["u_scale"]).reshape(gx, gy)
+        o += 2 * gx * gy
+    else:
+        out["u"] = np.frombuffer(data, "<f4", gx * gy, o).reshape(gx, gy)
+        o += 4 * gx * gy
     out["rows"] = np.frombuffer(data, "<u2", gy, o)
     o += 2 * gy
     out["stretch"] = np.frombuffer(data, np.uint8, gx * gy, o).reshape(gx, gy)

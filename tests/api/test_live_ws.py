@@ -229,3 +229,25 @@ def test_frontend_scenes_match_the_server_presets():
         assert m, name
         values = dict(re.findall(r"(\w+): ([\d.]+)", m.group(1)))
         assert {k: float(v) for k, v in values.items()} == sc["params"], name
+
+
+@pytest.mark.parametrize("quant", [0, 1])
+def test_frame_round_trip_matches_the_lattice(quant):
+    import numpy as np
+
+    from crackscope.api.schemas import Viewport
+    from crackscope.live import encode_frame
+    from crackscope.params import RunParams
+    from crackscope.stepper import Simulation, Window
+
+    p = RunParams(**SMALL)
+    sim = Simulation(p, window=Window(2.0, 1.0))
+    sim.advance(max_steps=3000)
+    f = decode_frame(encode_frame(sim, Viewport(width=1000, height=1000, mode="window"),
+                                  seq=7, quant=quant))
+    u = sim.state.u
+    assert (f["gx"], f["gy"], f["sx"], f["seq"]) == (u.shape[0], u.shape[1], 1, 7)
+    tol = 1e-5 if quant == 0 else f["u_scale"]
+    assert np.max(np.abs(f["u"] - u)) <= tol
+    broken = sim.state.ws[1:-1, p.crack_row] == 0
+    assert np.array_equal(f["stretch"][:, p.crack_row] == 255, broken)

@@ -6,8 +6,11 @@ binary frames (see ``FRAME_HEADER``).
 
 Binary frame layout (little endian)::
 
-    header   FRAME_HEADER (struct format below, FRAME_HEADER_SIZE = 52 bytes)
-    u        float32[gx*gy]  displacement u at (column x0 + c*sx, rows[r]), column-major
+    header   FRAME_HEADER (struct format below, FRAME_HEADER_SIZE = 56 bytes)
+    u        displacement u at (column x0 + c*sx, rows[r]), column-major:
+             quant 0: float32[gx*gy];  quant 1: uint16[gx*gy], u = code * u_scale
+             (u lies in [0, eps0*n*d] between the grips, so 16 bits resolve
+             eps0*L/65535, far below eps_c*d)
     rows     uint16[gy]      lattice rows sampled (always includes m and m+1)
     stretch  uint8[gx*gy]    max stretch-bond strain of the cell (rows[r]..rows[r+1]),
                              0..250 = 0..1 of eps_c, 255 = a broken bond in the cell
@@ -27,8 +30,9 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
 PROTOCOL_VERSION = 1
 FRAME_MAGIC = b"CSF1"
-#: magic, seq, t, eps0, x0, tip, win0, win_nc, gx, gy, sx, sy, n, m, flags, quant
-FRAME_HEADER = struct.Struct("<4sIdfiiiiHHHHHHHH")
+#: magic, seq, t, eps0, x0, tip, win0, win_nc, gx, gy, sx, sy, n, m, flags, quant, u_scale
+FRAME_HEADER = struct.Struct("<4sIdfiiiiHHHHHHHHf")
+QUANT_FLOAT32, QUANT_UINT16 = 0, 1
 FRAME_HEADER_SIZE = FRAME_HEADER.size
 FLAG_PAUSED, FLAG_ARRESTED, FLAG_RESET = 1, 2, 4
 STRAIN_SCALE = 250  # code of a bond exactly at threshold
