@@ -43,8 +43,11 @@ Energy (``ENERGY``).  With ``delta = u' - u`` one step satisfies exactly
 
 (``U(delta)`` is the elastic energy of the increment, ``K`` the kinetic
 energy), because ``eta delta/h + m (v' - v)/h = -grad U(u)`` and ``U`` is
-quadratic.  The bracket is the step's dissipation; it is >= 0 whenever the step
-is stable (``U(delta) <= 4k |delta|^2 <= eta/h |delta|^2``).  ``est`` collects
+quadratic.  The bracket is the step's dissipation.  Overdamped it is >= 0
+whenever the step is stable (``U(delta) <= 4k |delta|^2 <= eta/h |delta|^2``);
+with inertia and ``h > eta/(4k)`` (heavy beads) ``U + K`` is not monotone step
+by step (like symplectic Euler the scheme keeps a slightly different energy),
+so a step's bracket can be slightly negative while the sum stays exact.  ``est`` collects
 the cumulative dissipation D and the elastic energy B of the broken bonds at
 their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 """
