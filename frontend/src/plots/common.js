@@ -3,11 +3,11 @@ export const Plotly = () => window.Plotly;
 
 export function baseLayout(extra = {}) {
   return {
-    margin: { l: 58, r: 12, t: 30, b: 46 },
+    margin: { l: 58, r: 12, t: 30, b: 40 },
     font: { family: 'system-ui, sans-serif', size: 14, color: '#1b1f24' },
     paper_bgcolor: '#ffffff', plot_bgcolor: '#ffffff',
     showlegend: true,
-    legend: { orientation: 'h', y: -0.28, x: 0, font: { size: 12 } },
+    legend: { orientation: 'h', y: -0.34, x: 0, font: { size: 12 } },
     ...extra,
   };
 }
