@@ -1,0 +1,142 @@
+"""/api/jobs through the real app (create_app, its lifespan, a real SQLite file, the
+real local process pool): submit, watch, results, CSV, paging, 422, 429, cancel."""
+
+from __future__ import annotations
+
+import sqlite3
+import time
+
+import pytest
+from fastapi.testclient import TestClient
+
+from crackscope.api.app import create_app
+
+from sweephelpers import instant_spec, tiny_spec, wait_job
+
+pytestmark = pytest.mark.timeout(120)
+
+#: a point that runs far longer than the test waits (full strip, smallest step)
+LONG = {"base": {"L": 40, "W": 1200, "a0": 40}, "param": "eps0", "values": [0.15],
+        "accuracy": "precise"}
+
+
+def count_jobs(db) -> int:
+    con = sqlite3.connect(db)
+    try:
+        return con.execute("SELECT COUNT(*) FROM jobs").fetchone()[0]
+    finally:
+        con.close()
+
+
+@pytest.fixture
+def client(job_env):
+    with TestClient(create_app(job_env)) as c:
+        c.db = job_env.db_path
+        yield c
+
+
+def test_submit_watch_results_csv(client):
+    r = client.post("/api/jobs", json={**tiny_spec([0.2, 0.5]), "name": "two"})
+    assert r.status_code == 201, r.text
+    job = r.json()
+    assert job["status"] in ("queued", "running") and job["progress"]["total"] == 2
+    assert r.headers["location"] == f"/api/jobs/{job['id']}"
+    done = wait_job(client, job["id"])
+    assert done["status"] == "done" and done["name"] == "two"
+    assert done["progress"] == {"total": 2, "done": 2, "failed": 0, "running": 0,
+                                "fraction": 1.0}
+    for p in done["points"]:
+        res = p["result"]
+        assert set(res) >= {"V", "V_err", "G_over_G0", "V_over_V0", "stop_reason", "wall_s"}
+    assert done["points"][0]["result"]["stop_reason"] == "steady"
+    assert done["points"][1]["result"]["V"] == "inf"  # strict JSON for an instant crack
+    csv = client.get(f"/api/jobs/{job['id']}/results.csv")
+    assert csv.status_code == 200 and csv.headers["content-type"].startswith("text/csv")
+    lines = csv.text.splitlines()
+    assert len(lines) == 3 and lines[1].split(",")[2] == "0.2"
+    # the same sweep again: the same job, 200, nothing recomputed
+    again = client.post("/api/jobs", json=tiny_spec([0.2, 0.5]))
+    assert again.status_code == 200 and again.json()["id"] == job["id"]
+    assert count_jobs(client.db) == 1
+
+
+def test_paging(client):
+    ids = []
+    for v in (0.36, 0.37, 0.38):
+        r = client.post("/api/jobs", json=instant_spec([v]))
+        assert r.status_code == 201
+        ids.append(r.json()["id"])
+    page = client.get("/api/jobs", params={"limit": 2}).json()
+    assert page["total"] == 3 and [j["id"] for j in page["items"]] == ids[::-1][:2]
+    rest = client.get("/api/jobs", params={"limit": 2, "offset": 2}).json()
+    assert [j["id"] for j in rest["items"]] == ids[:1]
+    for i in ids:
+        wait_job(client, i)
+    done = client.get("/api/jobs", params={"status": "done"}).json()
+    assert done["total"] == 3
+    assert client.get("/api/jobs", params={"limit": 0}).status_code == 422
+    assert client.get("/api/jobs", params={"status": "nope"}).status_code == 422
+
+
+@pytest.mark.parametrize("body, loc", [
+    ({**tiny_spec(), "base": {"L": 20.5, "W": 80, "a0": 20}}, ["body", "base"]),
+    ({**tiny_spec(), "base": {"L": -1}}, ["body", "base", "L"]),
+    (tiny_spec([0.2, -0.1]), ["body", "values", 1]),
+    ({**tiny_spec(), "param": "mass"}, ["body", "param"]),
+    ({**tiny_spec(), "accuracy": "fast"}, ["body", "accuracy"]),
+    ({**tiny_spec(), "param": "a0", "values": [20, 20.5]}, ["body", "values", 1]),
+    ({"base": {"L": 20, "W": 80, "a0": 20}, "range": {"start": 0.1, "stop": 0.3, "num": 0}},
+     ["body", "range", "num"]),
+    ({"base": {"L": 20, "W": 80, "a0": 20}, "range": {"start": 0.1, "stop": 0.3, "num": 9}},
+     ["body", "range", "num"]),  # over CRACKSCOPE_MAX_POINTS_PER_JOB=8
+    ({"base": {"L": 2000, "W": 16000, "a0": 400}, "values": [0.2]}, ["body", "base"]),
+])
+def test_bad_spec_is_422_naming_the_field(monkeypatch, job_env, body, loc):
+    monkeypatch.setenv("CRACKSCOPE_MAX_POINTS_PER_JOB", "8")
+    with TestClient(create_app(job_env)) as c:
+        r = c.post("/api/jobs", json=body)
+        assert r.status_code == 422, r.text
+        locs = [d["loc"] for d in r.json()["detail"]]
+        assert any(l[:len(loc)] == loc for l in locs), locs
+        assert count_jobs(job_env.db_path) == 0  # nothing written
+
+
+def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env):
+    monkeypatch.setenv("CRACKSCOPE_MAX_QUEUED_JOBS", "1")
+    with TestClient(create_app(job_env)) as c:
+        r = c.post("/api/jobs", json=LONG)
+        assert r.status_code == 201
+        jid = r.json()["id"]
+        full = c.post("/api/jobs", json=instant_spec())
+        assert full.status_code == 429 and "CRACKSCOPE_MAX_QUEUED_JOBS" in full.json()["detail"]
+        assert full.headers.get("retry-after")
+        assert count_jobs(job_env.db_path) == 1
+        # the same job again is not a new job: never refused
+        assert c.post("/api/jobs", json=LONG).status_code == 200
+
+        running = wait_job(c, jid, timeout=60, until=lambda j: j["progress"]["running"] == 1)
+        assert running["status"] == "running"
+        time.sleep(1.0)  # well inside the point
+        t0 = time.monotonic()
+        d = c.delete(f"/api/jobs/{jid}")
+        assert d.status_code == 200 and d.json()["status"] == "cancelled"
+        stopped = wait_job(c, jid, timeout=10, until=lambda j: j["progress"]["running"] == 0)
+        latency = time.monotonic() - t0
+        assert latency < 5.0, latency
+        assert stopped["status"] == "cancelled"
+        assert stopped["points"][0]["status"] == "pending" and "result" not in stopped["points"][0]
+        time.sleep(0.5)
+        assert c.get(f"/api/jobs/{jid}").json()["status"] == "cancelled"
+        assert c.delete(f"/api/jobs/{jid}").status_code == 200  # cancelling again: no-op
+        # the queue has room again
+        ok = c.post("/api/jobs", json=instant_spec())
+        assert ok.status_code == 201
+        assert wait_job(c, ok.json()["id"])["status"] == "done"
+        assert c.delete(f"/api/jobs/{ok.json()['id']}").status_code == 409
+        print(f"cancel latency {latency:.2f} s")
+
+
+def test_unknown_job(client):
+    assert client.get("/api/jobs/nope").status_code == 404
+    assert client.delete("/api/jobs/nope").status_code == 404
+    assert client.get("/api/jobs/nope/results.csv").status_code == 404

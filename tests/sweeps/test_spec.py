@@ -1,0 +1,118 @@
+"""SweepSpec: expansion, spacing, identity keys, and errors that name the field."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from pydantic import ValidationError
+
+from crackscope import __version__
+from crackscope.sweeps.spec import (SpecError, SweepRange, SweepSpec, job_id, parse_range,
+                                    point_key)
+
+from sweephelpers import TINY
+
+
+def test_range_linear_and_log():
+    r = SweepRange(start=0.05, stop=0.34, num=12)
+    v = r.values()
+    assert len(v) == 12 and v[0] == 0.05 and v[-1] == 0.34
+    assert all(b > a for a, b in zip(v, v[1:]))
+    lg = SweepRange(start=0.01, stop=1.0, num=3, spacing="log").values()
+    assert lg == [0.01, 0.1, 1.0]
+    assert SweepRange(start=0.2, stop=0.3, num=1).values() == [0.2]
+
+
+def test_range_values_are_clean_decimals():
+    # 0.1 from a range is the same point (same key) as 0.1 typed in a list
+    v = SweepRange(start=0.05, stop=0.2, num=4).values()
+    assert v == [0.05, 0.1, 0.15, 0.2]
+    a = SweepSpec(base=TINY, range={"start": 0.05, "stop": 0.2, "num": 4})
+    b = SweepSpec(base=TINY, values=[0.05, 0.1, 0.15, 0.2])
+    ka = [point_key(p, a.accuracy) for p in a.points()]
+    kb = [point_key(p, b.accuracy) for p in b.points()]
+    assert ka == kb and job_id(ka) == job_id(kb)
+
+
+def test_points_carry_base_and_swept_value():
+    s = SweepSpec(base={**TINY, "E": 50}, param="eta", values=[40, 80], accuracy="preview")
+    pts = s.points()
+    assert [p.eta for p in pts] == [40, 80]
+    assert all(p.E == 50 and p.L == 20 for p in pts)
+
+
+def test_key_depends_on_params_accuracy_and_version():
+    p = SweepSpec(base=TINY, values=[0.2]).points()[0]
+    k = point_key(p, "preview")
+    assert k == point_key(p, "preview", __version__)
+    assert k != point_key(p, "standard")
+    assert k != point_key(p, "preview", __version__ + "+1")
+    assert k != point_key(p.with_(eps0=0.21), "preview")
+    assert len(k) == 64
+
+
+@pytest.mark.parametrize("body, field", [
+    ({"values": [0.1], "range": {"start": 0.1, "stop": 0.2, "num": 2}}, None),
+    ({}, None),
+    ({"values": []}, "values"),
+    ({"values": [0.1, -1]}, "values"),
+    ({"values": [float("nan")]}, "values"),
+    ({"values": [0.1], "param": "nope"}, "param"),
+    ({"values": [0.1], "accuracy": "fast"}, "accuracy"),
+    ({"range": {"start": 0.1, "stop": 0.2, "num": 0}}, "range"),
+    ({"range": {"start": 0.1, "stop": 0.2, "num": 2, "spacing": "cubic"}}, "range"),
+    ({"values": [0.1], "base": {"L": 20.5}}, "base"),
+    ({"values": [0.1], "base": {"a0": 2000}}, "base"),
+    ({"values": [0.1], "base": {"W": 1e300}}, "base"),
+    ({"values": [0.1], "base": {"bogus": 1}}, "base"),
+    ({"values": [0.1], "extra": 1}, "extra"),
+])
+def test_bad_specs_name_the_field(body, field):
+    with pytest.raises(ValidationError) as ei:
+        SweepSpec(**body)
+    locs = [e["loc"] for e in ei.value.errors()]
+    if field is not None:
+        assert any(loc and loc[0] == field for loc in locs), locs
+
+
+def test_points_that_cannot_run_name_the_value():
+    s = SweepSpec(base=TINY, param="a0", values=[10, 10.5])
+    with pytest.raises(SpecError) as ei:
+        s.points()
+    assert ei.value.loc == ("values", 1)
+    assert "a0/d must be a whole number" in ei.value.msg
+    r = SweepSpec(base=TINY, param="W", range={"start": 10, "stop": 100, "num": 3})
+    with pytest.raises(SpecError) as ei:
+        r.points()  # W=10 < a0=20
+    assert ei.value.loc == ("range",)
+
+
+def test_limit_on_points_per_job():
+    s = SweepSpec(base=TINY, range={"start": 0.1, "stop": 0.3, "num": 30})
+    assert len(s.check(30)) == 30
+    with pytest.raises(SpecError) as ei:
+        s.check(29)
+    assert ei.value.loc == ("range", "num")
+
+
+def test_lattice_size_limit(monkeypatch):
+    monkeypatch.setenv("CRACKSCOPE_MAX_BEADS", "1000")
+    with pytest.raises(ValidationError) as ei:
+        SweepSpec(base={"L": 100, "W": 400, "a0": 100}, values=[0.2])
+    assert "exceeds the limit" in str(ei.value)
+
+
+def test_parse_range():
+    r = parse_range("0.05:0.34:12")
+    assert (r.start, r.stop, r.num, r.spacing) == (0.05, 0.34, 12, "linear")
+    assert parse_range("0.01:1:3", log=True).spacing == "log"
+    for bad in ("0.1:0.2", "a:b:c", "0.1:0.2:2.5", "0.1:0.2:0"):
+        with pytest.raises(ValueError):
+            parse_range(bad)
+
+
+def test_json_schema_is_finite():
+    sch = SweepSpec.model_json_schema()
+    assert "range" in sch["properties"] and "base" in sch["properties"]
+    assert math.isfinite(sch["$defs"]["BaseParams"]["properties"]["L"]["maximum"])
