@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from crackscope import kernels as K
+from crackscope.accuracy import PRESETS
 from crackscope.lattice import elastic_energy
 from crackscope.observers.tip import tip_history
 from crackscope.params import RunParams
@@ -37,8 +38,11 @@ def test_energy_never_increases_without_breaking():
     assert e[-1] < 0.97 * e[0]  # the crack faces relaxed: energy really went somewhere
 
 
+FULL = PRESETS["standard"].with_(window=None, steady_tol=None)  # the strip, edge to edge
+
+
 def scaled_speed(p, **kw):
-    r = run_point(p, "standard", full_strip=True, dt_frac=0.5, **kw)
+    r = run_point(p, FULL, dt_frac=0.5, **kw)
     assert r.stop_reason == "completed"
     return r.V * p.eta / (p.k * p.d)
 
@@ -83,7 +87,7 @@ def test_non_finite_state_stops_the_run(small):
 
 
 def test_full_strip_run_completes_and_counts_breaks(small):
-    r = run_point(small, "standard", full_strip=True)
+    r = run_point(small, FULL)
     assert r.stop_reason == "completed"
     assert r.x_final == small.W + small.d
     assert r.breaks_stretch >= small.columns - small.crack_cols
@@ -92,7 +96,7 @@ def test_full_strip_run_completes_and_counts_breaks(small):
 
 def test_crack_layer_only_breaks_nothing_else():
     p = RunParams(L=20, W=120, a0=30, eps0=0.33)
-    r = run_point(p, "standard", full_strip=True, effects=Effects(all_bonds=False))
+    r = run_point(p, FULL, effects=Effects(all_bonds=False))
     assert r.stop_reason == "completed"
     assert r.breaks_stretch == p.columns - p.crack_cols and r.breaks_shear == 0
 

@@ -119,9 +119,28 @@ def shift_window(s: LatticeState, shift: int, new_thresholds=None) -> None:
 
 
 def set_grip_strain(s: LatticeState, eps0: float) -> None:
-    """Move the upper grip to strain eps0 (the lower grip stays at u = 0)."""
+    """Jump the upper grip to strain eps0 (the lower grip stays at u = 0).
+
+    Only the grip row moves: the bonds next to it take the whole jump at once.
+    For a change of the applied strain that the lattice should follow, use
+    ``rescale_strain``."""
     s.eps0 = float(eps0)
     s.buf[:, 1:-1, s.n] = eps0 * s.d * s.n
+
+
+def rescale_strain(s: LatticeState, eps0: float) -> None:
+    """Take a running lattice to applied strain eps0 by scaling its whole field.
+
+    The dynamics are linear in u, so r*u(t) (r = eps0/old) solves them for grips
+    at r*old with the same broken bonds: every bond's strain scales by r, and a
+    bond pushed over threshold breaks in the next step, so the crack speeds up
+    or slows down from there.  (Moving the grip rows alone would strain the
+    bonds next to the grips by the whole jump and tear the lattice off them.)"""
+    r = eps0 / s.eps0
+    s.buf[:, 1:-1, :] *= r
+    if s.vbuf.shape[1] > 1:
+        s.vbuf[:, 1:-1, :] *= r
+    set_grip_strain(s, eps0)  # exact grip rows, and the strain of appended columns
 
 
 def opening(s: LatticeState, m: int) -> np.ndarray:

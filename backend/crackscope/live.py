@@ -30,6 +30,7 @@ import numpy as np
 
 from . import kernels as K
 from .accuracy import PRESETS, Accuracy
+from .lattice import rescale_strain
 from .api import schemas as S
 from .observers.tip import NO_FIT, SpeedFit, fit_speed
 from .params import RunParams
@@ -98,24 +99,6 @@ def take_events(sim: Simulation) -> np.ndarray:
     ev = sim.events()
     sim._events.clear()  # the Simulation keeps every event; a live session must not
     return ev
-
-
-def rescale_to_strain(sim: Simulation, old: float, new: float) -> None:
-    """Move the grips of a running lattice from strain ``old`` to ``new``.
-
-    The dynamics are linear in u, so r*u(t) (r = new/old) solves them for grips
-    at r*old with the same broken bonds: scaling the whole field takes the run
-    to the new strain with every bond's strain scaled by r (a bond pushed over
-    threshold breaks in the next step, so the crack speeds up or slows down
-    from there).  Moving only the grip rows (``Simulation.set_eps0``) would
-    strain the bonds next to the grips by (new - old)*L at once and tear the
-    lattice off its grips."""
-    s = sim.state
-    r = new / old
-    s.buf[:, 1:-1, :] *= r
-    if s.vbuf.shape[1] > 1:
-        s.vbuf[:, 1:-1, :] *= r
-    sim.set_eps0(new)  # exact grip rows and the strain of columns the window appends
 
 
 # -- frames -------------------------------------------------------------------
@@ -458,9 +441,8 @@ class LiveSession:
     def _set_eps0(self, eps0: float) -> None:
         self._check_eps0(self.p, eps0)
         self._end_segment()
-        old = self.p.eps0
         self.p = self.p.with_(eps0=eps0)
-        rescale_to_strain(self.sim, old, eps0)
+        rescale_strain(self.sim.state, eps0)
         self.sim.p = self.p
         if self.state == "arrested":
             self.state = "running"

@@ -24,6 +24,8 @@ STOP_REASONS = ("completed", "steady", "arrested", "instant", "non_finite", "lim
 #: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
 #: without a break: about ten times the slowest mode's time constant.
 ARREST_RELAXATION_TIMES = 1.0
+#: Work between two looks from Python (~10 ms of compiled stepping).
+CHUNK_BEAD_UPDATES = 2e7
 #: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
 BLOCK_L = 0.125
 
@@ -99,26 +101,30 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
                      window=acc.window)
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
-    chunk = max(64, int(2e8 / sim.state.buf[0].size))
+    chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
+    next_fit_tip = p.crack_cols + 8 * _block(p) / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     fit: SpeedFit = NO_FIT
     reason, message = "limit", ""
     t_last = 0.0
+    end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
+    look_every = max(1, int(0.5 * _block(p) / p.d))  # sites between two looks
     while True:
-        code = sim.advance(max_steps=chunk, tip_stop=max_tip)
+        code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
         if len(ev):
             t_last = float(ev[-1, K.EV_T])
         if code == K.STOP_NONFINITE:
             reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
             break
-        if sim.completed or code == K.STOP_TIP:
+        if sim.completed or sim.tip_count >= end_tip:
             reason = "completed" if sim.completed else "limit"
             break
         if sim.t - t_last > arrest_after:
             reason = "arrested"
             break
-        if acc.steady_tol is not None and len(ev) > 8:
+        if acc.steady_tol is not None and sim.tip_count >= next_fit_tip:
+            next_fit_tip = sim.tip_count + 0.5 * _block(p) / p.d
             t, x = tip_history(ev, p.crack_cols, p.d)
             fit = fit_speed(t, x, block=_block(p), x_max=x_max)
             if _is_steady(fit, acc.steady_tol):
