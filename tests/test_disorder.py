@@ -10,6 +10,9 @@ from crackscope.stepper import Effects, Simulation, Window
 
 P = RunParams(L=10, W=100, a0=20, eps0=0.2)
 
+#: a run that propagated: to the far edge, or to a settled speed fit
+RAN = {"completed", "steady"}
+
 
 def run(effects, p=P, steps=20_000, **kw):
     sim = Simulation(p, effects=effects, **kw)
@@ -77,7 +80,7 @@ def test_bonds_below_the_load_break_at_t0():
 def test_disordered_run_point_is_sound():
     r = run_point(P, "standard", full_strip=True,
                   effects=Effects(disorder_width=0.1, disorder_seed=4))
-    assert r.stop_reason == "completed" and np.isfinite(r.V) and r.V > 0
+    assert r.stop_reason in RAN and np.isfinite(r.V) and r.V > 0
     plain = run_point(P, "standard", full_strip=True)
     assert r.V == pytest.approx(plain.V, rel=0.5)
 

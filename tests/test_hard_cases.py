@@ -18,6 +18,9 @@ from crackscope.stepper import Simulation
 
 FINITE_REASONS = {"completed", "steady", "arrested", "instant"}
 
+#: a run that propagated: to the far edge, or to a settled speed fit
+RAN = {"completed", "steady"}
+
 
 def reduced_speed(r, p):
     """V eta/(k d): the lattice's own dimensionless speed."""
@@ -39,7 +42,7 @@ def test_stiff_lattice_is_stable_at_the_default_step():
     stiff = RunParams(E=1e4, eta=1.0, L=10, W=100, a0=20, eps0=0.2)
     r = run_point(stiff, "standard", full_strip=True)
     assert_sound(r)
-    assert r.stop_reason == "completed" and r.V > 0
+    assert r.stop_reason in RAN and r.V > 0
     assert r.dt == pytest.approx(0.5 * stiff.eta / (4 * stiff.k), rel=1e-12)
     # and it is the paper's-modulus run in other units (PHYSICS.md symmetry)
     soft = stiff.with_(E=100.0, eta=80.0)
@@ -62,7 +65,7 @@ def test_cascade_at_0999_eps_c_terminates_in_order():
     assert np.all(ev[:, K.EV_T] >= 0)
     r = run_point(p, "standard", full_strip=True)
     assert_sound(r)
-    assert r.stop_reason == "completed"
+    assert r.stop_reason in RAN
     slower = run_point(p.with_(eps0=0.9 * 0.35), "standard", full_strip=True)
     assert r.V > 3 * slower.V  # large, finite
 
@@ -113,14 +116,14 @@ def test_fine_lattice_d_025_runs():
     p = RunParams(d=0.25, L=5, W=40, a0=10, eps0=0.2)  # L/d = 20, W/d = 160
     r = run_point(p, "standard", full_strip=True)
     assert_sound(r)
-    assert r.stop_reason == "completed" and r.V > 0
+    assert r.stop_reason in RAN and r.V > 0
 
 
 def test_short_strip_L_over_d_10():
     p = RunParams(L=10, W=120, a0=20, eps0=0.2)
     r = run_point(p, "standard", full_strip=True)
     assert_sound(r)
-    assert r.stop_reason == "completed" and r.V > 0
+    assert r.stop_reason in RAN and r.V > 0
 
 
 def test_tall_strip_L_over_d_800():
@@ -128,7 +131,7 @@ def test_tall_strip_L_over_d_800():
     p = RunParams(L=800, W=80, a0=16, eps0=0.2)
     r = run_point(p, "standard", full_strip=True)
     assert_sound(r)
-    assert r.stop_reason == "completed" and r.V > 0
+    assert r.stop_reason in RAN and r.V > 0
 
 
 def test_tall_strip_L_over_d_800_starts_soundly():

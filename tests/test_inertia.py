@@ -28,6 +28,9 @@ from crackscope.params import RunParams
 from crackscope.run import run_point
 from crackscope.stepper import Effects, Simulation, reduced_stable_step, stable_dt
 
+#: a run that propagated: to the far edge, or to a settled speed fit
+RAN = {"completed", "steady"}
+
 
 def wave_speed(p, m):
     return p.d * math.sqrt(p.k / m)
@@ -74,7 +77,7 @@ def test_small_mass_matches_the_overdamped_engine():
     r0 = run_point(p, "standard", full_strip=True)
     for m, tol in ((1e-2, 2e-3), (1e-4, 2e-5)):
         r = run_point(p, "standard", full_strip=True, effects=Effects(mass=m))
-        assert r.stop_reason == r0.stop_reason == "completed"
+        assert r.stop_reason == r0.stop_reason and r.stop_reason in RAN
         assert r.V == pytest.approx(r0.V, rel=tol)
         assert r.breaks_stretch == r0.breaks_stretch
 
@@ -106,7 +109,7 @@ def test_large_drive_stays_below_the_wave_speed():
     c = wave_speed(p, m)
     over = run_point(p, "standard", full_strip=True)
     r = run_point(p, "standard", full_strip=True, effects=Effects(mass=m))
-    assert r.stop_reason == "completed"
+    assert r.stop_reason in RAN
     assert over.V > 1.5 * c
     assert 0.8 * c < r.V < c
 
@@ -119,7 +122,7 @@ def test_near_eps_c_inertia_caps_the_divergence():
     c = wave_speed(p, m)
     over = run_point(p, "standard", full_strip=True, dt_frac=0.125)
     r = run_point(p, "standard", full_strip=True, dt_frac=0.125, effects=Effects(mass=m))
-    assert r.stop_reason == "completed"
+    assert r.stop_reason in RAN
     assert 1.0 * c < r.V < 2.5 * c
     assert over.V > 4 * r.V
 

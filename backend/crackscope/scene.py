@@ -159,15 +159,16 @@ class Scene(BaseModel):
     @classmethod
     def from_file(cls, path: str | Path) -> "Scene":
         path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix not in (".json", ".yaml", ".yml"):
+            raise ValueError(f"a scene file is .json, .yaml or .yml, got {path.name}")
         text = path.read_text()
-        if path.suffix.lower() in (".yaml", ".yml"):
+        if suffix == ".json":
+            data = json.loads(text)
+        else:
             import yaml
 
             data = yaml.safe_load(text)
-        elif path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            raise ValueError(f"a scene file is .json, .yaml or .yml, got {path.name}")
         if not isinstance(data, dict):
             raise ValueError(f"{path.name}: a scene is a mapping")
         return cls.model_validate(data)
