@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import importlib
 import logging
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -13,7 +12,7 @@ from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
-from .routes import health, live
+from .routes import health, jobs, live
 from .settings import Settings, get_settings
 
 log = logging.getLogger("crackscope.api")
@@ -26,27 +25,6 @@ def plotly_js_path() -> Path:
     return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
 
 
-def _jobs_module():
-    """The jobs router's module if it has landed, else None (other errors propagate)."""
-    name = f"{__package__}.routes.jobs"
-    try:
-        return importlib.import_module(name)
-    except ModuleNotFoundError as exc:
-        if exc.name != name:
-            raise
-        return None
-
-
-def _make_job_service(mod, settings: Settings):
-    cls = mod.JobService
-    for attempt in (lambda: cls(settings), lambda: cls(settings=settings), lambda: cls()):
-        try:
-            return attempt()
-        except TypeError:
-            continue
-    return cls(settings)
-
-
 @asynccontextmanager
 async def lifespan(app: FastAPI):
     settings: Settings = app.state.settings
@@ -54,19 +32,15 @@ async def lifespan(app: FastAPI):
         from ..live import warm_up
 
         await asyncio.to_thread(warm_up)  # compile or load the cached kernels once
-    jobs = app.state.jobs_module
-    service = None
-    if jobs is not None:
-        service = _make_job_service(jobs, settings)
-        app.state.jobs = service
-        await service.start()
+    service = jobs.JobService(settings)
+    app.state.jobs = service
+    await service.start()
     try:
         yield
     finally:
         for s in list(app.state.live.sessions):
             s.close()
-        if service is not None:
-            await service.stop()
+        await service.stop()
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -83,10 +57,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(health.router)
     app.include_router(live.router)
-    jobs = _jobs_module()
-    app.state.jobs_module = jobs
-    if jobs is not None:
-        app.include_router(jobs.router)
+    app.include_router(jobs.router)
 
     plotly_js = plotly_js_path()
 
