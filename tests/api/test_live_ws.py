@@ -195,6 +195,11 @@ def test_client_that_stops_reading_does_not_grow_server_memory():
                     "viewport": {"width": 2000, "height": 200, "mode": "window"}}))
                 await asyncio.sleep(1.5)  # now read nothing at all
                 session = next(iter(app.state.live.sessions))
+                # wait until the kernel's socket buffers are full and sending stalls
+                sent, deadline = -1, time.monotonic() + 20
+                while session.frames_sent != sent and time.monotonic() < deadline:
+                    sent = session.frames_sent
+                    await asyncio.sleep(1.0)
                 rss0, t0, sent0 = _rss_mb(), session.sim.t, session.frames_sent
                 samples = []
                 for _ in range(8):
