@@ -62,9 +62,8 @@ def test_key_depends_on_params_accuracy_and_version():
     ({"values": [0.1], "accuracy": "fast"}, "accuracy"),
     ({"range": {"start": 0.1, "stop": 0.2, "num": 0}}, "range"),
     ({"range": {"start": 0.1, "stop": 0.2, "num": 2, "spacing": "cubic"}}, "range"),
-    ({"values": [0.1], "base": {"L": 20.5}}, "base"),
-    ({"values": [0.1], "base": {"a0": 2000}}, "base"),
     ({"values": [0.1], "base": {"W": 1e300}}, "base"),
+    ({"values": [0.1], "base": {"L": 0}}, "base"),
     ({"values": [0.1], "base": {"bogus": 1}}, "base"),
     ({"values": [0.1], "extra": 1}, "extra"),
 ])
@@ -74,6 +73,26 @@ def test_bad_specs_name_the_field(body, field):
     locs = [e["loc"] for e in ei.value.errors()]
     if field is not None:
         assert any(loc and loc[0] == field for loc in locs), locs
+
+
+@pytest.mark.parametrize("body, loc", [
+    ({"values": [0.1], "base": {"L": 20.5}}, ("base",)),
+    ({"values": [0.1], "base": {"a0": 2000}}, ("base",)),
+    ({"values": [0.1, 0.2], "base": {"L": 20, "W": 80, "a0": 20.5}}, ("base",)),
+    ({"values": [1, 0.3], "base": {"L": 20, "W": 80, "a0": 20}, "param": "d"}, ("values", 1)),
+    ({"values": [20.5], "base": {"L": 20, "W": 80}, "param": "a0"}, ("values", 0)),
+    ({"values": [200], "base": {"L": 20, "W": 80}, "param": "a0"}, ("values", 0)),
+])
+def test_points_name_base_or_values(body, loc):
+    with pytest.raises(SpecError) as ei:
+        SweepSpec(**body).points()
+    assert ei.value.loc == loc, ei.value.msg
+
+
+def test_swept_field_of_the_base_is_not_checked_alone():
+    # the default a0 = 400 does not fit W = 80, but every swept a0 does
+    s = SweepSpec(base={"L": 20, "W": 80}, param="a0", values=[10, 20])
+    assert [p.a0 for p in s.points()] == [10, 20]
 
 
 def test_points_that_cannot_run_name_the_value():
@@ -98,9 +117,9 @@ def test_limit_on_points_per_job():
 
 def test_lattice_size_limit(monkeypatch):
     monkeypatch.setenv("CRACKSCOPE_MAX_BEADS", "1000")
-    with pytest.raises(ValidationError) as ei:
-        SweepSpec(base={"L": 100, "W": 400, "a0": 100}, values=[0.2])
-    assert "exceeds the limit" in str(ei.value)
+    with pytest.raises(SpecError) as ei:
+        SweepSpec(base={"L": 100, "W": 400, "a0": 100}, values=[0.2]).points()
+    assert "exceeds the limit" in ei.value.msg and ei.value.loc == ("base",)
 
 
 def test_parse_range():

@@ -290,8 +290,8 @@ def sweep_main(argv=None) -> int:
     p = view["progress"]
     print(f"job {view['id']}: {view['status']}, {p['done']}/{p['total']} points "
           f"in {wall:.1f} s on {view['executor'].get('kind')}"
-          + (f" ({view['computed_now']} computed, the rest from the store)"
-             if "computed_now" in view else ""), file=sys.stderr)
+          + (f" ({view['computed_now']} computed, {p['done'] - view['computed_now']} "
+             "from the store)" if "computed_now" in view else ""), file=sys.stderr)
     for path in paths:
         print(path)
     return 0 if view["status"] == "done" else 1

@@ -1,9 +1,9 @@
 """SweepSpec: base parameters, one swept parameter (a list or a range), an accuracy preset.
 
 ``SweepSpec.points()`` expands it into validated :class:`~crackscope.params.RunParams`.
-Every point is validated when the spec is, so a spec that parses is a spec that runs:
-errors name the field (``base``, ``values``, ``range``, ``range.num`` ...), never a
-half-built job.
+Parsing checks each field; ``points()``/``check()`` then validate every point, so a
+spec that passes is a spec that runs.  Errors name the field (``base.L``, ``values.3``,
+``range.num`` ...), and nothing is written for a spec that fails.
 
 Each point has an identity key, the SHA-256 of (parameters, accuracy, code version):
 the store serves an identical point from its cache instead of recomputing it, and a
@@ -19,8 +19,7 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo,
-                      create_model, field_validator, model_validator)
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from .. import __version__
 from ..accuracy import PRESETS
@@ -132,12 +131,6 @@ class SweepSpec(BaseModel):
     range: SweepRange | None = None
     accuracy: AccuracyName = "standard"  # type: ignore[valid-type]
 
-    @field_validator("base")
-    @classmethod
-    def _base_runs(cls, v):
-        make_params(v.model_dump())  # the base itself must be a valid run
-        return v
-
     @model_validator(mode="after")
     def _one_source(self) -> "SweepSpec":
         if (self.values is None) == (self.range is None):
@@ -149,17 +142,28 @@ class SweepSpec(BaseModel):
         return list(self.values) if self.values is not None else self.range.values()
 
     def points(self) -> list[RunParams]:
-        """Every point as RunParams; a SpecError (naming the field) if one cannot run."""
+        """Every point as RunParams; a SpecError (naming the field) if one cannot run.
+
+        The base is not validated on its own (sweeping ``a0`` over small values on a
+        narrow strip is fine although the default ``a0`` would not fit): a failure is
+        put on the swept values when some point runs or the message names the swept
+        parameter, else on ``base``.
+        """
         field = "values" if self.values is not None else "range"
         base = self.base.model_dump()
-        out = []
+        out, errors = [], []
         for i, v in enumerate(self.swept_values()):
             try:
                 out.append(make_params({**base, self.param: v}))
             except ValueError as exc:
-                loc = ("values", i) if field == "values" else ("range",)
-                raise SpecError(loc, f"{self.param}={v:g} (point {i}): {exc}", v) from None
-        return out
+                errors.append((i, v, str(exc)))
+        if not errors:
+            return out
+        i, v, msg = errors[0]
+        if out or self.param in msg:
+            loc = ("values", i) if field == "values" else ("range",)
+            raise SpecError(loc, f"{self.param}={v:g} (point {i}): {msg}", v)
+        raise SpecError(("base",), msg, base)
 
     def check(self, max_points: int | None = None) -> list[RunParams]:
         """points(), also enforcing a server's points-per-job limit."""
