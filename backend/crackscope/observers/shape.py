@@ -1,0 +1,103 @@
+"""Crack-tip opening profile just before and just after a tip break (Fig. 2a).
+
+The opening along the crack layer is ``u(i, m+1) - u(i, m)`` (PHYSICS.md).
+
+* **before**: the state at the break instant of the tip bond: the compiled loop
+  splits the step there and stops (``Simulation.advance(stop_on_tip=True)``);
+  the state at that instant is the step's interpolated start buffer
+  (``buf[ist[PREV]]``), before the rest of the step is taken.
+* **after**: the state a short time ``after_frac x T`` later, ``T`` the interval
+  between the two previous tip breaks (the local period of the steady crack);
+  default ``after_frac = 0.25``, so the new tip bond has made a quarter of its
+  way to threshold.  (Right *at* the break the displacements are those of
+  "before"; only the broken bond differs.)
+
+Profiles are given on columns ``i - i_b`` (``i_b`` the bond that just broke, so
+``0`` is the broken tip bond and ``1`` the new tip) and in units of ``eps_c d``:
+a value 1 at ``0`` in "before" is the threshold.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import kernels as K
+from ..params import RunParams
+
+
+@dataclass
+class TipShape:
+    eps0: float
+    L_over_d: int
+    columns: list          # i - i_b
+    before: list           # opening / (eps_c d) at the break instant
+    after: list            # ... after_frac * T later
+    t_break: float
+    t_after: float
+    period: float          # T: the interval between the two previous tip breaks
+    V_local: float         # d / T
+    tip_column: int        # i_b (global)
+    after_frac: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _opening(sim, buf_index: int, cols: np.ndarray) -> np.ndarray:
+    s = sim.state
+    u = s.buf[buf_index, 1:-1, :]
+    m = sim.p.crack_row
+    local = cols - s.col_offset
+    ok = (local >= 0) & (local < u.shape[0])
+    out = np.full(len(cols), np.nan)
+    out[ok] = (u[local[ok], m + 1] - u[local[ok], m]).astype(np.float64)
+    return out / (sim.p.eps_c * sim.p.d)
+
+
+def _next_tip_break(sim) -> float:
+    """Advance to the next break that moves the tip; its time (nan if none)."""
+    n0 = len(sim.events())
+    while True:
+        code = sim.advance(stop_on_tip=True, max_steps=2_000_000)
+        ev = sim.events()
+        if code == K.STOP_TIP_BREAK:
+            return float(ev[-1, K.EV_T])
+        if code in (K.STOP_NONFINITE, K.STOP_STEPS) or (code == K.STOP_TIP and sim.completed):
+            return math.nan
+        if len(ev) == n0 and code != K.STOP_TIP:
+            return math.nan
+
+
+def capture(sim, *, span: int = 40, after_frac: float = 0.25) -> TipShape:
+    """From the running ``sim``: wait for two tip breaks, then capture the third."""
+    t1 = _next_tip_break(sim)
+    t2 = _next_tip_break(sim)
+    T = t2 - t1
+    t3 = _next_tip_break(sim)
+    if not all(map(math.isfinite, (t1, t2, t3))):
+        raise RuntimeError("the crack stopped before the tip shape could be captured")
+    ib = sim.tip_count - 1
+    cols = np.arange(ib - span, ib + span + 1)
+    before = _opening(sim, int(sim.state.ist[K.PREV]), cols)
+    t_after = t3 + after_frac * T
+    sim.advance(t_stop=t_after, stop_on_tip=True)
+    after = _opening(sim, int(sim.state.ist[K.CUR]), cols)
+    return TipShape(eps0=sim.p.eps0, L_over_d=sim.p.n, columns=(cols - ib).tolist(),
+                    before=before.tolist(), after=after.tolist(), t_break=t3,
+                    t_after=sim.t, period=T, V_local=sim.p.d / T if T > 0 else math.inf,
+                    tip_column=int(ib), after_frac=after_frac)
+
+
+def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
+                  after_frac: float = 0.25) -> TipShape:
+    """Run ``p`` until the crack has advanced ``advance`` sites, then capture."""
+    from ..stepper import Simulation
+
+    sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, window=acc.window)
+    code = sim.advance(tip_stop=p.crack_cols + advance)
+    if code == K.STOP_NONFINITE:
+        raise RuntimeError("non-finite displacement")
+    return capture(sim, span=span, after_frac=after_frac)

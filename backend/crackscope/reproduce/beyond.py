@@ -1,0 +1,101 @@
+"""The exponent nu by the paper's rule at d/L = 1/100 ... 1/1600 (exact steady solver),
+time-stepped where affordable, and the time-stepped cross-check at 1/800."""
+
+from __future__ import annotations
+
+import math
+
+from ..static import semi_infinite_tip_strain
+from .common import loglog_slope, ok, rel
+from .plan import regime_G, strip
+
+PAPER_NU = {400: 1.13, 200: 1.23, 100: 1.25}
+
+
+def _ts_G(n):
+    grid = regime_G(n / semi_infinite_tip_strain(n) ** 2, n)
+    return grid[2:5]  # the three central points of the seven
+
+
+def submit(ctx):
+    pl = ctx.plan
+    for n in pl.ts_exponent_n:
+        ctx.submit_vg(f"nu:{n}", strip(float(n)), _ts_G(n))
+
+
+def _check(pl):
+    out = []
+    for g in pl.check_G:
+        p = strip(float(pl.check_n), eps0=0.35 * g ** 0.5)
+        out.append(("point", {"params": p.model_dump(), "accuracy": "standard",
+                              "window": [1.5, 1.0, 0.25], "steady_tol": 0.01}))
+    return out
+
+
+def tasks(ctx):
+    pl = ctx.plan
+    return _check(pl) + [("exponent", {"n": n}) for n in (*pl.beyond_n, *pl.exponent_n)]
+
+
+def build(ctx):
+    pl = ctx.plan
+    ex = {r["L_over_d"]: r for r in ctx.tasks([("exponent", {"n": n})
+                                                for n in (*pl.exponent_n, *pl.beyond_n)])}
+    rows = []
+    for n in sorted(ex):
+        rows.append({"d_over_L": f"1/{n}", "L_over_d": n, "nu": ex[n]["nu"],
+                     "nu_all7": ex[n]["nu_all"], "paper": PAPER_NU.get(n),
+                     "diff": ex[n]["nu"] - PAPER_NU[n] if n in PAPER_NU else None,
+                     "G_over_G0": ex[n]["G_over_G0"], "V_over_V0": ex[n]["V_over_V0"],
+                     "k1_exact": ex[n]["k1"]})
+    ts = {}
+    for n in pl.ts_exponent_n:
+        res = [r for r in ctx.vg(f"nu:{n}") if ok(r)]
+        if len(res) == 3:
+            nu = loglog_slope([r["G_over_G0"] for r in res], [r["V_over_V0"] for r in res])
+            ts[n] = {"nu_time_stepping": nu, "G_over_G0": [r["G_over_G0"] for r in res],
+                     "V_over_V0": [r["V_over_V0"] for r in res]}
+            if n in ex:
+                ts[n]["nu_steady"] = ex[n]["nu"]
+            else:  # the steady solver at the same points
+                s = ctx.task("steady_G", {"n": n, "G": ts[n]["G_over_G0"]})
+                ts[n]["nu_steady"] = loglog_slope(s["G_over_G0"], s["c"])
+    check = []
+    for (kind, pay), r in zip(_check(pl), ctx.tasks(_check(pl))):
+        s = ctx.task("steady_G", {"n": pl.check_n, "G": [r["G_over_G0"]]})
+        check.append({"L_over_d": pl.check_n, "G_over_G0": r["G_over_G0"],
+                      "V_over_V0_time_stepping": r["V_over_V0"], "V_err": r["V_err"],
+                      "V_over_V0_steady": s["c"][0], "stop_reason": r["stop_reason"],
+                      "rel_diff": rel(r["V_over_V0"], s["c"][0]), "wall_s": r["wall_s"]})
+    nus = [(r["L_over_d"], r["nu"]) for r in rows]
+    fig = {"id": "nu", "title": "Beyond the paper: the exponent nu against d/L",
+           "panels": [{"title": "nu (three central points of the scaling regime)",
+                       "xlabel": "d/L", "ylabel": "nu", "xlog": True,
+                       "series": [{"name": "exact steady solver", "x": [1 / n for n, _ in nus],
+                                   "y": [v for _, v in nus], "mode": "markers"},
+                                  {"name": "paper", "x": [1 / n for n in PAPER_NU],
+                                   "y": list(PAPER_NU.values()), "mode": "markers"},
+                                  {"name": "time stepping",
+                                   "x": [1 / n for n in ts], "y":
+                                   [v["nu_time_stepping"] for v in ts.values()],
+                                   "mode": "markers"}],
+                       "hlines": [{"y": 1.0, "name": "nu = 1"}]},
+                      {"title": "V/V0 vs G/G0 in the regime (exact)", "xlabel": "G/G0",
+                       "ylabel": "V/V0", "xlog": True, "ylog": True,
+                       "series": [{"name": f"d/L = 1/{r['L_over_d']}", "x": r["G_over_G0"],
+                                   "y": r["V_over_V0"], "mode": "lines"} for r in rows]}],
+           "caption": ("Scaling regime 3 G_lb < G/G0 < 0.5 (G_lb the exact V -> 0 limit), "
+                       "seven log-spaced G/G0; nu = slope through the central three.")}
+    trend = None
+    if len(nus) >= 3:
+        # nu - 1 against (d/L)^a: fit log(nu - 1) vs log(d/L)
+        xs = [math.log(1 / n) for n, v in nus if v > 1]
+        ys = [math.log(v - 1) for n, v in nus if v > 1]
+        if len(xs) >= 3:
+            import numpy as np
+
+            a, b = np.polyfit(xs, ys, 1)
+            trend = {"nu_minus_1_power_of_d_over_L": float(a),
+                     "prefactor": float(math.exp(b))}
+    return [fig], {"exponents": rows, "time_stepping": {str(k): v for k, v in ts.items()},
+                   "check": check, "trend": trend}

@@ -1,0 +1,143 @@
+"""The report: the comparison table, numbers.json, the HTML page (plotly, inlined) and PNGs."""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+from pathlib import Path
+
+from .plots import to_plotly, to_png
+
+PAPER = {"k2": 0.64, "slope": 0.5, "k1": 2.4, "k1k2sq": 2.4 * 0.64 ** 2,
+         "nu400": 1.13, "nu200": 1.23, "nu100": 1.25, "upper": 1.0}
+#: the quick report's tolerances (issue 7)
+TOL = {"k2": (0.62, 0.67), "k1": (2.0, 2.9), "nu": 0.2}
+
+
+def table(nums: dict) -> list[dict]:
+    f5, k1, bey, up = nums["fig5"], nums["k1"], nums["beyond"], nums["upper"]
+    ex = {r["L_over_d"]: r for r in bey["exponents"]}
+    rows = [
+        ("k2 (sigma_M/sigma0 = k2 (L/d)^1/2)", f5["k2"], PAPER["k2"],
+         "fit with slope 1/2 over the sparse static solves, L/d >= 20"),
+        ("slope of log sigma_M vs log L/d", f5["slope"], PAPER["slope"], "free fit, same points"),
+        (f"k1 (time stepping, bisection at L/d = {k1['L_over_d']})", k1["k1"], PAPER["k1"],
+         f"bracket [{k1['k1_lo']:.4g}, {k1['k1_hi']:.4g}]"),
+        (f"k1 (static, same lattice, L/d = {k1['L_over_d']})", k1["k1_static_same_lattice"],
+         PAPER["k1"], "(sigma0/sigma_M)^2 L/d, sparse solve"),
+    ]
+    if 200 in ex:
+        rows.append(("k1 (exact V -> 0 limit, L/d = 200)", ex[200]["k1_exact"], PAPER["k1"],
+                     "steady solver / semi-infinite Wiener-Hopf"))
+    rows.append(("k1 k2^2", k1["k1"] * f5["k2"] ** 2, PAPER["k1k2sq"],
+                 "paper: 2.4 x 0.64^2; the relation k1 = k2^-2 holds if 1"))
+    ts = bey.get("time_stepping", {})
+    for n in (400, 200, 100):
+        if n in ex:
+            rows.append((f"nu at d/L = 1/{n} (exact steady solver)", ex[n]["nu"],
+                         PAPER[f"nu{n}"], "three central of 7 log-spaced points, 3 G_lb..0.5"))
+        if str(n) in ts:
+            rows.append((f"nu at d/L = 1/{n} (time stepping)", ts[str(n)]["nu_time_stepping"],
+                         PAPER[f"nu{n}"], "the same three points, time-stepped"))
+    for n in sorted(ex):
+        if n not in (100, 200, 400):
+            rows.append((f"nu at d/L = 1/{n} (beyond the paper)", ex[n]["nu"], None,
+                         "exact steady solver"))
+    for n, v in ts.items():
+        if int(n) not in (100, 200, 400):
+            rows.append((f"nu at d/L = 1/{n} (time stepping)", v["nu_time_stepping"], None,
+                         f"steady solver at the same points: {v['nu_steady']:.4f}"))
+    rows.append(("upper bound (G/G0 where V diverges)", up["upper_bound_G_over_G0"],
+                 PAPER["upper"], f"V/V0 -> (A/(1 - G/G0))^1/2, A = {up['A']:.4f}; at eps0 = eps_c: "
+                                 f"{up['eps0_eq_eps_c']}"))
+    out = []
+    for q, ours, paper, note in rows:
+        out.append({"quantity": q, "ours": ours, "paper": paper,
+                    "difference": (ours - paper) if paper is not None else None, "note": note})
+    return out
+
+
+def checks(nums: dict) -> dict:
+    f5, k1, bey = nums["fig5"], nums["k1"], nums["beyond"]
+    ex = {r["L_over_d"]: r for r in bey["exponents"]}
+    out = {"k2": TOL["k2"][0] <= f5["k2"] <= TOL["k2"][1],
+           "k1": TOL["k1"][0] <= k1["k1"] <= TOL["k1"][1]}
+    for n in (400, 200, 100):
+        if n in ex:
+            out[f"nu{n}"] = abs(ex[n]["nu"] - PAPER[f"nu{n}"]) <= TOL["nu"]
+    for n, v in bey.get("time_stepping", {}).items():
+        if int(n) in (100, 200, 400):
+            out[f"nu{n}_time_stepping"] = abs(v["nu_time_stepping"] - PAPER[f"nu{n}"]) <= TOL["nu"]
+    out["all"] = all(out.values())
+    return out
+
+
+def _f(v, digits=4):
+    if v is None:
+        return "–"
+    if isinstance(v, float):
+        return f"{v:+.{digits}f}" if False else f"{v:.{digits}g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.3e}"
+    return str(v)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    lines = ["| quantity | ours | paper | ours − paper | how |", "|---|---|---|---|---|"]
+    for r in rows:
+        d = r["difference"]
+        lines.append(f"| {r['quantity']} | {_f(r['ours'])} | {_f(r['paper'])} | "
+                     f"{'–' if d is None else f'{d:+.3f}'} | {r['note']} |")
+    return "\n".join(lines)
+
+
+def _json_safe(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, dict):
+        return {str(k): _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    return x
+
+
+def write(out: Path, figs: list[dict], nums: dict, meta: dict) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    rows = table(nums)
+    chk = checks(nums)
+    doc = {"meta": meta, "table": rows, "checks": chk, "tolerances": TOL, **nums}
+    (out / "numbers.json").write_text(json.dumps(_json_safe(doc), indent=1))
+    md = markdown_table(rows)
+    (out / "table.md").write_text(md + "\n")
+    for f in figs:
+        to_png(f, out / f"{f['id']}.png")
+    import plotly.io as pio
+    from plotly.offline import get_plotlyjs
+
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>crackscope: "
+             f"reproduction ({html.escape(meta['plan'])})</title>",
+             f"<script type='text/javascript'>{get_plotlyjs()}</script>",
+             "<style>body{font-family:sans-serif;max-width:1250px;margin:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 6px;"
+             "font-size:13px}</style></head><body>",
+             f"<h1>Aoyanagi &amp; Okumura, reproduced ({html.escape(meta['plan'])})</h1>",
+             f"<p>Wall time {meta['wall_s']:.0f} s; V–G points computed this run: "
+             f"{meta['points_computed']}, tasks computed: {meta['tasks_computed']} (the rest "
+             f"served from the store <code>{html.escape(meta['store'])}</code>).</p>",
+             "<h2>The paper's numbers and ours</h2><table><tr><th>quantity</th><th>ours</th>"
+             "<th>paper</th><th>ours − paper</th><th>how</th></tr>"]
+    for r in rows:
+        d = r["difference"]
+        parts.append(f"<tr><td>{html.escape(r['quantity'])}</td><td>{_f(r['ours'])}</td>"
+                     f"<td>{_f(r['paper'])}</td><td>{'–' if d is None else f'{d:+.3f}'}</td>"
+                     f"<td>{html.escape(r['note'])}</td></tr>")
+    parts.append("</table>")
+    parts.append(f"<p>Checks against the stated tolerances {html.escape(json.dumps(TOL))}: "
+                 f"<code>{html.escape(json.dumps(chk))}</code></p>")
+    for f in figs:
+        parts.append(f"<h2>{html.escape(f['title'])}</h2>")
+        parts.append(pio.to_html(to_plotly(f), full_html=False, include_plotlyjs=False))
+        parts.append(f"<p>{html.escape(f.get('caption', ''))}</p>")
+    parts.append("<h2>Numbers</h2><p>Every number is in <code>numbers.json</code>.</p>"
+                 "</body></html>")
+    (out / "index.html").write_text("\n".join(parts))
+    return doc

@@ -1,0 +1,109 @@
+"""crackscope reproduce: the pieces on tiny inputs (default suite), the quick report end to
+end (slow), and reuse of stored points (no point computed twice)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+
+import numpy as np
+import pytest
+
+from crackscope.accuracy import get_accuracy
+from crackscope.observers.shape import tip_shape_run
+from crackscope.params import RunParams
+from crackscope.reproduce import reproduce_main, run_reproduction
+from crackscope.reproduce.cache import ResultCache, task_key
+from crackscope.reproduce.plan import TINY, eps0_for, regime_G
+from crackscope.reproduce.report import TOL
+
+
+def test_tip_shape_before_is_at_threshold_and_after_opens():
+    p = RunParams(L=16, W=128, a0=32, eps0=0.25)
+    s = tip_shape_run(p, get_accuracy("standard"), advance=6, span=6)
+    cols = s.columns
+    i0, i1 = cols.index(0), cols.index(1)
+    assert s.before[i0] == pytest.approx(1.0, abs=1e-9)   # the tip bond at eps_c d
+    assert s.before[i1] < 1.0                              # the new tip below threshold
+    assert s.after[i1] > s.before[i1]                      # ... rising after the break
+    assert s.t_after > s.t_break and s.period > 0
+    # opening grows behind the tip, ahead it tends to eps0/eps_c
+    assert s.before[0] > s.before[i0] > s.before[-1]
+    assert s.before[-1] == pytest.approx(0.25 / 0.35, rel=0.05)
+
+
+def test_plan_helpers():
+    assert eps0_for(0.3, 0.35) == float(f"{0.35 * 0.3 ** 0.5:.12g}")
+    g = regime_G(2.4, 200)
+    assert len(g) == 7 and g[0] == pytest.approx(3 * 2.4 / 200) and g[-1] == pytest.approx(0.5)
+
+
+def test_cache_counts_once(tmp_path):
+    c = ResultCache(tmp_path / "s.db")
+    k = task_key("static", {"n": 1})
+    assert c.get(k) is None
+    assert c.put(k, "static", {"n": 1}, {"x": 1.0}, 0.1)
+    assert c.get(k) == {"x": 1.0}
+    assert c.counts()["static"]["max_computations"] == 1
+
+
+def test_cli_bad_input(capsys, tmp_path):
+    assert reproduce_main(["--bogus"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("crackscope reproduce: error:")
+    assert reproduce_main(["--workers", "0", "--out", str(tmp_path / "o")]) == 2
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert reproduce_main(["--out", str(f)]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 2
+
+
+def test_rerun_reuses_every_stored_point(tmp_path):
+    """A tiny reproduction twice: the second computes nothing, and the store shows every
+    V-G point and every task computed exactly once."""
+    store = tmp_path / "store.db"
+    first = run_reproduction(TINY, tmp_path / "a", store, workers=2, quiet=True)
+    assert first["meta"]["points_computed"] > 0 and first["meta"]["tasks_computed"] > 0
+    second = run_reproduction(TINY, tmp_path / "b", store, workers=2, quiet=True)
+    assert second["meta"]["points_computed"] == 0
+    assert second["meta"]["tasks_computed"] == 0
+    db = sqlite3.connect(store)
+    n_pts, max_comp, missing = db.execute(
+        "SELECT COUNT(*), MAX(computations), SUM(result IS NULL) FROM points").fetchone()
+    assert n_pts == first["meta"]["points_computed"] and max_comp == 1 and missing == 0
+    n_tasks, max_t = db.execute(
+        "SELECT COUNT(*), MAX(computations) FROM reproduce_results").fetchone()
+    assert n_tasks == first["meta"]["tasks_computed"] and max_t == 1
+    # the same numbers both times
+    assert first["table"] == second["table"]
+    for name in ("index.html", "numbers.json", "fig1.png", "fig3.png", "fig5.png"):
+        assert (tmp_path / "b" / name).exists()
+    # the exact symmetries: Fig. 3's series collapse exactly
+    for v in second["fig3"]["collapse_spread"].values():
+        assert v["rel_spread"] < 1e-9
+
+
+@pytest.mark.slow
+def test_quick_report_end_to_end(tmp_path):
+    out = tmp_path / "quick"
+    assert reproduce_main(["--quick", "--out", str(out), "--quiet"]) == 0
+    doc = json.loads((out / "numbers.json").read_text())
+    assert TOL["k2"][0] <= doc["fig5"]["k2"] <= TOL["k2"][1]
+    assert TOL["k1"][0] <= doc["k1"]["k1"] <= TOL["k1"][1]
+    paper = {100: 1.25, 200: 1.23, 400: 1.13}
+    ex = {r["L_over_d"]: r["nu"] for r in doc["beyond"]["exponents"]}
+    for n, nu in paper.items():
+        assert abs(ex[n] - nu) <= TOL["nu"]
+    assert doc["checks"]["all"] is True
+    page = (out / "index.html").read_text()
+    assert "cdn.plot.ly" not in page and "Plotly" in page and len(page) > 3_000_000
+    for f in ("fig1", "fig2", "fig3", "fig4", "fig5", "nu", "inertia"):
+        assert (out / f"{f}.png").stat().st_size > 10_000
+    # Fig. 4: the lattice unit collapses the d series, the paper's does not
+    f4 = doc["fig4"]
+    assert f4["fig4a_ratio_max_min_lattice_unit"] < 1.01
+    assert f4["fig4a_ratio_max_min_paper_unit"] > 3.5
+    # time stepping agrees with the exact steady solver
+    assert doc["fig3"]["max_rel_diff_vs_steady"] < 0.05
+    assert math.isfinite(doc["k1"]["k1"]) and np.isfinite(doc["fig5"]["slope"])
