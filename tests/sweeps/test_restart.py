@@ -6,7 +6,6 @@ from __future__ import annotations
 import signal
 import sqlite3
 import sys
-import time
 
 import httpx
 import pytest

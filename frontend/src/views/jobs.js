@@ -1,33 +1,209 @@
-// Sweep-jobs panel hook: mountJobsPanel(container, api).  A minimal working
-// panel (lists /api/jobs when the server has the jobs router); the jobs
-// owner replaces it with the full one.
-export async function mountJobsPanel(container, api = { base: '/api/jobs' }) {
-  const h = document.createElement('h2');
-  h.textContent = 'Sweep jobs';
-  const body = document.createElement('div');
-  const refresh = document.createElement('button');
-  refresh.type = 'button';
-  refresh.textContent = 'Refresh jobs';
-  container.replaceChildren(h, body, refresh);
-  async function load() {
-    if (api.available === false) { body.textContent = 'No sweep jobs on this server.'; return; }
+// Sweep-jobs panel: submit a sweep from the current parameters, watch progress bars,
+// draw finished points on the V–G plot beside the live ones, download CSV, cancel.
+//
+//   mountJobsPanel(container, api)
+//     api.base       '/api/jobs'
+//     api.available  false when the server has no jobs router
+//     api.getParams  () => current run parameters {E, eta, eps_c, d, L, W, a0, eps0}
+//                    (default: runParams(window.crackscope.setup()))
+//     api.accuracy   () => current accuracy preset name (default: setup().acc or 'preview')
+//     api.vgPlot     the VGPlot; job points go in with upsert({segment: 'job:<id>:<i>',
+//                    source: 'job', ...}) (optional: without it nothing is drawn)
+//     api.fetch      fetch implementation (tests)
+// Returns { refresh(), stop() }.
+import { runParams } from '../urlstate.js';
+
+const SWEEPABLE = ['eps0', 'E', 'eta', 'eps_c', 'd', 'L', 'W', 'a0'];
+const ACCURACIES = ['preview', 'standard', 'precise'];
+const ACTIVE = new Set(['queued', 'running']);
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) e.append(c);
+  return e;
+}
+
+function field(label, input) {
+  return el('label', { class: 'jobs-field' }, label + ' ', input);
+}
+
+function describeError(status, body) {
+  const d = body && body.detail;
+  if (Array.isArray(d)) {
+    return d.map((x) => `${(x.loc || []).filter((p) => p !== 'body').join('.') || 'spec'}: ${x.msg}`).join('; ');
+  }
+  return typeof d === 'string' ? d : `HTTP ${status}`;
+}
+
+export function defaultParams() {
+  const app = window.crackscope;
+  return app && app.setup ? runParams(app.setup()) : {};
+}
+
+export function pointForPlot(job, p) {
+  const r = p.result || {};
+  const V = typeof r.V === 'number' ? r.V : NaN;
+  return {
+    segment: `job:${job.id}:${p.index}`, source: 'job', job: job.id,
+    G_over_G0: r.G_over_G0, V_over_V0: r.V_over_V0, V, V_err: r.V_err ?? 0,
+    arrested: r.stop_reason === 'arrested', stop_reason: r.stop_reason,
+    params: p.params, eps0: p.params ? p.params.eps0 : undefined,
+  };
+}
+
+export async function mountJobsPanel(container, api = {}) {
+  const base = api.base || '/api/jobs';
+  const doFetch = api.fetch || ((...a) => fetch(...a));
+  const getParams = api.getParams || defaultParams;
+  const getAccuracy = api.accuracy || (() => {
+    const app = window.crackscope;
+    const acc = app && app.setup ? app.setup().acc : null;
+    return ACCURACIES.includes(acc) ? acc : 'preview';
+  });
+  const drawn = new Set(); // segments already on the plot
+
+  const param = el('select', { name: 'param' }, ...SWEEPABLE.map((p) => el('option', { value: p }, p)));
+  const start = el('input', { name: 'start', type: 'number', step: 'any', value: '0.05', size: 6 });
+  const stop = el('input', { name: 'stop', type: 'number', step: 'any', value: '0.34', size: 6 });
+  const num = el('input', { name: 'num', type: 'number', min: '1', step: '1', value: '12', size: 4 });
+  const spacing = el('select', { name: 'spacing' }, el('option', { value: 'linear' }, 'linear'), el('option', { value: 'log' }, 'log'));
+  const accuracy = el('select', { name: 'accuracy' }, ...ACCURACIES.map((a) => el('option', { value: a }, a)));
+  const name = el('input', { name: 'name', type: 'text', placeholder: 'label (optional)', size: 14, maxlength: 200 });
+  const submit = el('button', { type: 'submit' }, 'Submit sweep');
+  const message = el('p', { class: 'jobs-message', role: 'status', 'aria-live': 'polite' });
+  const list = el('ul', { class: 'jobs-list' });
+  const form = el('form', { class: 'jobs-form' },
+    field('sweep', param), field('from', start), field('to', stop), field('points', num),
+    field('spacing', spacing), field('accuracy', accuracy), name, submit);
+  container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, list);
+  accuracy.value = getAccuracy();
+
+  if (api.available === false) {
+    form.hidden = true;
+    message.textContent = 'No sweep jobs on this server.';
+    return { refresh: async () => {}, stop: () => {} };
+  }
+
+  function say(text, kind = '') {
+    message.textContent = text;
+    message.dataset.kind = kind;
+  }
+
+  function spec() {
+    const p = { ...getParams() };
+    const swept = param.value;
+    delete p[swept];
+    return {
+      base: p, param: swept, accuracy: accuracy.value, name: name.value.trim() || null,
+      range: { start: Number(start.value), stop: Number(stop.value), num: Math.round(Number(num.value)), spacing: spacing.value },
+    };
+  }
+
+  async function call(path, opts = {}) {
+    const r = await doFetch(base + path, { headers: { Accept: 'application/json', 'Content-Type': 'application/json' }, ...opts });
+    let body = null;
+    try { body = await r.json(); } catch { body = null; }
+    return { status: r.status, ok: r.ok, body };
+  }
+
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    submit.disabled = true;
     try {
-      const r = await fetch(api.base, { headers: { Accept: 'application/json' } });
-      if (!r.ok) { body.textContent = r.status === 404 ? 'No sweep jobs on this server.' : `Jobs: HTTP ${r.status}`; return; }
-      const data = await r.json();
-      const jobs = Array.isArray(data) ? data : data.jobs || data.items || [];
-      if (!jobs.length) { body.textContent = 'No jobs yet.'; return; }
-      const ul = document.createElement('ul');
-      for (const j of jobs) {
-        const li = document.createElement('li');
-        li.textContent = `${j.id ?? j.job_id ?? '?'} · ${j.status ?? ''}`;
-        ul.appendChild(li);
+      const r = await call('', { method: 'POST', body: JSON.stringify(spec()) });
+      if (r.status === 201 || r.status === 200) {
+        say(r.status === 201 ? `Job ${r.body.id} queued (${r.body.progress.total} points).`
+          : `Same sweep as job ${r.body.id}: showing it.`, 'ok');
+        await refresh();
+      } else if (r.status === 429) {
+        say(`Queue full: ${describeError(r.status, r.body)}`, 'error');
+      } else {
+        say(`Not submitted: ${describeError(r.status, r.body)}`, 'error');
       }
-      body.replaceChildren(ul);
     } catch (e) {
-      body.textContent = `Jobs unavailable (${e.message}).`;
+      say(`Not submitted (${e.message}).`, 'error');
+    } finally {
+      submit.disabled = false;
+    }
+  });
+
+  function plotJob(job) {
+    if (!api.vgPlot || !job.points) return;
+    for (const p of job.points) {
+      if (p.status !== 'done' || !p.result) continue;
+      const seg = `job:${job.id}:${p.index}`;
+      if (drawn.has(seg)) continue;
+      const pt = pointForPlot(job, p);
+      if (!(pt.V > 0) && !pt.arrested) continue; // instant or undefined: not on a log plot
+      api.vgPlot.upsert(pt);
+      drawn.add(seg);
+    }
+    if (api.vgPlot.draw) api.vgPlot.draw();
+  }
+
+  function row(job) {
+    const pr = job.progress;
+    const bar = el('progress', { max: String(Math.max(1, pr.total)) });
+    bar.value = pr.fraction * pr.total;
+    const spec = job.spec || {};
+    const r = spec.range;
+    const what = r ? `${spec.param} ${r.start}…${r.stop} (${r.num}${r.spacing === 'log' ? ', log' : ''})`
+      : `${spec.param} ∈ {${(spec.values || []).join(', ')}}`;
+    const li = el('li', { class: `job job-${job.status}`, 'data-job': job.id },
+      el('span', { class: 'job-name' }, job.name || job.id), ' ',
+      el('span', { class: 'job-what' }, `${what}, ${spec.accuracy}`), ' ',
+      bar, ' ',
+      el('span', { class: 'job-status' }, `${job.status} · ${pr.done}/${pr.total}${pr.failed ? ` · ${pr.failed} failed` : ''}`), ' ',
+      el('a', { href: `${base}/${encodeURIComponent(job.id)}/results.csv`, download: `crackscope-${job.id}.csv` }, 'CSV'));
+    if (ACTIVE.has(job.status)) {
+      li.append(' ', el('button', {
+        type: 'button', class: 'job-cancel',
+        onclick: async () => {
+          const c = await call(`/${encodeURIComponent(job.id)}`, { method: 'DELETE' });
+          say(c.ok ? `Job ${job.id} cancelled.` : `Cancel failed: ${describeError(c.status, c.body)}`, c.ok ? 'ok' : 'error');
+          await refresh();
+        },
+      }, 'Cancel'));
+    }
+    if (job.error) li.append(' ', el('span', { class: 'job-error' }, job.error));
+    return li;
+  }
+
+  let timer = null;
+  let stopped = false;
+  async function refresh() {
+    try {
+      const r = await call('?limit=10');
+      if (!r.ok) {
+        say(r.status === 404 || r.status === 503 ? 'No sweep jobs on this server.' : `Jobs: HTTP ${r.status}`, 'error');
+        return false;
+      }
+      const jobs = r.body.items || [];
+      // full views (points) of the jobs that may have something new to draw
+      const full = await Promise.all(jobs.map(async (j) => {
+        if (!api.vgPlot || (!ACTIVE.has(j.status) && j.progress.done === 0)) return j;
+        const f = await call(`/${encodeURIComponent(j.id)}`);
+        return f.ok ? f.body : j;
+      }));
+      full.forEach(plotJob);
+      list.replaceChildren(...(full.length ? full.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs yet.')]));
+      return full.some((j) => ACTIVE.has(j.status));
+    } catch (e) {
+      say(`Jobs unavailable (${e.message}).`, 'error');
+      return false;
     }
   }
-  refresh.addEventListener('click', load);
-  await load();
+
+  async function loop() {
+    if (stopped) return;
+    const active = await refresh();
+    timer = setTimeout(loop, active ? 1000 : 5000);
+  }
+  await loop();
+  return { refresh, stop: () => { stopped = true; clearTimeout(timer); } };
 }

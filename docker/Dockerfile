@@ -1,0 +1,35 @@
+# crackscope: the web app (explorer + /api/jobs) and, with another command, a Dask
+# scheduler or worker.  One image for all of them, so every process runs the same code
+# (the code version is part of each stored point's identity key).
+#
+#   docker build -f docker/Dockerfile -t crackscope .
+#   docker run -p 8000:8000 -v crackscope-data:/data crackscope
+#
+# Untested here: no Docker engine runs on the project's machines (see docs/jobs.md).
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    NUMBA_CACHE_DIR=/tmp/numba-cache \
+    CRACKSCOPE_HOST=0.0.0.0 \
+    CRACKSCOPE_PORT=8000 \
+    CRACKSCOPE_DB_PATH=/data/crackscope.db
+
+WORKDIR /app
+COPY pyproject.toml README.md ./
+COPY backend ./backend
+COPY frontend ./frontend
+RUN pip install --upgrade pip && pip install . \
+    && useradd --create-home --uid 1000 crackscope \
+    && mkdir -p /data /tmp/numba-cache && chown crackscope /data /tmp/numba-cache
+
+# The front end is served from the source tree, not from site-packages.
+ENV CRACKSCOPE_FRONTEND_DIR=/app/frontend
+USER crackscope
+VOLUME ["/data"]
+EXPOSE 8000
+
+# The first run in each container compiles the numba kernels (about 10 s) into
+# NUMBA_CACHE_DIR; later runs in that container load them in about 1 s.
+CMD ["crackscope", "serve"]
