@@ -269,6 +269,18 @@ def interpolate(prev, cur, vprev, vcur, f, INERTIA):
             if INERTIA:
                 vprev[I, j] = vcur[I, j]
 
+
+@jit()
+def interpolate_serial(prev, cur, vprev, vcur, f, INERTIA):
+    """``interpolate`` on one thread (small lattices)."""
+    nc = cur.shape[0] - 2
+    n = cur.shape[1] - 1
+    for I in range(1, nc + 1):
+        for j in range(1, n):
+            prev[I, j] += f * (cur[I, j] - prev[I, j])
+            if INERTIA:
+                vprev[I, j] = vcur[I, j]
+
 @jit()
 def all_finite(u):
     nc = u.shape[0] - 2
@@ -326,9 +338,45 @@ def step_energy(src, dst, vsrc, vdst, ws, wh, INERTIA):
 
 
 @jit()
-def _energy_step(buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
+def step_energy_serial(src, dst, vsrc, vdst, ws, wh, INERTIA):
+    """``step_energy`` on one thread (small lattices)."""
+    nc = src.shape[0] - 2
+    n = src.shape[1] - 1
+    s2 = 0.0
+    q2 = 0.0
+    k2 = 0.0
+    for I in range(1, nc + 1):
+        a = 0.0
+        q = 0.0
+        kv = 0.0
+        for j in range(1, n):
+            dc = np.float64(dst[I, j]) - np.float64(src[I, j])
+            du = np.float64(dst[I, j + 1]) - np.float64(src[I, j + 1])
+            dl = np.float64(dst[I - 1, j]) - np.float64(src[I - 1, j])
+            a += dc * dc
+            es = ws[I, j] * (du - dc)
+            eh = wh[I, j] * (dl - dc)
+            q += es * es + eh * eh
+            if INERTIA:
+                dv = np.float64(vdst[I, j]) - np.float64(vsrc[I, j])
+                kv += dv * dv
+        # the stretch bond from the lower grip row (its lower end never moves)
+        d1 = np.float64(dst[I, 1]) - np.float64(src[I, 1])
+        e0 = ws[I, 0] * d1
+        q += e0 * e0
+        s2 += a
+        q2 += q
+        k2 += kv
+    return s2, q2, k2
+
+
+@jit()
+def _energy_step(par, buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
     """Add the dissipation of the step buf[a] -> buf[b] of length h to est."""
-    s2, q2, k2 = step_energy(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
+    if par:
+        s2, q2, k2 = step_energy(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
+    else:
+        s2, q2, k2 = step_energy_serial(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
     A = eta / h * s2 if h > 0 else 0.0
     Q = 0.5 * k * q2
     D = A - Q + (0.5 * mu * eta * k2 if INERTIA else 0.0)
@@ -391,11 +439,14 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                     _sweep(par, buf[p], buf[x], vbuf[p], vbuf[x], ws, wh, ths, thh,
                            part_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
                     if ENERGY:
-                        _energy_step(buf, vbuf, p, x, ws, wh, est, dt * (f * g), k, eta,
+                        _energy_step(par, buf, vbuf, p, x, ws, wh, est, dt * (f * g), k, eta,
                                      mu, INERTIA)
                     b = x
                 else:
-                    interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
+                    if par:
+                        interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
+                    else:
+                        interpolate_serial(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
                     if ENERGY:  # the step's first part is the fraction f of it
                         est[E_DISS] += f * est[E_LAST_A] - f * f * est[E_LAST_Q]
                     b = p
@@ -415,7 +466,7 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                 _sweep(par, buf[b], buf[cu], vbuf[b], vbuf[cu], ws, wh, ths, thh,
                        rest_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
                 if ENERGY:
-                    _energy_step(buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
+                    _energy_step(par, buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
                 ist[PREV] = b
                 fst[HPREV] = rest
                 old_tip = ist[TIP]
@@ -438,7 +489,7 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                     return STOP_TIP_BREAK, steps
                 continue
         if ENERGY:
-            _energy_step(buf, vbuf, cu, x, ws, wh, est, dt, k, eta, mu, INERTIA)
+            _energy_step(par, buf, vbuf, cu, x, ws, wh, est, dt, k, eta, mu, INERTIA)
         ist[PREV], ist[CUR] = cu, x
         fst[TIME] += dt
         fst[HPREV] = 1.0
