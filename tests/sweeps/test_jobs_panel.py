@@ -1,0 +1,75 @@
+"""The explorer's jobs panel in headless Chromium against a real server: submit a sweep
+from the current parameters, watch it finish, CSV link, cancel button."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import httpx
+import pytest
+
+from crackscope.api.settings import Settings
+from crackscope.api.testing import running_server
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(150)]
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+@pytest.fixture
+def page(tmp_path, monkeypatch):
+    if not Path(CHROMIUM).exists():
+        pytest.skip("Debian chromium is not installed (apt-get install -y chromium)")
+    from playwright.sync_api import sync_playwright
+
+    monkeypatch.setenv("CRACKSCOPE_WORKERS", "1")
+    with running_server(Settings(db_path=tmp_path / "jobs.db", warmup=False)) as (url, app):
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            pg = browser.new_page()
+            pg.base = url
+            yield pg
+            browser.close()
+
+
+def test_submit_watch_and_download(page):
+    page.goto(f"{page.base}/?L=20&eps0=0.2&acc=preview")
+    page.wait_for_selector("#jobs-panel form.jobs-form", timeout=30_000)
+    page.select_option("#jobs-panel select[name=param]", "eps0")
+    page.fill("#jobs-panel input[name=start]", "0.15")
+    page.fill("#jobs-panel input[name=stop]", "0.2")
+    page.fill("#jobs-panel input[name=num]", "2")
+    page.select_option("#jobs-panel select[name=accuracy]", "preview")
+    page.fill("#jobs-panel input[name=name]", "from the browser")
+    page.click("#jobs-panel button[type=submit]")
+    page.wait_for_selector("#jobs-panel li.job-done", timeout=60_000)
+    text = page.inner_text("#jobs-panel li.job-done")
+    assert "from the browser" in text and "2/2" in text
+    href = page.get_attribute("#jobs-panel li.job-done a", "href")
+    csv = httpx.get(page.base + href).text.splitlines()
+    assert len(csv) == 3
+    # the current parameters went in: L = 20 and the explorer's W = 8L, a0 = 2L
+    assert csv[1].split(",")[8:11] == ["20.0", "160.0", "40.0"]
+    # a bad sweep is refused with the field named, and nothing is queued
+    page.fill("#jobs-panel input[name=start]", "-1")
+    page.click("#jobs-panel button[type=submit]")
+    page.wait_for_function(
+        "document.querySelector('#jobs-panel .jobs-message').textContent.includes('range.start')")
+    assert httpx.get(page.base + "/api/jobs").json()["total"] == 1
+
+
+def test_cancel_button(page):
+    page.goto(f"{page.base}/?L=40&eps0=0.15&acc=precise")
+    page.wait_for_selector("#jobs-panel form.jobs-form", timeout=30_000)
+    page.fill("#jobs-panel input[name=start]", "0.15")
+    page.fill("#jobs-panel input[name=stop]", "0.16")
+    page.fill("#jobs-panel input[name=num]", "2")
+    page.select_option("#jobs-panel select[name=accuracy]", "precise")
+    page.click("#jobs-panel button[type=submit]")
+    page.wait_for_selector("#jobs-panel li.job-running button.job-cancel", timeout=30_000)
+    page.click("#jobs-panel li.job-running button.job-cancel")
+    page.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
+    jobs = httpx.get(page.base + "/api/jobs").json()["items"]
+    assert [j["status"] for j in jobs] == ["cancelled"]
