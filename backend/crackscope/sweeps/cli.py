@@ -138,11 +138,11 @@ def run_local(spec, args, bar: Bar) -> dict:
 
     db = args.db or setting(None, "db_path", ".crackscope/crackscope.db", str)
     dask = args.dask or setting(None, "dask_address", None, str)
-    store = Store(db)
     try:
         executor = make_executor(dask, args.workers)
     except Exception as exc:
         raise UsageError(f"--dask: cannot reach {dask}: {exc}") from None
+    store = Store(db)
     runner = JobRunner(store, executor, point_timeout_s=setting(None, "point_timeout_s",
                                                                None, float))
     runner.start()
