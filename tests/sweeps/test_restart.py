@@ -79,6 +79,10 @@ def test_sigkill_mid_sweep_then_resume(tmp_path):
     for key, p in finished.items():
         q = next(a for a in after if a["key"] == key)
         assert q["computed_at"] == p["computed_at"] and q["attempts"] == 1  # not recomputed
-    # the point killed mid-run was dispatched again after the restart
-    assert any(p["attempts"] == 2 for p in after if p["key"] not in finished) or \
-        all(p["attempts"] == 1 for p in after)
+    # each point left unfinished (the one killed mid-run among them) ran once more
+    for p in before:
+        if p["key"] not in finished:
+            q = next(a for a in after if a["key"] == p["key"])
+            assert q["attempts"] == p["attempts"] + 1, (p, q)
+    assert any(p["attempts"] == 1 for p in before if p["key"] not in finished) or \
+        len(finished) == 1  # normally one point was running when the server died

@@ -241,13 +241,24 @@ class DaskExecutor(Executor):
 
         dfut.add_done_callback(done)
 
+        was_set = [False]
+
         def cancel() -> None:
             try:
                 Event(name, client=self.client).set()
+                was_set[0] = True
             except Exception:
                 dfut.cancel()
 
-        return Task(out, cancel, lambda: None, lambda: None, {"key": dfut.key, "dask": dfut})
+        def release() -> None:
+            # a set Event lives on the scheduler until cleared (clearing deletes it)
+            if was_set[0]:
+                try:
+                    Event(name, client=self.client).clear()
+                except Exception:
+                    pass
+
+        return Task(out, cancel, lambda: None, release, {"key": dfut.key, "dask": dfut})
 
     def close(self) -> None:
         try:
