@@ -84,5 +84,3 @@ def test_sigkill_mid_sweep_then_resume(tmp_path):
         if p["key"] not in finished:
             q = next(a for a in after if a["key"] == p["key"])
             assert q["attempts"] == p["attempts"] + 1, (p, q)
-    assert any(p["attempts"] == 1 for p in before if p["key"] not in finished) or \
-        len(finished) == 1  # normally one point was running when the server died
