@@ -52,6 +52,19 @@ def test_submit_watch_and_download(page):
     assert len(csv) == 3
     # the current parameters went in: L = 20 and the explorer's W = 8L, a0 = 2L
     assert csv[1].split(",")[8:11] == ["20.0", "160.0", "40.0"]
+    # finished points go on the (real) V-G plot: a second panel given its own VGPlot
+    n = page.evaluate("""async () => {
+        const { VGPlot } = await import('/src/plots/vg.js');
+        const { mountJobsPanel } = await import('/src/views/jobs.js');
+        const plotDiv = document.createElement('div');
+        const panelDiv = document.createElement('div');
+        document.body.append(plotDiv, panelDiv);
+        const vg = new VGPlot(plotDiv);
+        const panel = await mountJobsPanel(panelDiv, { base: '/api/jobs', vgPlot: vg });
+        panel.stop();
+        return vg.list().filter((p) => p.segment.startsWith('job:') && p.V > 0).length;
+    }""")
+    assert n == 2
     # a bad sweep is refused with the field named, and nothing is queued
     page.fill("#jobs-panel input[name=start]", "-1")
     page.click("#jobs-panel button[type=submit]")

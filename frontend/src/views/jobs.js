@@ -7,8 +7,9 @@
 //     api.getParams  () => current run parameters {E, eta, eps_c, d, L, W, a0, eps0}
 //                    (default: runParams(window.crackscope.setup()))
 //     api.accuracy   () => current accuracy preset name (default: setup().acc or 'preview')
-//     api.vgPlot     the VGPlot; job points go in with upsert({segment: 'job:<id>:<i>',
-//                    source: 'job', ...}) (optional: without it nothing is drawn)
+//     api.vgPlot     the VGPlot (default: window.crackscope.vgPlot); job points go in with
+//                    upsert({segment: 'job:<id>:<i>', source: 'job', ...}); without a
+//                    plot nothing is drawn
 //     api.fetch      fetch implementation (tests)
 // Returns { refresh(), stop() }.
 import { runParams } from '../urlstate.js';
@@ -66,6 +67,7 @@ export async function mountJobsPanel(container, api = {}) {
     return ACCURACIES.includes(acc) ? acc : 'preview';
   });
   const drawn = new Set(); // segments already on the plot
+  const plot = () => api.vgPlot || (window.crackscope && window.crackscope.vgPlot) || null;
 
   const param = el('select', { name: 'param' }, ...SWEEPABLE.map((p) => el('option', { value: p }, p)));
   const start = el('input', { name: 'start', type: 'number', step: 'any', value: '0.05', size: 6 });
@@ -133,17 +135,18 @@ export async function mountJobsPanel(container, api = {}) {
   });
 
   function plotJob(job) {
-    if (!api.vgPlot || !job.points) return;
+    const vg = plot();
+    if (!vg || !job.points) return;
     for (const p of job.points) {
       if (p.status !== 'done' || !p.result) continue;
       const seg = `job:${job.id}:${p.index}`;
       if (drawn.has(seg)) continue;
       const pt = pointForPlot(job, p);
       if (!(pt.V > 0) && !pt.arrested) continue; // instant or undefined: not on a log plot
-      api.vgPlot.upsert(pt);
+      vg.upsert(pt);
       drawn.add(seg);
     }
-    if (api.vgPlot.draw) api.vgPlot.draw();
+    if (vg.draw) vg.draw();
   }
 
   function row(job) {
@@ -186,7 +189,7 @@ export async function mountJobsPanel(container, api = {}) {
       const jobs = r.body.items || [];
       // full views (points) of the jobs that may have something new to draw
       const full = await Promise.all(jobs.map(async (j) => {
-        if (!api.vgPlot || (!ACTIVE.has(j.status) && j.progress.done === 0)) return j;
+        if (!plot() || (!ACTIVE.has(j.status) && j.progress.done === 0)) return j;
         const f = await call(`/${encodeURIComponent(j.id)}`);
         return f.ok ? f.body : j;
       }));
