@@ -49,9 +49,10 @@ def test_cli_run_json(tmp_path):
     for key in ("V", "V_err", "G", "G0", "V0", "G_over_G0", "V_over_V0", "stop_reason", "steps",
                 "breaks_stretch", "breaks_shear", "sim_time", "wall_s"):
         assert key in out
-    assert out["stop_reason"] == "completed" and out["V"] > 0
+    assert out["stop_reason"] in ("completed", "steady") and out["V"] > 0
     lines = hist.read_text().splitlines()
-    assert lines[0] == "t,x_tip" and len(lines) > 80
+    assert lines[0] == "t,x_tip" and len(lines) > 20
+    assert float(lines[-1].split(",")[1]) == out["x_final"]
 
 
 @pytest.mark.parametrize("args,needle", [

@@ -28,7 +28,7 @@ class Accuracy:
 
 
 PRESETS: dict[str, Accuracy] = {
-    "preview": Accuracy("preview", dt_frac=1.0, dtype="float32", window=Window(2.0, 1.0),
+    "preview": Accuracy("preview", dt_frac=1.0, dtype="float32", window=Window(1.0, 0.5),
                         steady_tol=0.02),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
                          steady_tol=0.003),

@@ -20,8 +20,8 @@ from .params import RunParams
 class Window:
     """Moving window: columns kept behind and ahead of the tip, in units of L."""
 
-    behind: float = 3.0
-    ahead: float = 1.5
+    behind: float = 2.0   # measured: V moves < 1e-4 against the full strip (docs/accuracy.md)
+    ahead: float = 1.0
     chunk: float = 0.25  # how far the tip moves before the window shifts
 
     def columns(self, p: RunParams) -> tuple[int, int, int]:
