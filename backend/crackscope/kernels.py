@@ -302,35 +302,39 @@ def all_finite_full(u):
             bad += 1
     return bad == 0
 
+@jit(inline="always")
+def energy_column(I, src, dst, vsrc, vdst, ws, wh, INERTIA):
+    """Column I's share of the step sums of ``step_energy``."""
+    n = src.shape[1] - 1
+    a = 0.0
+    q = 0.0
+    kv = 0.0
+    for j in range(1, n):
+        dc = np.float64(dst[I, j]) - np.float64(src[I, j])
+        du = np.float64(dst[I, j + 1]) - np.float64(src[I, j + 1])
+        dl = np.float64(dst[I - 1, j]) - np.float64(src[I - 1, j])
+        a += dc * dc
+        es = ws[I, j] * (du - dc)
+        eh = wh[I, j] * (dl - dc)
+        q += es * es + eh * eh
+        if INERTIA:
+            dv = np.float64(vdst[I, j]) - np.float64(vsrc[I, j])
+            kv += dv * dv
+    # the stretch bond from the lower grip row (its lower end never moves)
+    e0 = ws[I, 0] * (np.float64(dst[I, 1]) - np.float64(src[I, 1]))
+    return a, q + e0 * e0, kv
+
+
 @jit(parallel=True)
 def step_energy(src, dst, vsrc, vdst, ws, wh, INERTIA):
     """Sums for the dissipation of the step src -> dst (see the module doc):
     (sum delta^2, sum over intact bonds of (bond difference of delta)^2,
     sum (v' - v)^2), delta = dst - src, accumulated in float64."""
-    nc = src.shape[0] - 2
-    n = src.shape[1] - 1
     s2 = 0.0
     q2 = 0.0
     k2 = 0.0
-    for I in prange(1, nc + 1):
-        a = 0.0
-        q = 0.0
-        kv = 0.0
-        for j in range(1, n):
-            dc = np.float64(dst[I, j]) - np.float64(src[I, j])
-            du = np.float64(dst[I, j + 1]) - np.float64(src[I, j + 1])
-            dl = np.float64(dst[I - 1, j]) - np.float64(src[I - 1, j])
-            a += dc * dc
-            es = ws[I, j] * (du - dc)
-            eh = wh[I, j] * (dl - dc)
-            q += es * es + eh * eh
-            if INERTIA:
-                dv = np.float64(vdst[I, j]) - np.float64(vsrc[I, j])
-                kv += dv * dv
-        # the stretch bond from the lower grip row (its lower end never moves)
-        d1 = np.float64(dst[I, 1]) - np.float64(src[I, 1])
-        e0 = ws[I, 0] * d1
-        q += e0 * e0
+    for I in prange(1, src.shape[0] - 1):
+        a, q, kv = energy_column(I, src, dst, vsrc, vdst, ws, wh, INERTIA)
         s2 += a
         q2 += q
         k2 += kv
@@ -339,31 +343,14 @@ def step_energy(src, dst, vsrc, vdst, ws, wh, INERTIA):
 
 @jit()
 def step_energy_serial(src, dst, vsrc, vdst, ws, wh, INERTIA):
-    """``step_energy`` on one thread (small lattices)."""
-    nc = src.shape[0] - 2
-    n = src.shape[1] - 1
+    """``step_energy`` on one thread (small lattices).  The parallel and serial
+    twins are separate functions because numba's disk cache keys a function by
+    its source location, not by its ``parallel`` option."""
     s2 = 0.0
     q2 = 0.0
     k2 = 0.0
-    for I in range(1, nc + 1):
-        a = 0.0
-        q = 0.0
-        kv = 0.0
-        for j in range(1, n):
-            dc = np.float64(dst[I, j]) - np.float64(src[I, j])
-            du = np.float64(dst[I, j + 1]) - np.float64(src[I, j + 1])
-            dl = np.float64(dst[I - 1, j]) - np.float64(src[I - 1, j])
-            a += dc * dc
-            es = ws[I, j] * (du - dc)
-            eh = wh[I, j] * (dl - dc)
-            q += es * es + eh * eh
-            if INERTIA:
-                dv = np.float64(vdst[I, j]) - np.float64(vsrc[I, j])
-                kv += dv * dv
-        # the stretch bond from the lower grip row (its lower end never moves)
-        d1 = np.float64(dst[I, 1]) - np.float64(src[I, 1])
-        e0 = ws[I, 0] * d1
-        q += e0 * e0
+    for I in range(1, src.shape[0] - 1):
+        a, q, kv = energy_column(I, src, dst, vsrc, vdst, ws, wh, INERTIA)
         s2 += a
         q2 += q
         k2 += kv
