@@ -140,3 +140,16 @@ def test_unknown_job(client):
     assert client.get("/api/jobs/nope").status_code == 404
     assert client.delete("/api/jobs/nope").status_code == 404
     assert client.get("/api/jobs/nope/results.csv").status_code == 404
+
+
+def test_unreachable_dask_is_503_not_a_dead_server(job_env, monkeypatch):
+    from sweephelpers import free_port
+
+    settings = job_env.model_copy(update={"dask_address": f"tcp://127.0.0.1:{free_port()}"})
+    import crackscope.sweeps.executors as ex
+
+    monkeypatch.setattr(ex, "DASK_CONNECT_TIMEOUT_S", 2.0)
+    with TestClient(create_app(settings)) as c:
+        assert c.get("/api/health").status_code == 200  # the explorer still serves
+        r = c.post("/api/jobs", json=instant_spec())
+        assert r.status_code == 503 and "Dask scheduler" in r.json()["detail"]

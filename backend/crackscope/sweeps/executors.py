@@ -35,6 +35,8 @@ from typing import Callable
 
 #: polls of a Dask cancel event, at most this often (seconds)
 DASK_POLL_S = 0.25
+#: how long to wait for a Dask scheduler at start (seconds)
+DASK_CONNECT_TIMEOUT_S = 20.0
 
 
 # -- the worker side: plain functions that a worker process can import ------------
@@ -211,11 +213,13 @@ class DaskExecutor(Executor):
 
     name = "dask"
 
-    def __init__(self, address: str, capacity: int | None = None, timeout: float = 20.0):
+    def __init__(self, address: str, capacity: int | None = None,
+                 timeout: float | None = None):
         from distributed import Client
 
         self.address = address
-        self.client = Client(address, timeout=timeout, set_as_default=False)
+        self.client = Client(address, timeout=timeout or DASK_CONNECT_TIMEOUT_S,
+                             set_as_default=False)
         if capacity is None:
             info = self.client.scheduler_info()
             capacity = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())

@@ -46,10 +46,17 @@ class JobService:
         self.store: Store | None = None
         self.runner: JobRunner | None = None
         self.executor = None
+        self.error: str | None = None
 
     async def start(self) -> None:
+        try:
+            self.executor = await asyncio.to_thread(make_executor, self.dask_address,
+                                                    self.workers)
+        except Exception as exc:  # the explorer still serves; /api/jobs answers 503
+            self.error = f"cannot reach the Dask scheduler at {self.dask_address}: {exc}"
+            log.error("sweep jobs disabled: %s", self.error)
+            return
         self.store = Store(self.db_path)
-        self.executor = await asyncio.to_thread(make_executor, self.dask_address, self.workers)
         self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
                                 max_points_per_job=self.max_points_per_job,
                                 point_timeout_s=self.point_timeout_s)
@@ -80,7 +87,9 @@ ERR = {"content": {"application/json": {}}}
 def _service(request: Request) -> JobService:
     svc = getattr(request.app.state, "jobs", None)
     if svc is None or svc.runner is None:
-        raise HTTPException(503, "sweep jobs are not running on this server")
+        why = getattr(svc, "error", None)
+        raise HTTPException(503, "sweep jobs are not running on this server"
+                                 + (f": {why}" if why else ""))
     return svc
 
 
