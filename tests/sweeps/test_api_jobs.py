@@ -153,3 +153,20 @@ def test_unreachable_dask_is_503_not_a_dead_server(job_env, monkeypatch):
         assert c.get("/api/health").status_code == 200  # the explorer still serves
         r = c.post("/api/jobs", json=instant_spec())
         assert r.status_code == 503 and "Dask scheduler" in r.json()["detail"]
+
+
+def test_point_timeout_fails_the_job_keeps_the_rest(job_env, monkeypatch):
+    monkeypatch.setenv("CRACKSCOPE_POINT_TIMEOUT_S", "1.0")
+    with TestClient(create_app(job_env)) as c:
+        spec = {**LONG, "values": [0.15, 0.5]}  # a long point and an instant one
+        jid = c.post("/api/jobs", json=spec).json()["id"]
+        job = wait_job(c, jid, timeout=30)
+        assert job["status"] == "failed" and "1 of 2 points failed" in job["error"]
+        slow, instant = job["points"]
+        assert slow["status"] == "failed" and slow["error"].startswith("timeout")
+        assert instant["status"] == "done"
+        # resubmitting retries the failed point (here: fails again), keeps the done one
+        again = c.post("/api/jobs", json=spec)
+        assert again.status_code == 201 and again.json()["id"] == jid
+        job = wait_job(c, jid, timeout=30)
+        assert job["status"] == "failed" and job["points"][1]["attempts"] == 1

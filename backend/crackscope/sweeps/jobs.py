@@ -97,10 +97,11 @@ class JobRunner:
 
     def cancel(self, job_id: str) -> bool:
         """Cancel a queued or running job; True if it was active."""
+        with self._lock:
+            self._cancelled.add(job_id)  # first: the dispatcher starts nothing more for it
         changed = self.store.set_status(job_id, "cancelled", only_from=ACTIVE)
         if changed:
             with self._lock:
-                self._cancelled.add(job_id)
                 for f in self._flights.values():
                     if f.job_id == job_id and not self._needed_elsewhere(f.key, job_id):
                         f.task.cancel()
@@ -208,12 +209,17 @@ class JobRunner:
                     self.store.fail_point(jid, p["point_key"],
                                           f"gave up after {p['attempts']} attempts")
                     continue
+                with self._lock:
+                    if jid in self._cancelled:
+                        break  # cancelled while this loop ran
                 self.store.mark_attempt(p["point_key"])
                 task = self.executor.submit(p["params"], p["accuracy"], self.point_timeout_s)
                 with self._lock:
                     self._flights[task.future] = _Flight(task, jid, p["idx"], p["point_key"],
                                                          time.monotonic())
                     flying.add(p["point_key"])
+                    if jid in self._cancelled:  # cancel() ran between the check and here
+                        task.cancel()
 
     def _finish(self, jid: str) -> None:
         c = self.store.point_counts(jid)
