@@ -6,7 +6,6 @@ Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
 
 from __future__ import annotations
 
-import math
 import os
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -140,9 +139,3 @@ class RunParams(BaseModel):
             f"(G/G0={self.G_over_G0:.4g})"
         )
 
-
-PAPER_DEFAULTS = RunParams()
-
-
-def isclose(a: float, b: float) -> bool:
-    return math.isclose(a, b, rel_tol=1e-12)

@@ -134,7 +134,9 @@ function frameLoop(now) {
 requestAnimationFrame(frameLoop);
 
 fetch('/api/health').then((r) => r.json()).then((h) => {
-  mountJobsPanel(document.getElementById('jobs-panel'), { base: '/api/jobs', available: !!h.jobs });
+  mountJobsPanel(document.getElementById('jobs-panel'), {
+    base: '/api/jobs', available: !!h.jobs, vgPlot, accuracy: () => setup.acc,
+  });
 }).catch(() => {});
 
 writeSetup(setup);

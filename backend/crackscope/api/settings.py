@@ -33,6 +33,10 @@ class Settings(BaseSettings):
     live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
     live_accuracy: str = Field("preview", description="accuracy preset of a live run "
                                "when the start message names none")
+    max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")
+    max_queued_jobs: int = Field(32, ge=1, description="unfinished jobs before 429")
+    workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
+    point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
 
 
 @lru_cache
