@@ -92,8 +92,7 @@ def test_paging(client):
     ({"base": {"L": 2000, "W": 16000, "a0": 400}, "values": [0.2]}, ["body", "base"]),
 ])
 def test_bad_spec_is_422_naming_the_field(monkeypatch, job_env, body, loc):
-    monkeypatch.setenv("CRACKSCOPE_MAX_POINTS_PER_JOB", "8")
-    with TestClient(create_app(job_env)) as c:
+    with TestClient(create_app(job_env.model_copy(update={"max_points_per_job": 8}))) as c:
         r = c.post("/api/jobs", json=body)
         assert r.status_code == 422, r.text
         locs = [d["loc"] for d in r.json()["detail"]]
@@ -102,8 +101,7 @@ def test_bad_spec_is_422_naming_the_field(monkeypatch, job_env, body, loc):
 
 
 def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env):
-    monkeypatch.setenv("CRACKSCOPE_MAX_QUEUED_JOBS", "1")
-    with TestClient(create_app(job_env)) as c:
+    with TestClient(create_app(job_env.model_copy(update={"max_queued_jobs": 1}))) as c:
         r = c.post("/api/jobs", json=LONG)
         assert r.status_code == 201
         jid = r.json()["id"]
@@ -156,8 +154,7 @@ def test_unreachable_dask_is_503_not_a_dead_server(job_env, monkeypatch):
 
 
 def test_point_timeout_fails_the_job_keeps_the_rest(job_env, monkeypatch):
-    monkeypatch.setenv("CRACKSCOPE_POINT_TIMEOUT_S", "1.0")
-    with TestClient(create_app(job_env)) as c:
+    with TestClient(create_app(job_env.model_copy(update={"point_timeout_s": 1.0}))) as c:
         spec = {**LONG, "values": [0.15, 0.5]}  # a long point and an instant one
         jid = c.post("/api/jobs", json=spec).json()["id"]
         job = wait_job(c, jid, timeout=30)

@@ -28,7 +28,8 @@ LIMITS = {"CRACKSCOPE_MAX_BEADS": "2000", "CRACKSCOPE_MAX_POINTS_PER_JOB": "3",
 #: the app object: its routes give the schema now, its lifespan runs in the fixture below
 APP = create_app(Settings(db_path=os.path.join(os.environ.get("TMPDIR", "/tmp"),
                                               f"crackscope-fuzz-{os.getpid()}.db"),
-                          warmup=False))
+                          warmup=False, max_points_per_job=3, max_queued_jobs=2,
+                          point_timeout_s=10, workers=1))
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP).include(path_regex="^/api/jobs")
 
 
