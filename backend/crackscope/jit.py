@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-import numba
+import os
+
+# OpenMP threads that spin while they wait starve each other when the machine has
+# more runnable threads than cores (a server with several live runs, a sweep
+# beside the explorer): measured 4e7 bead-updates/s spinning against 7.5e8 with a
+# short spin, under load.  Spin briefly, then sleep; set before numba loads OpenMP.
+os.environ.setdefault("GOMP_SPINCOUNT", "1000")
+
+import numba  # noqa: E402
 
 # Reassociation lets LLVM vectorise the max-reductions of the threshold check;
 # no-NaN / no-inf flags stay off so that non-finite states are still detected.
