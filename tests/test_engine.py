@@ -38,7 +38,7 @@ def test_energy_never_increases_without_breaking():
     assert e[-1] < 0.97 * e[0]  # the crack faces relaxed: energy really went somewhere
 
 
-FULL = PRESETS["standard"].with_(window=None, steady_tol=None)  # the strip, edge to edge
+FULL = PRESETS["standard"].with_(window=None, steady_tol=None, extrapolate=False)  # edge to edge
 
 
 def scaled_speed(p, **kw):

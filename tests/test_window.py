@@ -12,7 +12,8 @@ from crackscope.run import run_point
 from crackscope.stepper import Simulation, Window
 
 L = 30
-LONG = PRESETS["standard"].with_(steady_tol=None)  # windowed, no steady stop
+STD = PRESETS["standard"].with_(extrapolate=False)  # one dt: these tests are about the window
+LONG = STD.with_(steady_tol=None)  # windowed, no steady stop
 
 
 def strip(eps0):
@@ -52,7 +53,7 @@ def test_window_runs_past_the_nominal_width_without_drift():
 @pytest.mark.parametrize("eps0", [0.1, 0.3])
 def test_until_steady_within_its_own_uncertainty_of_a_long_run(eps0):
     p = strip(eps0)
-    quick = run_point(p, "standard", until_steady=0.002)
+    quick = run_point(p, STD, until_steady=0.002)
     long = run_point(p, LONG, max_tip=p.columns - L)
     assert quick.stop_reason == "steady"
     assert quick.steps < long.steps

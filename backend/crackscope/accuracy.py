@@ -18,6 +18,7 @@ class Accuracy:
     dtype: str                # "float64" or "float32"
     window: Window | None     # moving window, or None for the full strip
     steady_tol: float | None  # stop once V is stable to this (relative); None: run to the edge
+    extrapolate: bool = False  # run at dt and dt/2, report V* = 2 V(dt/2) - V(dt)
 
     @property
     def np_dtype(self):
@@ -27,13 +28,17 @@ class Accuracy:
         return replace(self, **changes)
 
 
+#: Forward Euler's error in V is first order in dt and large (1.5 % at eps0 = 0.2 and
+#: 3.5 % at 0.3 for dt_frac = 0.5), while the Richardson pair (0.5, 0.25) is within
+#: 2e-5 and 0.23 % for 1.5x the cost of the finer run alone: the extrapolation wins
+#: on error per second (docs/accuracy.md has the table).
 PRESETS: dict[str, Accuracy] = {
-    "preview": Accuracy("preview", dt_frac=1.0, dtype="float32", window=Window(1.0, 0.5),
+    "preview": Accuracy("preview", dt_frac=0.9, dtype="float32", window=Window(1.0, 0.5),
                         steady_tol=0.02),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
-                         steady_tol=0.003),
-    "precise": Accuracy("precise", dt_frac=0.125, dtype="float64", window=None,
-                        steady_tol=None),
+                         steady_tol=0.003, extrapolate=True),
+    "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
+                        steady_tol=0.0005, extrapolate=True),
 }
 
 

@@ -55,6 +55,7 @@ class RunResult:
     t_steady: float = math.nan
     x_final: float = math.nan
     message: str = ""
+    V_dt: tuple[float, float] | None = None  # (V at dt, V at dt/2) when extrapolated
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -89,6 +90,41 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
+    kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
+              keep_history=keep_history)
+    if not acc.extrapolate:
+        return _run_once(p, acc, progress=progress, **kw)
+    return _run_extrapolated(p, acc, progress=progress, **kw)
+
+
+def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResult:
+    """V* = 2 V(dt/2) - V(dt): forward Euler's first-order error in V cancels."""
+    part = (lambda a, b: (lambda f: progress(a + b * f))) if progress else (lambda a, b: None)
+    coarse = _run_once(p, acc.with_(extrapolate=False), progress=part(0.0, 1 / 3), **kw)
+    moving = ("steady", "completed", "limit")
+    if coarse.stop_reason not in moving:
+        # arrest is decided by the static tip field, which does not depend on dt
+        coarse.accuracy = acc.name
+        return coarse
+    fine = _run_once(p, acc.with_(extrapolate=False, dt_frac=acc.dt_frac / 2),
+                     progress=part(1 / 3, 2 / 3), **kw)
+    fine.accuracy = acc.name
+    fine.steps += coarse.steps
+    fine.wall_s += coarse.wall_s
+    if not (coarse.stop_reason in moving and fine.stop_reason in moving
+            and math.isfinite(coarse.V) and math.isfinite(fine.V)):
+        fine.message = (fine.message + "; " if fine.message else "") + \
+            f"not extrapolated: the dt run ended {coarse.stop_reason}"
+        return fine
+    fine.V_dt = (coarse.V, fine.V)
+    fine.V = 2.0 * fine.V - coarse.V
+    fine.V_err = math.hypot(2.0 * fine.V_err, coarse.V_err)
+    fine.V_over_V0 = fine.V / p.V0
+    return fine
+
+
+def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
+              max_tip: int | None, progress, cancel, keep_history: bool) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
