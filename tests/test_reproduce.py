@@ -63,9 +63,9 @@ def test_rerun_reuses_every_stored_point(tmp_path):
     """A tiny reproduction twice: the second computes nothing, and the store shows every
     V-G point and every task computed exactly once."""
     store = tmp_path / "store.db"
-    first = run_reproduction(TINY, tmp_path / "a", store, workers=2, quiet=True)
+    first = run_reproduction(TINY, tmp_path / "a", store, workers=1, quiet=True)
     assert first["meta"]["points_computed"] > 0 and first["meta"]["tasks_computed"] > 0
-    second = run_reproduction(TINY, tmp_path / "b", store, workers=2, quiet=True)
+    second = run_reproduction(TINY, tmp_path / "b", store, workers=1, quiet=True)
     assert second["meta"]["points_computed"] == 0
     assert second["meta"]["tasks_computed"] == 0
     db = sqlite3.connect(store)

@@ -6,8 +6,8 @@ The opening along the crack layer is ``u(i, m+1) - u(i, m)`` (PHYSICS.md).
   splits the step there and stops (``Simulation.advance(stop_on_tip=True)``);
   the state at that instant is the step's interpolated start buffer
   (``buf[ist[PREV]]``), before the rest of the step is taken.
-* **after**: the state a short time ``after_frac x T`` later, ``T`` the interval
-  between the two previous tip breaks (the local period of the steady crack);
+* **after**: the state a short time ``after_frac x T`` later, ``T`` the mean
+  interval between the ``breaks`` tip-moving breaks before it (the local period);
   default ``after_frac = 0.25``, so the new tip bond has made a quarter of its
   way to threshold.  (Right *at* the break the displacements are those of
   "before"; only the broken bond differs.)
@@ -37,8 +37,8 @@ class TipShape:
     after: list            # ... after_frac * T later
     t_break: float
     t_after: float
-    period: float          # T: the interval between the two previous tip breaks
-    V_local: float         # d / T
+    period: float          # T: mean interval between the previous tip-moving breaks
+    V_local: float         # tip advance / time over those breaks
     tip_column: int        # i_b (global)
     after_frac: float
 
@@ -71,14 +71,17 @@ def _next_tip_break(sim) -> float:
             return math.nan
 
 
-def capture(sim, *, span: int = 40, after_frac: float = 0.25) -> TipShape:
-    """From the running ``sim``: wait for two tip breaks, then capture the third."""
-    t1 = _next_tip_break(sim)
-    t2 = _next_tip_break(sim)
-    T = t2 - t1
-    t3 = _next_tip_break(sim)
-    if not all(map(math.isfinite, (t1, t2, t3))):
+def capture(sim, *, span: int = 40, after_frac: float = 0.25, breaks: int = 6) -> TipShape:
+    """From the running ``sim``: time ``breaks`` tip-moving breaks, then capture the next."""
+    times, tips = [], []
+    for _ in range(breaks + 1):
+        times.append(_next_tip_break(sim))
+        tips.append(sim.tip_count)
+    if not all(map(math.isfinite, times)):
         raise RuntimeError("the crack stopped before the tip shape could be captured")
+    T = (times[-1] - times[0]) / breaks
+    V = (tips[-1] - tips[0]) * sim.p.d / (times[-1] - times[0])
+    t3 = times[-1]
     ib = sim.tip_count - 1
     cols = np.arange(ib - span, ib + span + 1)
     before = _opening(sim, int(sim.state.ist[K.PREV]), cols)
@@ -87,8 +90,8 @@ def capture(sim, *, span: int = 40, after_frac: float = 0.25) -> TipShape:
     after = _opening(sim, int(sim.state.ist[K.CUR]), cols)
     return TipShape(eps0=sim.p.eps0, L_over_d=sim.p.n, columns=(cols - ib).tolist(),
                     before=before.tolist(), after=after.tolist(), t_break=t3,
-                    t_after=sim.t, period=T, V_local=sim.p.d / T if T > 0 else math.inf,
-                    tip_column=int(ib), after_frac=after_frac)
+                    t_after=sim.t, period=T, V_local=V, tip_column=int(ib),
+                    after_frac=after_frac)
 
 
 def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,

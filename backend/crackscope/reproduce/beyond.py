@@ -23,18 +23,29 @@ def submit(ctx):
         ctx.submit_vg(f"nu:{n}", strip(float(n)), _ts_G(n))
 
 
-def _check(pl):
+def _check(pl, n=None, dts=None):
+    """The time-stepped cross-check at L/d = check_n (moving window 1.5 L behind, 1 L
+    ahead, V stable to 1 %), at each dt_frac of check_dt; and the same at L/d = 50."""
     out = []
+    n = pl.check_n if n is None else n
     for g in pl.check_G:
-        p = strip(float(pl.check_n), eps0=0.35 * g ** 0.5)
-        out.append(("point", {"params": p.model_dump(), "accuracy": "standard",
-                              "window": [1.5, 1.0, 0.25], "steady_tol": 0.01}))
+        for dt in (pl.check_dt if dts is None else dts):
+            p = strip(float(n), eps0=0.35 * g ** 0.5)
+            out.append(("point", {"params": p.model_dump(), "accuracy": "standard",
+                                  "window": [1.5, 1.0, 0.25], "steady_tol": 0.01,
+                                  "dt_frac": dt}))
     return out
+
+
+def _check_all(pl):
+    if not pl.check_n:
+        return []
+    return _check(pl) + _check(pl, n=50)
 
 
 def tasks(ctx):
     pl = ctx.plan
-    return _check(pl) + [("exponent", {"n": n}) for n in (*pl.beyond_n, *pl.exponent_n)]
+    return _check_all(pl) + [("exponent", {"n": n}) for n in (*pl.beyond_n, *pl.exponent_n)]
 
 
 def build(ctx):
@@ -61,12 +72,28 @@ def build(ctx):
                 s = ctx.task("steady_G", {"n": n, "G": ts[n]["G_over_G0"]})
                 ts[n]["nu_steady"] = loglog_slope(s["G_over_G0"], s["c"])
     check = []
-    for (kind, pay), r in zip(_check(pl), ctx.tasks(_check(pl))):
-        s = ctx.task("steady_G", {"n": pl.check_n, "G": [r["G_over_G0"]]})
-        check.append({"L_over_d": pl.check_n, "G_over_G0": r["G_over_G0"],
-                      "V_over_V0_time_stepping": r["V_over_V0"], "V_err": r["V_err"],
-                      "V_over_V0_steady": s["c"][0], "stop_reason": r["stop_reason"],
-                      "rel_diff": rel(r["V_over_V0"], s["c"][0]), "wall_s": r["wall_s"]})
+    if pl.check_n:
+        big = ctx.tasks(_check(pl))
+        small = ctx.tasks(_check(pl, n=50))
+        nd = len(pl.check_dt)
+        for i, g in enumerate(pl.check_G):
+            rs, r50 = big[i * nd:(i + 1) * nd], small[i * nd:(i + 1) * nd]
+            s = ctx.task("steady_G", {"n": pl.check_n, "G": [rs[0]["G_over_G0"]]})
+            v = [r["V_over_V0"] for r in rs]
+            # first order in dt: V(0) = (dt1 V2 - dt2 V1)/(dt1 - dt2)
+            ext = None
+            if nd == 2:
+                d1, d2 = pl.check_dt
+                ext = (d1 * v[1] - d2 * v[0]) / (d1 - d2)
+            check.append({"L_over_d": pl.check_n, "G_over_G0": rs[0]["G_over_G0"],
+                          "dt_frac": list(pl.check_dt), "V_over_V0_time_stepping": v,
+                          "V_over_V0_dt_extrapolated": ext,
+                          "V_over_V0_time_stepping_L_over_d_50": [r["V_over_V0"] for r in r50],
+                          "V_over_V0_steady": s["c"][0],
+                          "rel_diff": rel(v[0], s["c"][0]),
+                          "rel_diff_extrapolated": rel(ext, s["c"][0]) if ext else None,
+                          "stop_reason": [r["stop_reason"] for r in rs],
+                          "wall_s": [r["wall_s"] for r in rs]})
     nus = [(r["L_over_d"], r["nu"]) for r in rows]
     fig = {"id": "nu", "title": "Beyond the paper: the exponent nu against d/L",
            "panels": [{"title": "nu (three central points of the scaling regime)",

@@ -153,12 +153,21 @@ class TaskPool:
             kinds = sorted({items[i][0] for i in todo.values()})
             log(f"tasks: computing {len(todo)} of {len(items)} ({', '.join(kinds)}); "
                 "the rest from the store")
+        errors = []
         for fut in _as_completed(todo, self._client):
             i = todo[fut]
-            res, wall = fut.result()
+            try:
+                res, wall = fut.result()
+            except Exception as exc:  # the others go on (and are stored); raised below
+                errors.append((items[i][0], exc))
+                log(f"  {items[i][0]} FAILED: {type(exc).__name__}: {str(exc).splitlines()[0]}")
+                continue
             cache.put(keys[i], items[i][0], items[i][1], res, wall)
             out[i] = res
             log(f"  {items[i][0]} done in {wall:.1f} s")
+        if errors:
+            kind, exc = errors[0]
+            raise RuntimeError(f"{len(errors)} task(s) failed; first: {kind}: {exc}") from exc
         for i, k in enumerate(keys):
             if out[i] is None:
                 out[i] = out[first[k]]
@@ -177,5 +186,5 @@ def _as_completed(futs, client):
     if client is not None:
         from distributed import as_completed
 
-        return as_completed(list(futs))
+        return as_completed(list(futs), loop=client.loop)
     return cf.as_completed(list(futs))

@@ -11,7 +11,7 @@ from .plan import strip
 def _payloads(pl):
     return [("shape", {"params": strip(pl.L, eps0=e).model_dump(), "accuracy": "standard",
                        "advance": max(8, int(a * pl.n)), "span": max(40, pl.n // 2),
-                       "after_frac": 0.25})
+                       "after_frac": 0.25, "rev": 2})
             for e, a in zip(pl.fig2_eps0, pl.fig2_advance_L)]
 
 

@@ -34,22 +34,31 @@ def submit(ctx):
         ctx.submit_vg(f"fig3:{label}", p, G)
 
 
+def _exact(pl):
+    G = sorted({g for _, _, Gs in series(pl) for g in Gs})
+    return ("steady_G", {"n": pl.n, "G": G})
+
+
 def tasks(ctx):
-    return [curve_task(ctx.plan.n)]
+    return [curve_task(ctx.plan.n), _exact(ctx.plan)]
 
 
 def build(ctx):
     pl = ctx.plan
     curve = ctx.tasks([curve_task(pl.n)])[0]
     cs, Gs = np.array(curve["c"]), np.array(curve["G_over_G0"])
-    from .common import interp_loglog
+    ex = ctx.tasks([_exact(pl)])[0]
+    exact = dict(zip(ex["G_over_G0"], ex["c"]))
+
+    def c_exact_at(g):
+        return next(c for x, c in exact.items() if math.isclose(x, g, rel_tol=1e-9))
 
     all_pts, by_series = [], {}
     for label, p, G in series(pl):
         res = [r for r in ctx.vg(f"fig3:{label}") if ok(r)]
         by_series[label] = (p, res)
         for r in res:
-            c_exact = interp_loglog(r["G_over_G0"], Gs, cs)
+            c_exact = c_exact_at(r["G_over_G0"])
             all_pts.append({"series": label, "G_over_G0": r["G_over_G0"],
                             "V_over_V0": r["V_over_V0"], "V": r["V"], "V_err": r["V_err"],
                             "V_over_V0_steady": c_exact,

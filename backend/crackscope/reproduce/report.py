@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+from .common import rel
 from .plots import to_plotly, to_png
 
 PAPER = {"k2": 0.64, "slope": 0.5, "k1": 2.4, "k1k2sq": 2.4 * 0.64 ** 2,
@@ -48,6 +49,14 @@ def table(nums: dict) -> list[dict]:
         if int(n) not in (100, 200, 400):
             rows.append((f"nu at d/L = 1/{n} (time stepping)", v["nu_time_stepping"], None,
                          f"steady solver at the same points: {v['nu_steady']:.4f}"))
+    for c in bey.get("check", []):
+        ext = c.get("V_over_V0_dt_extrapolated")
+        v = ext if ext is not None else c["V_over_V0_time_stepping"][0]
+        how = "dt -> 0 extrapolated" if ext is not None else f"dt_frac {c['dt_frac'][0]:g}"
+        rows.append((f"V/V0 at d/L = 1/{c['L_over_d']}, G/G0 = {c['G_over_G0']:.3g} "
+                     f"(time stepping, {how})", v, None,
+                     f"exact steady solver: {c['V_over_V0_steady']:.5g} "
+                     f"(rel. diff {rel(v, c['V_over_V0_steady']):+.2%})"))
     rows.append(("upper bound (G/G0 where V diverges)", up["upper_bound_G_over_G0"],
                  PAPER["upper"], f"V/V0 -> (A/(1 - G/G0))^1/2, A = {up['A']:.4f}; at eps0 = eps_c: "
                                  f"{up['eps0_eq_eps_c']}"))

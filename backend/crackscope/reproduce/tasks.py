@@ -133,8 +133,7 @@ def exponent(payload: dict) -> dict:
     lo_f, hi = float(payload.get("lo_factor", 3.0)), float(payload.get("hi", 0.5))
     g_lb = semi_infinite_tip_strain(n) ** -2
     G = np.geomspace(lo_f * g_lb, hi, npts)
-    g = RunParams(L=n, W=max(1600.0, 4 * n), a0=n, eps0=0.1)  # d = 1: c = V/V0
-    c = [steady_for_G(g, float(x)).c for x in G]
+    c = [steady_for_G(n, float(x)).c for x in G]  # int L/d: V in units d k/eta, = c
     mid = slice(npts // 2 - 1, npts // 2 + 2)
     nu3 = float(np.polyfit(np.log(G[mid]), np.log(np.array(c)[mid]), 1)[0])
     nu_all = float(np.polyfit(np.log(G), np.log(c), 1)[0])
@@ -147,6 +146,5 @@ def steady_G(payload: dict) -> dict:
     from ..steady import steady_for_G
 
     n = int(payload["n"])
-    g = RunParams(L=n, W=max(1600.0, 4 * n), a0=n, eps0=0.1)
     return {"L_over_d": n, "G_over_G0": payload["G"],
-            "c": [steady_for_G(g, float(x)).c for x in payload["G"]]}
+            "c": [steady_for_G(n, float(x)).c for x in payload["G"]]}

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from .plan import strip
 
-C_HIGH = [10.0, 30.0, 100.0, 300.0]
+C_HIGH = [10.0, 30.0, 100.0]  # beyond ~100, 1 - G/G0 < 1e-5 is below the quadrature's accuracy
 
 
 def tasks(ctx):
