@@ -75,7 +75,7 @@ export async function mountJobsPanel(container, api = {}) {
   const num = el('input', { name: 'num', type: 'number', min: '1', step: '1', value: '12', size: 4 });
   const spacing = el('select', { name: 'spacing' }, el('option', { value: 'linear' }, 'linear'), el('option', { value: 'log' }, 'log'));
   const accuracy = el('select', { name: 'accuracy' }, ...ACCURACIES.map((a) => el('option', { value: a }, a)));
-  const name = el('input', { name: 'name', type: 'text', placeholder: 'label (optional)', size: 14, maxlength: 200 });
+  const name = el('input', { name: 'name', type: 'text', placeholder: 'label (optional)', size: 14, maxlength: 200, 'aria-label': 'Sweep label (optional)' });
   const submit = el('button', { type: 'submit' }, 'Submit sweep');
   const message = el('p', { class: 'jobs-message', role: 'status', 'aria-live': 'polite' });
   const list = el('ul', { class: 'jobs-list' });
