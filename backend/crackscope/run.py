@@ -109,6 +109,7 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     fine = _run_once(p, acc.with_(extrapolate=False, dt_frac=acc.dt_frac / 2),
                      progress=part(1 / 3, 2 / 3), **kw)
     fine.accuracy = acc.name
+    fine.dt = coarse.dt  # the pair is (dt, dt/2)
     fine.steps += coarse.steps
     fine.wall_s += coarse.wall_s
     if not (coarse.stop_reason in moving and fine.stop_reason in moving

@@ -16,7 +16,7 @@ from sweephelpers import instant_spec, tiny_spec, wait_job
 pytestmark = pytest.mark.timeout(120)
 
 #: a point that runs far longer than the test waits (full strip, smallest step)
-LONG = {"base": {"L": 40, "W": 1200, "a0": 40}, "param": "eps0", "values": [0.15],
+LONG = {"base": {"L": 100, "W": 800, "a0": 100}, "param": "eps0", "values": [0.06],  # slow
         "accuracy": "precise"}
 
 

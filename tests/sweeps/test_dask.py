@@ -20,7 +20,7 @@ from sweephelpers import VENV_BIN, free_port, start_group, stop_group, tiny_spec
 pytestmark = pytest.mark.timeout(180)
 
 SPEC = tiny_spec([0.15, 0.18, 0.2], accuracy="standard", L=20, W=160, a0=20)
-LONG = {"base": {"L": 40, "W": 1200, "a0": 40}, "param": "eps0", "values": [0.15],
+LONG = {"base": {"L": 100, "W": 800, "a0": 100}, "param": "eps0", "values": [0.06],  # slow
         "accuracy": "precise"}
 
 
