@@ -97,7 +97,8 @@ def test_quick_report_end_to_end(tmp_path):
         assert abs(ex[n] - nu) <= TOL["nu"]
     assert doc["checks"]["all"] is True
     page = (out / "index.html").read_text()
-    assert "cdn.plot.ly" not in page and "Plotly" in page and len(page) > 3_000_000
+    # plotly.js inlined: no external script (the bundle itself names a CDN only for geo maps)
+    assert "<script src=" not in page and "Plotly" in page and len(page) > 3_000_000
     for f in ("fig1", "fig2", "fig3", "fig4", "fig5", "nu", "inertia"):
         assert (out / f"{f}.png").stat().st_size > 10_000
     # Fig. 4: the lattice unit collapses the d series, the paper's does not

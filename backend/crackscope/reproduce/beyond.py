@@ -23,17 +23,18 @@ def submit(ctx):
         ctx.submit_vg(f"nu:{n}", strip(float(n)), _ts_G(n))
 
 
-def _check(pl, n=None, dts=None):
+def _check(pl, n=None):
     """The time-stepped cross-check at L/d = check_n (moving window 1.5 L behind, 1 L
-    ahead, V stable to 1 %), at each dt_frac of check_dt; and the same at L/d = 50."""
+    ahead, V stable to 1 %, forward Euler at each dt_frac given; two are extrapolated
+    to dt -> 0); and the same runs at L/d = 50."""
     out = []
     n = pl.check_n if n is None else n
-    for g in pl.check_G:
-        for dt in (pl.check_dt if dts is None else dts):
+    for g, dts in pl.check_points:
+        for dt in dts:
             p = strip(float(n), eps0=0.35 * g ** 0.5)
             out.append(("point", {"params": p.model_dump(), "accuracy": "standard",
                                   "window": [1.5, 1.0, 0.25], "steady_tol": 0.01,
-                                  "dt_frac": dt}))
+                                  "dt_frac": dt, "dtype": "float64", "extrapolate": False}))
     return out
 
 
@@ -75,18 +76,20 @@ def build(ctx):
     if pl.check_n:
         big = ctx.tasks(_check(pl))
         small = ctx.tasks(_check(pl, n=50))
-        nd = len(pl.check_dt)
-        for i, g in enumerate(pl.check_G):
-            rs, r50 = big[i * nd:(i + 1) * nd], small[i * nd:(i + 1) * nd]
+        i = 0
+        for g, dts in pl.check_points:
+            nd = len(dts)
+            rs, r50 = big[i:i + nd], small[i:i + nd]
+            i += nd
             s = ctx.task("steady_G", {"n": pl.check_n, "G": [rs[0]["G_over_G0"]]})
             v = [r["V_over_V0"] for r in rs]
             # first order in dt: V(0) = (dt1 V2 - dt2 V1)/(dt1 - dt2)
             ext = None
             if nd == 2:
-                d1, d2 = pl.check_dt
+                d1, d2 = dts
                 ext = (d1 * v[1] - d2 * v[0]) / (d1 - d2)
             check.append({"L_over_d": pl.check_n, "G_over_G0": rs[0]["G_over_G0"],
-                          "dt_frac": list(pl.check_dt), "V_over_V0_time_stepping": v,
+                          "dt_frac": list(dts), "V_over_V0_time_stepping": v,
                           "V_over_V0_dt_extrapolated": ext,
                           "V_over_V0_time_stepping_L_over_d_50": [r["V_over_V0"] for r in r50],
                           "V_over_V0_steady": s["c"][0],

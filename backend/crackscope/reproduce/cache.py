@@ -40,8 +40,21 @@ CREATE TABLE IF NOT EXISTS reproduce_results (
 """
 
 
+def resolved_accuracy(payload: dict) -> dict | None:
+    """The accuracy a task will run at (its preset with the payload's overrides), so that
+    a task's key changes when a preset's definition does."""
+    if "accuracy" not in payload:
+        return None
+    from dataclasses import asdict
+
+    from .tasks import _acc
+
+    return json.loads(json.dumps(asdict(_acc(payload)), default=str))
+
+
 def task_key(kind: str, payload: dict, version: str = __version__) -> str:
-    blob = json.dumps({"kind": kind, "payload": payload, "version": version},
+    blob = json.dumps({"kind": kind, "payload": payload, "version": version,
+                       "resolved_accuracy": resolved_accuracy(payload)},
                       sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()
 

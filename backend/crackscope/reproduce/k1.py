@@ -1,7 +1,7 @@
 """k1 from time stepping: bisection on eps0 between arrested and propagating cracks.
 
-Each probe runs the strip (preview accuracy: float32, dt at the Euler limit, the
-moving window, no steady stop) until the crack has advanced ``max(8, L/4d)`` sites
+Each probe runs the strip (float32, dt at the Euler limit, a moving window 2L
+behind and 1L ahead, no steady stop, no dt extrapolation) until the crack has advanced ``max(8, L/4d)`` sites
 (propagating) or no bond has broken for one strip relaxation time (L/d)^2 eta/k
 (arrested).  Every round probes the two trisection points of the bracket (two
 workers), so the bracket in k1 = (G/G0) L/d shrinks threefold per round.
@@ -18,7 +18,8 @@ def _probe(pl, k1: float):
     n = pl.k1_n
     p = strip(float(n), eps0=eps0_for(k1 / n, 0.35))
     return ("probe", {"params": p.model_dump(), "accuracy": "preview", "steady_tol": None,
-                      "advance": max(8, n // 4)})
+                      "dt_frac": 1.0, "dtype": "float32", "window": [2.0, 1.0, 0.25],
+                      "extrapolate": False, "advance": max(8, n // 4)})
 
 
 def tasks(ctx):

@@ -57,8 +57,7 @@ class Plan:
     beyond_n: tuple = ()
     ts_exponent_n: tuple = ()                 # L/d where time stepping checks nu too
     check_n: int = 0                          # L/d of the time-stepped cross-check (0: none)
-    check_G: tuple = ()
-    check_dt: tuple = (0.5,)                  # dt_frac of the check runs (two: extrapolated)
+    check_points: tuple = ()                  # (G/G0, dt_fracs): two dt_fracs are extrapolated
     inertia_L: float = 50.0
     inertia_mass: tuple = (16.0, 256.0)       # wave speeds d sqrt(k/m) = 2 V0, V0/2
     inertia_G: tuple = (0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99)
@@ -90,7 +89,7 @@ FULL = Plan(
     fig4_G_big=(0.7,), fig4_big_n=400,
     static_n=(10, 20, 50, 100, 200), k1_n=100, k1_rounds=4,
     exponent_n=(100, 200, 400), beyond_n=(800, 1600), ts_exponent_n=(100, 200),
-    check_n=800, check_G=(0.3, 0.5), check_dt=(0.5, 0.25),
+    check_n=800, check_points=((0.3, (0.5, 0.25)), (0.5, (0.5,))),
 )
 
 

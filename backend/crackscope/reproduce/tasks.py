@@ -27,6 +27,8 @@ def _acc(payload: dict):
         ch["steady_tol"] = payload["steady_tol"]
     if "dtype" in payload:
         ch["dtype"] = payload["dtype"]
+    if "extrapolate" in payload:
+        ch["extrapolate"] = bool(payload["extrapolate"])
     return acc.with_(**ch) if ch else acc
 
 
