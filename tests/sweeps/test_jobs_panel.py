@@ -13,25 +13,16 @@ from crackscope.api.testing import running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(150)]
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
 
 
 @pytest.fixture
-def page(tmp_path, monkeypatch):
-    if not Path(CHROMIUM).exists():
-        pytest.skip("Debian chromium is not installed (apt-get install -y chromium)")
-    from playwright.sync_api import sync_playwright
-
-    monkeypatch.setenv("CRACKSCOPE_WORKERS", "1")
-    with running_server(Settings(db_path=tmp_path / "jobs.db", warmup=False)) as (url, app):
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-            pg = browser.new_page()
-            pg.base = url
-            yield pg
-            browser.close()
+def page(tmp_path, chromium):
+    settings = Settings(db_path=tmp_path / "jobs.db", warmup=False, workers=1)
+    with running_server(settings) as (url, app):
+        pg = chromium.new_page()
+        pg.base = url
+        yield pg
+        pg.close()
 
 
 def test_submit_watch_and_download(page):
