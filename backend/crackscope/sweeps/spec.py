@@ -177,10 +177,16 @@ class SweepSpec(BaseModel):
 
 
 def point_key(p: RunParams, accuracy: str, version: str = __version__) -> str:
-    """Identity of a point: SHA-256 of (parameters, accuracy, code version)."""
+    """Identity of a point: SHA-256 of (parameters, the accuracy preset's name *and*
+    definition, code version): retuning a preset never serves stale points."""
+    from dataclasses import asdict
+
+    from ..accuracy import get_accuracy
+
     blob = json.dumps({"params": {k: float(v) for k, v in p.model_dump().items()},
-                       "accuracy": accuracy, "version": version},
-                      sort_keys=True, separators=(",", ":"))
+                       "accuracy": accuracy, "definition": asdict(get_accuracy(accuracy)),
+                       "version": version},
+                      sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
