@@ -24,6 +24,8 @@ STOP_REASONS = ("completed", "steady", "arrested", "instant", "non_finite", "lim
 #: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
 #: without a break: about ten times the slowest mode's time constant.
 ARREST_RELAXATION_TIMES = 1.0
+#: Below this tip advance per step (V dt / d, in sites) the dt extrapolation is skipped.
+SLOW_SITES_PER_STEP = 0.01
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
 #: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
@@ -105,6 +107,13 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     if coarse.stop_reason not in moving:
         # arrest is decided by the static tip field, which does not depend on dt
         coarse.accuracy = acc.name
+        return coarse
+    if coarse.V * coarse.dt / p.d < SLOW_SITES_PER_STEP:
+        # Euler's error in V is at most ~0.25 V dt/d (docs/accuracy.md): a slow crack
+        # is already within ~0.25 % at this dt, and the finer run would double its cost.
+        coarse.accuracy = acc.name
+        coarse.V_err = math.hypot(coarse.V_err, 0.25 * coarse.V**2 * coarse.dt / p.d)
+        coarse.message = "not extrapolated: dt error below 0.25 % for this slow crack"
         return coarse
     fine = _run_once(p, acc.with_(extrapolate=False, dt_frac=acc.dt_frac / 2),
                      progress=part(1 / 3, 2 / 3), **kw)
