@@ -117,3 +117,20 @@ def test_above_lower_bound_propagates():
     assert r.stop_reason in ("steady", "limit")
     assert r.x_final >= p.a0 + 100 and r.V > 0
     assert r.sim_time < p.relaxation_time
+
+
+def test_standard_extrapolates_in_dt_and_beats_either_step():
+    p = RunParams(L=20, W=200, a0=30, eps0=0.25)
+    single = PRESETS["standard"].with_(window=None, steady_tol=None, extrapolate=False)
+    v = {f: run_point(p, single, dt_frac=f, max_tip=150).V for f in (0.5, 0.25, 0.125)}
+    reference = 2 * v[0.125] - v[0.25]
+    r = run_point(p, single.with_(extrapolate=True), max_tip=150)
+    assert r.V_dt == pytest.approx((v[0.5], v[0.25]), rel=1e-12)
+    assert abs(r.V / reference - 1) < 0.2 * abs(v[0.25] / reference - 1)
+
+
+def test_slow_crack_skips_the_extrapolation():
+    p = RunParams(L=20, W=200, a0=30, eps0=0.35 * math.sqrt(2.4 / 20))  # near the bound
+    r = run_point(p, PRESETS["standard"].with_(window=None, steady_tol=None), max_tip=60)
+    assert r.V > 0 and r.V * r.dt / p.d < 0.01
+    assert r.V_dt is None and "not extrapolated" in r.message
