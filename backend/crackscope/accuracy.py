@@ -38,7 +38,7 @@ PRESETS: dict[str, Accuracy] = {
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
                          steady_tol=0.003, extrapolate=True),
     "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
-                        steady_tol=0.0005, extrapolate=True),
+                        steady_tol=0.001, extrapolate=True),
 }
 
 

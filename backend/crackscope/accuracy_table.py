@@ -19,8 +19,9 @@ from .params import RunParams
 from .run import run_point
 
 EPS0 = (0.07, 0.2, 0.3)
-#: Tolerance of the steady stop in the ladder: well below the errors measured.
-LADDER_TOL = 5e-4
+#: Every rung of the ladder runs the same tip path (this many L past a0), so the
+#: rungs differ only by their settings; V is fitted after the detected transient.
+LADDER_PATH_L = 3.0
 
 
 @dataclass
@@ -34,7 +35,7 @@ class Row:
 
 
 def ladder() -> list[Accuracy]:
-    base = PRESETS["standard"].with_(steady_tol=LADDER_TOL)
+    base = PRESETS["standard"].with_(steady_tol=None, extrapolate=False)
     rungs = [base.with_(name=f"dt={f:g} f64", dt_frac=f) for f in (1.0, 0.5, 0.25, 0.125)]
     rungs += [base.with_(name=f"dt={f:g} f32", dt_frac=f, dtype="float32") for f in (1.0, 0.5)]
     return rungs
@@ -43,8 +44,9 @@ def ladder() -> list[Accuracy]:
 def measure(p: RunParams, progress=print) -> tuple[list[Row], float, float]:
     """Rows for one crack, the extrapolated V* and the observed order in dt."""
     runs = {}
+    end = p.crack_cols + int(LADDER_PATH_L * p.n)
     for acc in ladder():
-        r = run_point(p, acc)
+        r = run_point(p, acc, max_tip=end)
         runs[acc.name] = Row(p.eps0, acc.name, r.V, r.V_err, r.wall_s)
         progress(f"  eps0={p.eps0:g} {acc.name:<12} V={r.V:.6g} ({r.wall_s:.1f} s, {r.stop_reason})")
     v1, v2, v3 = (runs[f"dt={f:g} f64"].V for f in (0.5, 0.25, 0.125))
