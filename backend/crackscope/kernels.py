@@ -258,28 +258,27 @@ def earliest_at(prev, cur, vprev, ws, wh, ths, thh, th, hc, h, mu, m_row, flags,
                         best, kind, bi, bj = f, 1, I, j
     return best, kind, bi, bj
 
+@jit(inline="always")
+def interpolate_column(I, prev, cur, vprev, vcur, f, INERTIA):
+    for j in range(1, cur.shape[1] - 1):
+        prev[I, j] += f * (cur[I, j] - prev[I, j])
+        if INERTIA:
+            vprev[I, j] = vcur[I, j]
+
+
 @jit(parallel=True)
 def interpolate(prev, cur, vprev, vcur, f, INERTIA):
     """prev <- prev + f (cur - prev): the state a fraction f into the step."""
-    nc = cur.shape[0] - 2
-    n = cur.shape[1] - 1
-    for I in prange(1, nc + 1):
-        for j in range(1, n):
-            prev[I, j] += f * (cur[I, j] - prev[I, j])
-            if INERTIA:
-                vprev[I, j] = vcur[I, j]
+    for I in prange(1, cur.shape[0] - 1):
+        interpolate_column(I, prev, cur, vprev, vcur, f, INERTIA)
 
 
 @jit()
 def interpolate_serial(prev, cur, vprev, vcur, f, INERTIA):
     """``interpolate`` on one thread (small lattices)."""
-    nc = cur.shape[0] - 2
-    n = cur.shape[1] - 1
-    for I in range(1, nc + 1):
-        for j in range(1, n):
-            prev[I, j] += f * (cur[I, j] - prev[I, j])
-            if INERTIA:
-                vprev[I, j] = vcur[I, j]
+    for I in range(1, cur.shape[0] - 1):
+        interpolate_column(I, prev, cur, vprev, vcur, f, INERTIA)
+
 
 @jit()
 def all_finite(u):
