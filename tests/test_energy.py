@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from crackscope import kernels as K
 from crackscope.observers.energy import EnergyBudget, budget_summary, sample
 from crackscope.params import RunParams
 from crackscope.stepper import Effects, Simulation, Window

@@ -3,7 +3,6 @@ from the current parameters, watch it finish, CSV link, cancel button."""
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import httpx
 import pytest

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from ..static import semi_infinite_tip_strain
 from .common import curve_task, fmt_series, ok
