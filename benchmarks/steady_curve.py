@@ -13,7 +13,6 @@ three, as the paper does.  V/V0 = V tau / d (= V eta/(k d) for d = 1).
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 

@@ -12,7 +12,7 @@ from starlette.testclient import TestClient
 from crackscope.api import create_app
 from crackscope.api.schemas import FRAME_MAGIC, SERVER_MESSAGE
 from crackscope.api.settings import Settings
-from crackscope.live import decode_frame
+from crackscope.observers.frames import decode_frame
 
 pytestmark = pytest.mark.timeout(90)
 
@@ -241,7 +241,7 @@ def test_frame_round_trip_matches_the_lattice(quant):
     import numpy as np
 
     from crackscope.api.schemas import Viewport
-    from crackscope.live import encode_frame
+    from crackscope.observers.frames import encode_frame
     from crackscope.params import RunParams
     from crackscope.stepper import Simulation, Window
 
