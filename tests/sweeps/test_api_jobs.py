@@ -90,6 +90,7 @@ def test_paging(client):
     ({"base": {"L": 20, "W": 80, "a0": 20}, "range": {"start": 0.1, "stop": 0.3, "num": 9}},
      ["body", "range", "num"]),  # over CRACKSCOPE_MAX_POINTS_PER_JOB=8
     ({"base": {"L": 2000, "W": 16000, "a0": 400}, "values": [0.2]}, ["body", "base"]),
+    ({"scene": "inertia-demo", "values": [0.2]}, ["body", "scene"]),
 ])
 def test_bad_spec_is_422_naming_the_field(monkeypatch, job_env, body, loc):
     with TestClient(create_app(job_env.model_copy(update={"max_points_per_job": 8}))) as c:

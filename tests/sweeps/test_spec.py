@@ -135,3 +135,18 @@ def test_json_schema_is_finite():
     sch = SweepSpec.model_json_schema()
     assert "range" in sch["properties"] and "base" in sch["properties"]
     assert math.isfinite(sch["$defs"]["BaseParams"]["properties"]["L"]["maximum"])
+
+
+def test_a_named_scene_gives_the_base_and_the_accuracy():
+    spec = SweepSpec(scene="mid-regime", base={"L": 40, "W": 200, "a0": 40}, values=[0.1, 0.2])
+    pts = spec.points()
+    assert spec.accuracy == "standard"  # the scene's
+    assert [p.eps0 for p in pts] == [0.1, 0.2] and pts[0].L == 40 and pts[0].E == 100
+
+
+@pytest.mark.parametrize("scene, words", [("no-such-scene", "no scene preset"),
+                                          ("inertia-demo", "effects")])
+def test_a_scene_that_cannot_run_as_a_job_names_the_field(scene, words):
+    with pytest.raises(SpecError) as info:
+        SweepSpec(scene=scene, values=[0.1]).points()
+    assert info.value.loc == ("scene",) and words in info.value.msg

@@ -130,6 +130,20 @@ class SweepSpec(BaseModel):
     values: list[Finite] | None = Field(None, min_length=1, max_length=HARD_MAX_POINTS)
     range: SweepRange | None = None
     accuracy: AccuracyName = "standard"  # type: ignore[valid-type]
+    scene: str | None = Field(None, max_length=100, description=(
+        "a named scene (crackscope.scene presets): its parameters are the base (fields given "
+        "in 'base' override them) and its accuracy the default; the scene's effects must be "
+        "the plain engine's"))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _scene_accuracy(cls, data):
+        if isinstance(data, dict) and data.get("scene") and "accuracy" not in data:
+            try:
+                data = {**data, "accuracy": _scene(data["scene"]).accuracy}
+            except (SpecError, TypeError):
+                pass  # reported with its field by points()
+        return data
 
     @model_validator(mode="after")
     def _one_source(self) -> "SweepSpec":
@@ -151,6 +165,9 @@ class SweepSpec(BaseModel):
         """
         field = "values" if self.values is not None else "range"
         base = self.base.model_dump()
+        if self.scene is not None:
+            given = {k: base[k] for k in self.base.model_fields_set}
+            base = {**_scene_params(self.scene), **given}
         out, errors = [], []
         for i, v in enumerate(self.swept_values()):
             try:
@@ -174,6 +191,30 @@ class SweepSpec(BaseModel):
                                  f"{max_points} per job (CRACKSCOPE_MAX_POINTS_PER_JOB)",
                             len(vals))
         return self.points()
+
+
+def _scene(name: str):
+    from ..scene import load_preset
+
+    try:
+        return load_preset(name)
+    except ValueError as exc:
+        raise SpecError(("scene",), str(exc), name) from None
+
+
+def _scene_params(name: str) -> dict:
+    """A preset scene's RunParams fields; refused if it needs effects a point cannot carry."""
+    from ..scene import scene_to_run
+    from ..stepper import Effects
+
+    scene = _scene(name)
+    params, effects, _ = scene_to_run(scene)
+    plain = Effects(energy=effects.energy)
+    if effects != plain or scene.dt_frac is not None:
+        raise SpecError(("scene",), f"scene {name!r} switches on effects or a custom step "
+                        "(inertia, disorder, crack-layer-only breaking, dt_frac); sweep "
+                        "jobs run the plain engine at a named accuracy", name)
+    return params.model_dump()
 
 
 def point_key(p: RunParams, accuracy: str, version: str = __version__) -> str:
