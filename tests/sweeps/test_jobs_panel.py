@@ -24,14 +24,19 @@ def page(tmp_path, chromium):
         pg.close()
 
 
-def test_submit_watch_and_download(page):
-    page.goto(f"{page.base}/?L=20&eps0=0.2&acc=preview")
+def open_sweep_form(page, query: str, start: str, stop: str, num: str, accuracy: str):
+    """Load the explorer and fill the jobs panel's sweep form (not yet submitted)."""
+    page.goto(f"{page.base}/?{query}")
     page.wait_for_selector("#jobs-panel form.jobs-form", timeout=30_000)
     page.select_option("#jobs-panel select[name=param]", "eps0")
-    page.fill("#jobs-panel input[name=start]", "0.15")
-    page.fill("#jobs-panel input[name=stop]", "0.2")
-    page.fill("#jobs-panel input[name=num]", "2")
-    page.select_option("#jobs-panel select[name=accuracy]", "preview")
+    page.fill("#jobs-panel input[name=start]", start)
+    page.fill("#jobs-panel input[name=stop]", stop)
+    page.fill("#jobs-panel input[name=num]", num)
+    page.select_option("#jobs-panel select[name=accuracy]", accuracy)
+
+
+def test_submit_watch_and_download(page):
+    open_sweep_form(page, "L=20&eps0=0.2&acc=preview", "0.15", "0.2", "2", "preview")
     page.fill("#jobs-panel input[name=name]", "from the browser")
     page.click("#jobs-panel button[type=submit]")
     page.wait_for_selector("#jobs-panel li.job-done", timeout=60_000)
@@ -64,12 +69,7 @@ def test_submit_watch_and_download(page):
 
 
 def test_cancel_button(page):
-    page.goto(f"{page.base}/?L=40&eps0=0.15&acc=precise")
-    page.wait_for_selector("#jobs-panel form.jobs-form", timeout=30_000)
-    page.fill("#jobs-panel input[name=start]", "0.15")
-    page.fill("#jobs-panel input[name=stop]", "0.16")
-    page.fill("#jobs-panel input[name=num]", "2")
-    page.select_option("#jobs-panel select[name=accuracy]", "precise")
+    open_sweep_form(page, "L=40&eps0=0.15&acc=precise", "0.15", "0.16", "2", "precise")
     page.click("#jobs-panel button[type=submit]")
     page.wait_for_selector("#jobs-panel li.job-running button.job-cancel", timeout=30_000)
     page.click("#jobs-panel li.job-running button.job-cancel")
