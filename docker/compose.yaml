@@ -5,6 +5,11 @@
 #   docker compose -f docker/compose.yaml up --build
 #   open http://localhost:8000/        (API docs at /docs)
 #
+# The app is published on 127.0.0.1 only; CRACKSCOPE_BIND=0.0.0.0 publishes it on every
+# interface of the host (put it behind a proxy with TLS first).  The scheduler and the
+# workers are reachable only on the compose network, and no Dask dashboard runs.
+# tests/attack/test_compose.py starts these commands as plain processes on loopback.
+#
 # Untested here: no Docker engine runs on the project's machines (see docs/jobs.md).
 name: crackscope
 
@@ -19,7 +24,7 @@ services:
     <<: *image
     command: ["crackscope", "serve"]
     ports:
-      - "8000:8000"
+      - "${CRACKSCOPE_BIND:-127.0.0.1}:8000:8000"
     environment:
       CRACKSCOPE_HOST: 0.0.0.0
       CRACKSCOPE_PORT: "8000"
@@ -37,10 +42,7 @@ services:
 
   scheduler:
     <<: *image
-    command: ["dask", "scheduler", "--host", "0.0.0.0", "--port", "8786",
-              "--dashboard-address", ":8787"]
-    ports:
-      - "8787:8787"   # Dask dashboard
+    command: ["dask", "scheduler", "--host", "0.0.0.0", "--port", "8786", "--no-dashboard"]
     restart: unless-stopped
 
   worker-1:

@@ -204,6 +204,13 @@ def main(argv=None) -> int:
     except UsageError as exc:
         print(f"crackscope {name}: error: {exc}", file=sys.stderr)
         return 2
+    except ValueError as exc:
+        from .footprint import RunRefused
+
+        if not isinstance(exc, RunRefused):
+            raise
+        print(f"crackscope {name}: error: --{exc.field}: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -66,13 +66,14 @@ def initial_state(p: RunParams, *, columns: int | None = None, dtype=np.float64,
     """
     nc = p.columns if columns is None else columns
     n, m = p.n, p.crack_row
+    shapes = state_shapes(nc, n, inertia=inertia, disorder=False)
     col = homogeneous_column(n, p.eps0, p.d, dtype)
-    buf = np.zeros((3, nc + 2, n + 1), dtype=dtype)
+    buf = np.zeros(shapes["buf"], dtype=dtype)
     buf[:, 1:-1, :] = col
-    vbuf = np.zeros((3, nc + 2, n + 1) if inertia else (3, 1, 1), dtype=dtype)
-    ws = np.zeros((nc + 2, n + 1), dtype=dtype)
+    vbuf = np.zeros(shapes["vbuf"], dtype=dtype)
+    ws = np.zeros(shapes["ws"], dtype=dtype)
     ws[1:-1, :n] = 1.0
-    wh = np.zeros((nc + 2, n + 1), dtype=dtype)
+    wh = np.zeros(shapes["wh"], dtype=dtype)
     wh[2:-1, :] = 1.0
     first, last = (0, p.crack_cols) if flaw is None else flaw
     ws[1 + first:1 + min(last, nc), m] = 0.0
@@ -88,7 +89,25 @@ def initial_state(p: RunParams, *, columns: int | None = None, dtype=np.float64,
     else:
         ths, thh = (np.asarray(a, dtype=dtype) for a in thresholds)
     return LatticeState(buf, vbuf, ws, wh, ths, thh, ist, fst,
-                        np.zeros(nc + 2, dtype=np.int64), 0, p.eps0, p.d)
+                        np.zeros(shapes["flags"], dtype=np.int64), 0, p.eps0, p.d)
+
+
+def state_shapes(nc: int, n: int, *, inertia: bool, disorder: bool) -> dict[str, tuple]:
+    """Shapes of the arrays of a LatticeState of ``nc`` columns and ``n`` bond rows
+    (``initial_state`` allocates from these; ``state_nbytes`` sizes them)."""
+    grid = (nc + 2, n + 1)
+    return {"buf": (3, *grid), "vbuf": (3, *grid) if inertia else (3, 1, 1),
+            "ws": grid, "wh": grid, "ths": grid if disorder else (1, 1),
+            "thh": grid if disorder else (1, 1), "flags": (nc + 2,)}
+
+
+def state_nbytes(nc: int, n: int, dtype, *, inertia: bool, disorder: bool) -> int:
+    """Bytes a LatticeState of ``nc`` columns and ``n`` bond rows holds."""
+    size = np.dtype(dtype).itemsize
+    total = 0
+    for name, shape in state_shapes(nc, n, inertia=inertia, disorder=disorder).items():
+        total += int(np.prod(shape, dtype=np.int64)) * (8 if name == "flags" else size)
+    return total
 
 
 def shift_window(s: LatticeState, shift: int, new_thresholds=None) -> None:

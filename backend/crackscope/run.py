@@ -15,9 +15,10 @@ import numpy as np
 
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
+from .footprint import check_memory, check_numbers
 from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
 from .params import RunParams
-from .stepper import Effects, Simulation
+from .stepper import Effects, Simulation, reduced_stable_step
 
 STOP_REASONS = ("completed", "steady", "arrested", "instant", "non_finite", "limit")
 
@@ -28,8 +29,18 @@ ARREST_RELAXATION_TIMES = 1.0
 SLOW_SITES_PER_STEP = 0.01
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
+#: Progress reports at most this often (seconds).
+PROGRESS_EVERY_S = 0.2
 #: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
 BLOCK_L = 0.125
+#: The default budget of a run: the slowest running crack the model allows moves
+#: V_MIN_D_OVER_L (d/L) V0 (the slowest steady crack measured, just above the lower
+#: bound at L/d = 40, moves 0.35 (d/L) V0), and a run gets BUDGET_TRANSIENT strip
+#: relaxation times plus the time to cover BUDGET_PATH_L strip heights (a windowed run)
+#: or the strip (the full strip) at that speed; past it the run stops with ``limit``.
+V_MIN_D_OVER_L = 0.1
+BUDGET_TRANSIENT = 4.0
+BUDGET_PATH_L = 2.0
 
 
 class Cancelled(Exception):
@@ -73,6 +84,25 @@ def _json_number(v):
     return v
 
 
+def default_step_budget(p: RunParams, acc: Accuracy, mass: float = 0.0) -> int:
+    """Steps a run of ``p`` at ``acc`` may take by default (see V_MIN_D_OVER_L)."""
+    n = p.n
+    path_sites = BUDGET_PATH_L * n if acc.window is not None else p.columns - p.crack_cols
+    reduced_time = BUDGET_TRANSIENT * n**2 + path_sites * n / V_MIN_D_OVER_L
+    return int(math.ceil(reduced_time / (acc.dt_frac * reduced_stable_step(p, mass))))
+
+
+def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
+              effects: Effects = Effects(), memory_budget: float | None = None) -> dict:
+    """Refuse (RunRefused) a point before it allocates: its numbers in the accuracy's
+    dtype at the finest step it takes, and its memory estimate (returned)."""
+    acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    finest = acc.dt_frac / (2 if acc.extrapolate else 1)
+    check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
+    return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
+                        budget=memory_budget)
+
+
 def _block(p: RunParams) -> float:
     return max(4.0 * p.d, BLOCK_L * p.L)
 
@@ -83,8 +113,11 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               max_sim_time: float = math.inf, max_tip: int | None = None,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
-              keep_history: bool = False) -> RunResult:
-    """Run one point to a stop reason; see STOP_REASONS."""
+              keep_history: bool = False, max_steps: int | None = None,
+              memory_budget: float | None = None) -> RunResult:
+    """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
+    after ``max_steps`` (default: ``default_step_budget``); a run over ``memory_budget``
+    bytes (default: ``footprint.default_memory_budget()``) is refused (RunRefused)."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if dt_frac is not None:
         acc = acc.with_(dt_frac=dt_frac)
@@ -92,8 +125,9 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
+    preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
-              keep_history=keep_history)
+              keep_history=keep_history, max_steps=max_steps, memory_budget=memory_budget)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
     return _run_extrapolated(p, acc, progress=progress, **kw)
@@ -134,7 +168,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
 
 
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
-              max_tip: int | None, progress, cancel, keep_history: bool) -> RunResult:
+              max_tip: int | None, progress, cancel, keep_history: bool,
+              max_steps: int | None, memory_budget: float | None) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -144,10 +179,12 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
-                     window=acc.window)
+                     window=acc.window, memory_budget=memory_budget)
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
-    chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
+    # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
+    chunk = max(1, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
+    budget = default_step_budget(p, acc, effects.mass) if max_steps is None else max_steps
     next_fit_tip = p.crack_cols + 8 * _block(p) / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     fit: SpeedFit = NO_FIT
@@ -155,8 +192,10 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     t_last = 0.0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
     look_every = max(1, int(0.5 * _block(p) / p.d))  # sites between two looks
+    shown = -math.inf
     while True:
-        code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
+        code = sim.advance(max_steps=min(chunk, budget - sim.steps),
+                           tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
         if len(ev):
             t_last = float(ev[-1, K.EV_T])
@@ -178,7 +217,14 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                 break
         if sim.t >= max_sim_time:
             break
-        if progress is not None:
+        if sim.steps >= budget:
+            message = (f"stopped at the step budget of {budget} steps"
+                       + (" (the default: the slowest crack the model allows, "
+                          f"{V_MIN_D_OVER_L:g} (d/L) V0, over {BUDGET_PATH_L:g} L of path or the "
+                          "strip)" if max_steps is None else ""))
+            break
+        if progress is not None and time.perf_counter() - shown > PROGRESS_EVERY_S:
+            shown = time.perf_counter()
             progress(_progress(sim, p, windowed))
         if cancel is not None and cancel():
             raise Cancelled()

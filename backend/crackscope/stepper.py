@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels as K
+from .footprint import check_memory, check_numbers, state_columns
 from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
 
@@ -52,7 +53,7 @@ class Simulation:
 
     def __init__(self, p: RunParams, *, dt_frac: float = 0.5, dtype=np.float64,
                  effects: Effects = Effects(), window: Window | None = None,
-                 event_capacity: int = 4096, flaw=None):
+                 event_capacity: int = 4096, flaw=None, memory_budget: float | None = None):
         if not 0 < dt_frac <= 1:
             raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
         self.p = p
@@ -68,11 +69,12 @@ class Simulation:
         self.mu = effects.mass / p.eta
         self._rng = np.random.default_rng(effects.disorder_seed)
         self.disorder = effects.disorder_width > 0
-        if window is None:
-            columns = p.columns
-        else:
-            behind, ahead, chunk = window.columns(p)
-            columns = max(behind + ahead + chunk, p.crack_cols + ahead + 1)
+        check_numbers(p, self.dtype, self.hc)
+        check_memory(p, dtype=self.dtype, effects=effects, window=window,
+                     event_capacity=event_capacity, budget=memory_budget)
+        columns = state_columns(p, window)
+        if window is not None:
+            behind, _, chunk = window.columns(p)
             self._behind, self._chunk = behind, chunk
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None

@@ -8,10 +8,12 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 
 from fastapi import FastAPI
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
+from .limits import BodyLimit, validation_error
 from .routes import health, jobs, live
 from .settings import Settings, get_settings
 
@@ -52,6 +54,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               "(Aoyanagi & Okumura). WebSocket protocol: `/ws/live`, "
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_exception_handler(RequestValidationError, validation_error)
     app.state.live = LiveRegistry(settings.max_live)
     app.state.jobs = None
     app.dependency_overrides[get_settings] = lambda: settings

@@ -37,6 +37,23 @@ class Settings(BaseSettings):
     max_queued_jobs: int = Field(32, ge=1, description="unfinished jobs before 429")
     workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
     point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
+    memory_budget: int | None = Field(None, gt=0, description=(
+        "bytes one run may allocate (None: half the machine's memory shared by the pool "
+        "workers and the live sessions)"))
+    max_body_bytes: int = Field(1 << 20, ge=1024, description="request body size before 413")
+    max_jobs_per_client: int = Field(8, ge=1, description=(
+        "unfinished jobs one client (X-Crackscope-Client header, else its address) may hold"))
+    lease_s: float = Field(30.0, gt=0, description=(
+        "how long the job lease of a server lasts without renewal (two servers, one database)"))
+
+    def run_memory_budget(self) -> int:
+        """``memory_budget``, else the machine's share for one of the runs side by side."""
+        from ..footprint import default_memory_budget
+
+        if self.memory_budget is not None:
+            return self.memory_budget
+        workers = self.workers or os.cpu_count() or 1
+        return default_memory_budget(workers + self.max_live)
 
 
 @lru_cache

@@ -81,8 +81,8 @@ def fit_speed(t: np.ndarray, x: np.ndarray, *, block: float, x_max: float = math
         return NO_FIT
     i0 = int(ib[b0])
     ts, xs = t[i0:], x[i0:]
-    A = np.vstack([ts - ts.mean(), np.ones_like(ts)]).T
-    V = float(np.linalg.lstsq(A, xs - xs.mean(), rcond=None)[0][0])
+    tc = ts - ts.mean()  # the slope by its normal equation: free of the time unit's scale
+    V = float(np.dot(tc, xs - xs.mean()) / np.dot(tc, tc))
     err = float(np.std(steady, ddof=1) / math.sqrt(len(steady)))
     half = len(steady) // 2
     drift = float((np.mean(steady[half:]) - np.mean(steady[:half])) / V) if V > 0 else math.nan

@@ -70,9 +70,46 @@ _FLAGS = None     # multiprocessing.Array('b'): cancel flag per slot
 _PROGRESS = None  # multiprocessing.Array('d'): progress per slot
 
 
-def _pool_init(flags, progress, threads: int) -> None:
+#: How often a pool worker checks that the server that started it is alive (seconds).
+WATCHDOG_S = 0.5
+
+
+def process_alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, dead but not yet reaped, counts as gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except FileNotFoundError:
+        return False
+    except OSError:  # no /proc: ask the kernel
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+
+def exit_with(server_pid: int) -> None:
+    """End this worker process when the server process ends, however it ends (SIGKILL
+    included): a daemon thread polls the server's pid.  (The pool's parent is the
+    forkserver, which outlives the server while workers hold its pipe, so a parent-death
+    signal would not fire.)"""
+
+    def watch() -> None:
+        while process_alive(server_pid):
+            time.sleep(WATCHDOG_S)
+        os._exit(0)
+
+    threading.Thread(target=watch, name="crackscope-watchdog", daemon=True).start()
+
+
+def _pool_init(flags, progress, threads: int, server_pid: int | None = None) -> None:
     global _FLAGS, _PROGRESS
     _FLAGS, _PROGRESS = flags, progress
+    if server_pid is not None:
+        exit_with(server_pid)
     try:
         import numba
 
@@ -157,7 +194,7 @@ class LocalPoolExecutor(Executor):
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(
                 self.workers, mp_context=self._ctx, initializer=_pool_init,
-                initargs=(self._flags, self._prog, self._threads))
+                initargs=(self._flags, self._prog, self._threads, os.getpid()))
         return self._pool
 
     def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:

@@ -21,9 +21,12 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import logging
+import math
 import os
+import socket
 import threading
 import time
+import uuid
 from dataclasses import dataclass
 
 from .. import __version__
@@ -64,8 +67,13 @@ class _Flight:
 class JobRunner:
     def __init__(self, store: Store, executor: Executor, *, max_queued_jobs: int | None = None,
                  max_points_per_job: int | None = None, point_timeout_s: float | None = None,
-                 max_attempts: int = 3, poll_s: float = 0.1):
+                 max_attempts: int = 3, poll_s: float = 0.1,
+                 memory_budget: float | None = None, max_jobs_per_client: int | None = None,
+                 lease_s: float = 30.0):
         self.store, self.executor = store, executor
+        self.memory_budget = memory_budget
+        self.max_jobs_per_client = max_jobs_per_client
+        self.lease = Lease(store, lease_s)
         self.max_queued_jobs = max_queued_jobs
         self.max_points_per_job = max_points_per_job
         self.point_timeout_s = point_timeout_s
@@ -80,16 +88,18 @@ class JobRunner:
         self.computed = 0  # points computed by this runner (not served from the store)
 
     # -- the public side (any thread) ---------------------------------------------
-    def submit(self, spec: SweepSpec) -> tuple[dict, bool]:
+    def submit(self, spec: SweepSpec, client: str | None = None) -> tuple[dict, bool]:
         """(job, created); raises SpecError for a point that cannot run, QueueFull."""
-        pts = spec.check(self.max_points_per_job)
+        pts = spec.check(self.max_points_per_job, self.memory_budget)
         values = spec.swept_values()
         keys = [point_key(p, spec.accuracy) for p in pts]
         new = [NewPoint(k, p.model_dump(), v) for k, p, v in zip(keys, pts, values)]
         jid = make_job_id(keys)
         job, created = self.store.create_job(jid, spec.model_dump(mode="json"), spec.name,
                                              spec.accuracy, __version__, new,
-                                             max_active=self.max_queued_jobs)
+                                             max_active=self.max_queued_jobs,
+                                             client=client,
+                                             max_per_client=self.max_jobs_per_client)
         with self._lock:
             self._cancelled.discard(jid)
         self._wake.set()
@@ -125,9 +135,10 @@ class JobRunner:
             return len(self._flights)
 
     def start(self) -> None:
-        n = self.store.requeue_running()
-        if n:
-            log.info("resuming %d unfinished job(s)", n)
+        if self.lease.renew(force=True):
+            n = self.store.requeue_running()
+            if n:
+                log.info("resuming %d unfinished job(s)", n)
         self._stop.clear()
         self._thread = threading.Thread(target=self._loop, name="crackscope-jobs", daemon=True)
         self._thread.start()
@@ -141,6 +152,7 @@ class JobRunner:
         if self._thread is not None:
             self._thread.join(timeout)
             self._thread = None
+        self.lease.release()
 
     def wait(self, job_id: str, timeout: float | None = None,
              on_progress=None) -> dict:
@@ -168,7 +180,9 @@ class JobRunner:
         while not self._stop.is_set():
             try:
                 self._reap()
-                self._dispatch()
+                self._stop_cancelled_elsewhere()
+                if self.lease.renew():
+                    self._dispatch()
             except Exception:  # keep the queue alive; the error is in the log
                 log.exception("job runner error")
                 time.sleep(0.5)
@@ -221,6 +235,19 @@ class JobRunner:
                     if jid in self._cancelled:  # cancel() ran between the check and here
                         task.cancel()
 
+    def _stop_cancelled_elsewhere(self) -> None:
+        """Cancel the flights of jobs that are no longer active in the store (a cancel
+        through another server on the same database)."""
+        with self._lock:
+            jobs = {f.job_id for f in self._flights.values()}
+        gone = {j for j, st in self.store.statuses(jobs).items() if st not in ACTIVE}
+        if gone:
+            with self._lock:
+                self._cancelled |= gone
+                for f in self._flights.values():
+                    if f.job_id in gone and not self._needed_elsewhere(f.key, f.job_id):
+                        f.task.cancel()
+
     def _finish(self, jid: str) -> None:
         c = self.store.point_counts(jid)
         if c["done"] + c["failed"] < c["total"]:
@@ -256,6 +283,42 @@ class JobRunner:
                 pass  # stays pending (the job is cancelled, or another job will rerun it)
             else:
                 self.store.fail_point(fl.job_id, fl.key, outcome.get("error", "failed"))
+
+
+class Lease:
+    """The store's lease, held by the one runner that dispatches points; a runner that
+    does not hold it stands by (jobs it accepts wait in the store for the holder) and
+    takes over once the holder stops renewing it."""
+
+    def __init__(self, store: Store, ttl_s: float):
+        self.store, self.ttl_s = store, ttl_s
+        self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+        self.holder: str | None = None
+        self._renewed = -math.inf
+
+    @property
+    def held(self) -> bool:
+        return self.holder == self.owner
+
+    def renew(self, force: bool = False) -> bool:
+        """Take or renew the lease (at most every ttl/3 s); True while this runner holds it."""
+        now = time.monotonic()
+        if force or now - self._renewed >= self.ttl_s / 3:
+            self._renewed = now
+            was = self.holder
+            _, self.holder = self.store.hold_lease(self.owner, self.ttl_s)
+            if self.holder != was:
+                if self.held:
+                    log.info("this server runs the jobs of %s", self.store.path)
+                else:
+                    log.warning("the jobs of %s are run by another server (%s); this one "
+                                "stands by", self.store.path, self.holder)
+        return self.held
+
+    def release(self) -> None:
+        if self.held:
+            self.store.release_lease(self.owner)
+            self.holder = None
 
 
 # -- the JSON view of a job (REST and CLI) -----------------------------------------------

@@ -23,7 +23,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from .. import __version__
 from ..accuracy import PRESETS
+from ..footprint import RunRefused
 from ..params import RunParams
+from ..run import preflight
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -155,8 +157,9 @@ class SweepSpec(BaseModel):
     def swept_values(self) -> list[float]:
         return list(self.values) if self.values is not None else self.range.values()
 
-    def points(self) -> list[RunParams]:
-        """Every point as RunParams; a SpecError (naming the field) if one cannot run.
+    def points(self, memory_budget: float | None = None) -> list[RunParams]:
+        """Every point as RunParams; a SpecError (naming the field) if one cannot run
+        (also if the engine would refuse it: see ``run.preflight``).
 
         The base is not validated on its own (sweeping ``a0`` over small values on a
         narrow strip is fine although the default ``a0`` would not fit): a failure is
@@ -171,26 +174,34 @@ class SweepSpec(BaseModel):
         out, errors = [], []
         for i, v in enumerate(self.swept_values()):
             try:
-                out.append(make_params({**base, self.param: v}))
+                p = make_params({**base, self.param: v})
+                preflight(p, self.accuracy, memory_budget=memory_budget)
+                out.append(p)
+            except RunRefused as exc:  # a valid point this engine will not run
+                errors.append((i, v, str(exc), exc.field))
             except ValueError as exc:
-                errors.append((i, v, str(exc)))
+                errors.append((i, v, str(exc), None))
         if not errors:
             return out
-        i, v, msg = errors[0]
-        if out or self.param in msg:
+        i, v, msg, culprit = errors[0]
+        if culprit is not None and culprit != self.param:
+            raise SpecError(("base", culprit), f"point {i} ({self.param}={v:g}): {msg}",
+                            base.get(culprit))
+        if out or self.param in msg or culprit == self.param:
             loc = ("values", i) if field == "values" else ("range",)
             raise SpecError(loc, f"{self.param}={v:g} (point {i}): {msg}", v)
         raise SpecError(("base",), msg, base)
 
-    def check(self, max_points: int | None = None) -> list[RunParams]:
-        """points(), also enforcing a server's points-per-job limit."""
+    def check(self, max_points: int | None = None,
+              memory_budget: float | None = None) -> list[RunParams]:
+        """points(), also enforcing a server's points-per-job limit and memory budget."""
         vals = self.swept_values()
         if max_points is not None and len(vals) > max_points:
             loc = ("values",) if self.values is not None else ("range", "num")
             raise SpecError(loc, f"{len(vals)} points exceed this server's limit of "
                                  f"{max_points} per job (CRACKSCOPE_MAX_POINTS_PER_JOB)",
                             len(vals))
-        return self.points()
+        return self.points(memory_budget)
 
 
 def _scene(name: str):

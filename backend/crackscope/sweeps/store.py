@@ -67,7 +67,14 @@ CREATE TABLE IF NOT EXISTS job_points (
 );
 CREATE INDEX IF NOT EXISTS job_points_key ON job_points(point_key);
 CREATE INDEX IF NOT EXISTS jobs_status ON jobs(status);
+CREATE TABLE IF NOT EXISTS lease (
+    id       INTEGER PRIMARY KEY CHECK (id = 1),
+    owner    TEXT NOT NULL,
+    expires  REAL NOT NULL
+);
 """
+#: Columns added after the first release: (table, column, declaration).
+MIGRATIONS = (("jobs", "client", "TEXT"),)
 
 
 @dataclass
@@ -93,6 +100,10 @@ class Store:
             for stmt in SCHEMA.split(";"):
                 if stmt.strip():
                     db.execute(stmt)
+            for table, column, decl in MIGRATIONS:
+                have = {r["name"] for r in db.execute(f"PRAGMA table_info({table})")}
+                if column not in have:
+                    db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {decl}")
 
     def close(self) -> None:
         with self._lock:
@@ -118,13 +129,14 @@ class Store:
     # -- jobs ----------------------------------------------------------------
     def create_job(self, job_id: str, spec: dict, name: str | None, accuracy: str,
                    code_version: str, points: list[NewPoint], *,
-                   max_active: int | None = None) -> tuple[dict, bool]:
+                   max_active: int | None = None, client: str | None = None,
+                   max_per_client: int | None = None) -> tuple[dict, bool]:
         """Insert a job and its points in one transaction; (job, created).
 
         An identical job that exists already is returned as is (``created`` False),
         except a cancelled or failed one, which is queued again (its finished points
         stay finished).  ``max_active``: raise QueueFull when that many jobs are
-        queued or running already.
+        queued or running already; ``max_per_client``: when ``client`` holds that many.
         """
         now = time.time()
         with self.tx() as db:
@@ -136,14 +148,21 @@ class Store:
                     "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')").fetchone()
                 if active >= max_active:
                     raise QueueFull(active, max_active)
+            if max_per_client is not None and client is not None:
+                (mine,) = db.execute(
+                    "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running') "
+                    "AND client=?", (client,)).fetchone()
+                if mine >= max_per_client:
+                    raise QueueFull(mine, max_per_client, client)
             if row is not None:  # requeue a cancelled or failed job
                 db.execute("UPDATE jobs SET status='queued', updated_at=?, finished_at=NULL, "
-                           "error=NULL WHERE id=?", (now, job_id))
+                           "error=NULL, client=? WHERE id=?", (now, client, job_id))
                 db.execute("UPDATE job_points SET error=NULL WHERE job_id=?", (job_id,))
             else:
                 db.execute("INSERT INTO jobs (id, name, spec, status, n_points, created_at, "
-                           "updated_at) VALUES (?,?,?,?,?,?,?)",
-                           (job_id, name, json.dumps(spec), "queued", len(points), now, now))
+                           "updated_at, client) VALUES (?,?,?,?,?,?,?,?)",
+                           (job_id, name, json.dumps(spec), "queued", len(points), now, now,
+                            client))
                 for p in points:
                     db.execute("INSERT OR IGNORE INTO points (key, params, accuracy, "
                                "code_version) VALUES (?,?,?,?)",
@@ -159,7 +178,33 @@ class Store:
         d = dict(row)
         d["spec"] = json.loads(d["spec"])
         d.pop("seq", None)
+        d.pop("client", None)
         return d
+
+    # -- the lease: which of the servers on this database runs the jobs ----------
+    def hold_lease(self, owner: str, ttl_s: float) -> tuple[bool, str]:
+        """Take or renew the lease for ``ttl_s`` seconds; (held, current holder)."""
+        now = time.time()
+        with self.tx() as db:
+            row = db.execute("SELECT owner, expires FROM lease WHERE id=1").fetchone()
+            if row is not None and row["owner"] != owner and row["expires"] > now:
+                return False, row["owner"]
+            db.execute("INSERT INTO lease (id, owner, expires) VALUES (1, ?, ?) "
+                       "ON CONFLICT(id) DO UPDATE SET owner=excluded.owner, "
+                       "expires=excluded.expires", (owner, now + ttl_s))
+            return True, owner
+
+    def release_lease(self, owner: str) -> None:
+        with self.tx() as db:
+            db.execute("DELETE FROM lease WHERE id=1 AND owner=?", (owner,))
+
+    def statuses(self, job_ids) -> dict[str, str]:
+        ids = list(set(job_ids))
+        if not ids:
+            return {}
+        rows = self._q(f"SELECT id, status FROM jobs WHERE id IN ({','.join('?' * len(ids))})",
+                       ids)
+        return {r["id"]: r["status"] for r in rows}
 
     def job(self, job_id: str) -> dict | None:
         rows = self._q("SELECT * FROM jobs WHERE id=?", (job_id,))
@@ -276,7 +321,12 @@ class Store:
 
 
 class QueueFull(Exception):
-    def __init__(self, active: int, limit: int):
-        super().__init__(f"{active} jobs are queued or running; the limit is {limit} "
-                         "(CRACKSCOPE_MAX_QUEUED_JOBS)")
-        self.active, self.limit = active, limit
+    def __init__(self, active: int, limit: int, client: str | None = None):
+        if client is None:
+            msg = (f"{active} jobs are queued or running; the limit is {limit} "
+                   "(CRACKSCOPE_MAX_QUEUED_JOBS)")
+        else:
+            msg = (f"client {client[:64]!r} has {active} unfinished jobs; the limit per client "
+                   f"is {limit} (CRACKSCOPE_MAX_JOBS_PER_CLIENT)")
+        super().__init__(msg)
+        self.active, self.limit, self.client = active, limit, client

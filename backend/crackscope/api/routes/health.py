@@ -16,4 +16,13 @@ async def health(request: Request, settings: SettingsDep) -> dict:
     return {"status": "ok", "version": __version__,
             "live": {"active": live.active, "max": live.max_live},
             "frame_rate": settings.frame_rate,
-            "jobs": getattr(request.app.state, "jobs", None) is not None}
+            "jobs": getattr(request.app.state, "jobs", None) is not None,
+            "jobs_service": _jobs_state(getattr(request.app.state, "jobs", None))}
+
+
+def _jobs_state(svc) -> dict:
+    """Whether this server runs the sweep jobs, stands by for another, or cannot."""
+    if svc is None or svc.runner is None:
+        return {"state": "off", "error": getattr(svc, "error", None)}
+    lease = svc.runner.lease
+    return {"state": "running" if lease.held else "standby", "run_by": lease.holder}

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import sqlite3
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Path, Query, Request, Response
@@ -49,17 +50,28 @@ class JobService:
         self.error: str | None = None
 
     async def start(self) -> None:
+        # the explorer still serves when any of this fails; /api/jobs answers 503 with why
+        try:
+            self.store = await asyncio.to_thread(Store, self.db_path)
+        except (sqlite3.Error, OSError) as exc:
+            self.error = f"the database {self.db_path} is unusable: {exc}"
+            log.error("sweep jobs disabled: %s", self.error)
+            return
         try:
             self.executor = await asyncio.to_thread(make_executor, self.dask_address,
                                                     self.workers)
-        except Exception as exc:  # the explorer still serves; /api/jobs answers 503
+        except Exception as exc:
             self.error = f"cannot reach the Dask scheduler at {self.dask_address}: {exc}"
             log.error("sweep jobs disabled: %s", self.error)
+            self.store.close()
+            self.store = None
             return
-        self.store = Store(self.db_path)
+        s = self.settings
         self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
                                 max_points_per_job=self.max_points_per_job,
-                                point_timeout_s=self.point_timeout_s)
+                                point_timeout_s=self.point_timeout_s,
+                                memory_budget=s.run_memory_budget(),
+                                max_jobs_per_client=s.max_jobs_per_client, lease_s=s.lease_s)
         self.runner.start()
         log.info("sweep jobs: store %s, executor %s", self.db_path, self.executor.describe())
 
@@ -73,9 +85,12 @@ class JobService:
         self.runner = self.executor = self.store = None
 
     def describe(self) -> dict:
+        lease = self.runner.lease if self.runner is not None else None
         return {"db_path": self.db_path, "executor": self.executor.describe() if self.executor
                 else None, "max_points_per_job": self.max_points_per_job,
-                "max_queued_jobs": self.max_queued_jobs}
+                "max_queued_jobs": self.max_queued_jobs,
+                "runs_jobs": bool(lease and lease.held),
+                "jobs_run_by": lease.holder if lease else None}
 
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
@@ -91,6 +106,19 @@ def _service(request: Request) -> JobService:
         raise HTTPException(503, "sweep jobs are not running on this server"
                                  + (f": {why}" if why else ""))
     return svc
+
+
+CLIENT_HEADER = "X-Crackscope-Client"
+CLIENT_COOKIE = "crackscope_client"
+
+
+def client_id(request: Request) -> str:
+    """Who a request comes from, for the per-client limits: the header, else the cookie,
+    else the peer's address."""
+    given = request.headers.get(CLIENT_HEADER) or request.cookies.get(CLIENT_COOKIE)
+    if given:
+        return "id:" + given[:128]
+    return "ip:" + (request.client.host if request.client else "unknown")
 
 
 def _job_or_404(svc: JobService, job_id: str) -> dict:
@@ -109,7 +137,7 @@ def _job_or_404(svc: JobService, job_id: str) -> dict:
 def submit_job(spec: SweepSpec, request: Request, response: Response) -> dict:
     svc = _service(request)
     try:
-        job, created = svc.runner.submit(spec)
+        job, created = svc.runner.submit(spec, client_id(request))
     except SpecError as exc:
         return JSONResponse({"detail": [exc.as_detail()]}, status_code=422)
     except QueueFull as exc:
