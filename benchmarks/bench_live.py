@@ -27,7 +27,7 @@ from contextlib import contextmanager
 import numpy as np
 import websockets.asyncio.client as wsc
 
-from crackscope.api.schemas import FRAME_HEADER
+from crackscope.observers.frames import FRAME_HEADER
 from crackscope.api.testing import free_port
 
 

@@ -143,12 +143,6 @@ def rescale_strain(s: LatticeState, eps0: float) -> None:
     set_grip_strain(s, eps0)  # exact grip rows, and the strain of appended columns
 
 
-def opening(s: LatticeState, m: int) -> np.ndarray:
-    """Crack-layer opening u(i, m+1) - u(i, m) for every column."""
-    u = s.u
-    return u[:, m + 1] - u[:, m]
-
-
 def elastic_energy(s: LatticeState, k: float) -> float:
     """U = k/2 * sum over intact bonds of elongation^2."""
     u = s.buf[s.ist[CUR]].astype(np.float64)

@@ -15,7 +15,8 @@ import numpy as np
 
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
-from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
+from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
+                            is_steady, tip_history)
 from .params import RunParams
 from .stepper import Effects, Simulation
 
@@ -28,8 +29,6 @@ ARREST_RELAXATION_TIMES = 1.0
 SLOW_SITES_PER_STEP = 0.01
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
-#: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
-BLOCK_L = 0.125
 
 
 class Cancelled(Exception):
@@ -71,10 +70,6 @@ def _json_number(v):
     if isinstance(v, float) and not math.isfinite(v):
         return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
     return v
-
-
-def _block(p: RunParams) -> float:
-    return max(4.0 * p.d, BLOCK_L * p.L)
 
 
 def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
@@ -148,13 +143,13 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
     chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
-    next_fit_tip = p.crack_cols + 8 * _block(p) / p.d
+    next_fit_tip = p.crack_cols + 8 * fit_block(p) / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     fit: SpeedFit = NO_FIT
     reason, message = "limit", ""
     t_last = 0.0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
-    look_every = max(1, int(0.5 * _block(p) / p.d))  # sites between two looks
+    look_every = max(1, int(0.5 * fit_block(p) / p.d))  # sites between two looks
     while True:
         code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
@@ -170,10 +165,10 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
             reason = "arrested"
             break
         if acc.steady_tol is not None and sim.tip_count >= next_fit_tip:
-            next_fit_tip = sim.tip_count + 0.5 * _block(p) / p.d
+            next_fit_tip = sim.tip_count + 0.5 * fit_block(p) / p.d
             t, x = tip_history(ev, p.crack_cols, p.d)
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
-            if _is_steady(fit, acc.steady_tol):
+            fit = fit_speed(t, x, block=fit_block(p), x_max=x_max)
+            if is_steady(fit, acc.steady_tol):
                 reason = "steady"
                 break
         if sim.t >= max_sim_time:
@@ -190,7 +185,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
         V, V_err = math.nan, math.nan
     else:
         if reason != "steady":
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+            fit = fit_speed(t, x, block=fit_block(p), x_max=x_max)
         if fit.blocks == 0:
             fit = fallback_speed(t, x)
             message = message or "no steady state detected: V from the second half of the path"
@@ -205,12 +200,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                      history=(t, x) if keep_history else None)
 
 
-def _is_steady(fit: SpeedFit, tol: float) -> bool:
-    return (fit.blocks >= 8 and fit.rel_err < tol
-            and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
-
-
 def _progress(sim: Simulation, p: RunParams, windowed: bool) -> float:
     """Fraction done: of the strip, or of a typical path to a steady fit."""
-    span = p.columns - p.crack_cols if not windowed else 24 * _block(p) / p.d
+    span = p.columns - p.crack_cols if not windowed else 24 * fit_block(p) / p.d
     return min(0.99, max(0.0, (sim.tip_count - p.crack_cols) / max(1.0, span)))

@@ -216,6 +216,15 @@ def all_presets() -> dict[str, Scene]:
     return {name: load_preset(name) for name in preset_names()}
 
 
+def preset_catalog() -> dict[str, dict]:
+    """The presets as the explorer lists them (by load, G/G0): label, note, every
+    RunParams field, and whether they switch on an optional effect."""
+    presets = sorted(all_presets().values(), key=lambda s: s.params.G_over_G0)
+    return {s.name: {"label": s.title, "note": s.description, "params": s.params.model_dump(),
+                     "accuracy": s.accuracy, "effects": s.effects != SceneEffects()}
+            for s in presets}
+
+
 __all__ = ["Scene", "SceneEffects", "Inertia", "Disorder", "Frames", "Outputs",
            "scene_to_run", "load_scene", "load_preset", "preset_names", "all_presets",
-           "PRESETS"]
+           "preset_catalog", "PRESETS"]

@@ -1,6 +1,5 @@
 // Composition root: wires the socket, the views and the plots together.
 import { LiveSocket } from './socket.js';
-import { SCENES, PAPER } from './scenes.js';
 import { NetworkView } from './render/network.js';
 import { gradientCss } from './render/colormap.js';
 import { TipPlot } from './plots/tip.js';
@@ -11,20 +10,26 @@ import { readSetup, writeSetup, runParams } from './urlstate.js';
 import { exportCanvasPNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
 
+// the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
+// the page offers the scenes it can run as plain parameters
+const catalog = await fetch('/api/scenes').then((r) => r.json());
+const SCENES = Object.fromEntries(Object.entries(catalog.scenes).filter(([, sc]) => !sc.effects));
+catalog.scenes = SCENES;
+
 const canvas = document.getElementById('network');
 const view = new NetworkView(canvas);
 const tipPlot = new TipPlot(document.getElementById('tip-plot'));
 const vgPlot = new VGPlot(document.getElementById('vg-plot'));
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
-const controls = new Controls();
+const controls = new Controls(SCENES);
 const socket = new LiveSocket();
 document.getElementById('legend-bar').style.background = gradientCss();
 
-let setup = readSetup();
+let setup = readSetup(catalog);
 let started = null;
 let playing = false;
 let lastStats = null;
-const app = { frames: 0, setup: () => setup, started: () => started, points: () => vgPlot.list(), view, socket };
+const app = { frames: 0, hello: null, setup: () => setup, started: () => started, points: () => vgPlot.list(), view, socket };
 window.crackscope = app; // for the browser tests and the curious
 
 controls.set(setup);
@@ -44,7 +49,13 @@ function start() {
   socket.send({ type: 'speed', factor: setup.speed });
 }
 
-socket.on('hello', () => start());
+let jobsMounted = false;
+socket.on('hello', (h) => {
+  app.hello = h;
+  if (!jobsMounted) mountJobs(h);
+  jobsMounted = true;
+  start();
+});
 socket.on('busy', (m) => showMessage(m.message, 'error'));
 socket.on('error', (m) => showMessage(m.message, 'error'));
 socket.on('close', () => showMessage(socket.busy ? 'Server busy.' : 'Disconnected; reconnecting…', 'error'));
@@ -80,7 +91,7 @@ controls.bindEps0((eps0) => {
 controls.bindScene((name) => {
   const sc = SCENES[name];
   if (!sc) return;
-  setup = { ...setup, ...PAPER, ...sc.params, scene: name };
+  setup = { ...setup, ...catalog.defaults, ...sc.params, scene: name };
   controls.set(setup);
   writeSetup(setup);
   start();
@@ -133,11 +144,15 @@ function frameLoop(now) {
 }
 requestAnimationFrame(frameLoop);
 
-fetch('/api/health').then((r) => r.json()).then((h) => {
-  mountJobsPanel(document.getElementById('jobs-panel'), {
-    base: '/api/jobs', available: !!h.jobs, vgPlot, accuracy: () => setup.acc,
-  });
-}).catch(() => {});
+// the sweep form's choices (accuracy presets, sweepable parameters) come with `hello`
+function mountJobs(hello) {
+  fetch('/api/health').then((r) => r.json()).then((h) => {
+    mountJobsPanel(document.getElementById('jobs-panel'), {
+      base: '/api/jobs', available: !!h.jobs, vgPlot, accuracy: () => setup.acc,
+      accuracies: hello.accuracy, sweepable: hello.sweepable,
+    });
+  }).catch(() => {});
+}
 
 writeSetup(setup);
 socket.connect();

@@ -1,17 +1,16 @@
 // The whole setup in the URL query, so that a link reproduces it.
-import { PAPER, SCENES } from './scenes.js';
+// `catalog` is the server's GET /api/scenes: {defaults: the paper's RunParams, scenes}.
 
 const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span'];
-export const DEFAULTS = {
-  ...PAPER, acc: 'preview', view: 'tip', x: 1, speed: 1, span: 240, scene: '',
-};
+const VIEW_DEFAULTS = { acc: 'preview', view: 'tip', x: 1, speed: 1, span: 240, scene: '' };
 
-export function readSetup(search = location.search) {
+export function readSetup(catalog, search = location.search) {
   const q = new URLSearchParams(search);
-  const sc = SCENES[q.get('scene')];
-  const s = { ...DEFAULTS, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
+  const sc = catalog.scenes[q.get('scene')];
+  const defaults = { ...catalog.defaults, ...VIEW_DEFAULTS };
+  const s = { ...defaults, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
-    if (!(k in DEFAULTS)) continue;
+    if (!(k in defaults)) continue;
     if (NUM.includes(k)) {
       const x = Number(v);
       if (Number.isFinite(x) && x > 0) s[k] = x;

@@ -63,7 +63,7 @@ def test_health_docs_and_assets(client):
 def test_start_streams_binary_frames_and_events(client):
     with client.websocket_connect("/ws/live") as ws:
         hello = ws.receive_json()
-        assert hello["type"] == "hello" and "fast" in hello["scenes"]
+        assert hello["type"] == "hello" and "fast-sharp" in hello["scenes"]
         ws.send_json({"type": "start", "params": SMALL, "viewport": VIEW})
         frames = 0
 
@@ -123,7 +123,7 @@ def test_bad_messages_get_errors_and_connection_stays_usable(client):
             (json.dumps({"type": "start", "params": {"L": 40, "W": 200, "a0": 50, "eps0": 0.4}}),
              "below eps_c"),
             (json.dumps({"type": "start", "params": {"L": 40.5}}), "L/d"),
-            (json.dumps({"type": "start", "scene": "nope"}), "unknown scene"),
+            (json.dumps({"type": "start", "scene": "nope"}), "no scene preset"),
             (json.dumps({"type": "speed", "factor": 3}), "factor"),
         ]
         for text, needle in cases:
@@ -140,11 +140,11 @@ def test_bad_messages_get_errors_and_connection_stays_usable(client):
 def test_scene_start_and_controls(client):
     with client.websocket_connect("/ws/live") as ws:
         ws.receive_json()
-        ws.send_json({"type": "start", "scene": "fast", "paused": True,
+        ws.send_json({"type": "start", "scene": "fast-sharp", "paused": True,
                       "viewport": {"width": 100, "height": 50, "mode": "tip", "span": 60}})
         got = recv(ws, lambda k, p: k == "frame")
         assert got["started"][0]["params"]["eps0"] == 0.345
-        assert got["started"][0]["scene"] == "fast"
+        assert got["started"][0]["scene"] == "fast-sharp"
         f = got["frame"][-1]
         assert f["flags"] & 1 and f["gx"] <= 60
         ws.send_json({"type": "step", "breaks": 3})
@@ -222,18 +222,23 @@ def test_client_that_stops_reading_does_not_grow_server_memory():
         asyncio.run(scenario())
 
 
-def test_frontend_scenes_match_the_server_presets():
-    import re
-    from pathlib import Path
+def test_scenes_come_from_the_preset_files_once(client):
+    """The page, hello and the sweep jobs see one set of presets: crackscope/scenes/*.json."""
+    from crackscope.params import RunParams
+    from crackscope.scene import load_preset, preset_names
 
-    from crackscope.live import CLASSROOM_SCENES
-
-    js = (Path(__file__).resolve().parents[2] / "frontend/src/scenes.js").read_text()
-    for name, sc in CLASSROOM_SCENES.items():
-        m = re.search(rf"\b{name}: {{ label: .*?params: {{([^}}]*)}}", js, re.S)
-        assert m, name
-        values = dict(re.findall(r"(\w+): ([\d.]+)", m.group(1)))
-        assert {k: float(v) for k, v in values.items()} == sc["params"], name
+    body = client.get("/api/scenes").json()
+    assert sorted(body["scenes"]) == preset_names()
+    assert body["defaults"] == RunParams().model_dump()
+    for name, sc in body["scenes"].items():
+        assert sc["params"] == load_preset(name).params.model_dump()
+        assert sc["label"] == load_preset(name).title
+    with client.websocket_connect("/ws/live") as ws:
+        hello = ws.receive_json()
+        assert hello["scenes"] == body["scenes"]
+        ws.send_json({"type": "start", "scene": "nope"})
+        err = recv(ws, lambda k, p: k == "error")["error"][-1]["message"]
+    assert "'nope'" in err and all(err.count(n) == 1 for n in preset_names()), err
 
 
 @pytest.mark.parametrize("quant", [0, 1])

@@ -110,3 +110,25 @@ def test_controls_are_labelled_and_keyboard_reachable(live_server, chromium):
     page.wait_for_function("document.getElementById('stat-state').textContent === 'running'",
                            timeout=10_000)
     page.close()
+
+
+def test_presets_come_from_the_server(live_server, chromium):
+    """The preset list is the server's (scenes/*.json); choosing one starts its parameters."""
+    import httpx
+
+    catalog = httpx.get(f"{live_server}/api/scenes").json()["scenes"]
+    page = chromium.new_page(viewport={"width": 1280, "height": 800})
+    problems = _watch(page)
+    page.goto(f"{live_server}/?{SETUP}")
+    page.wait_for_function("window.crackscope && window.crackscope.frames > 0", timeout=30_000)
+    offered = page.evaluate("[...document.querySelectorAll('#scene option')].map(o => o.value)")
+    assert offered == [""] + [n for n, sc in catalog.items() if not sc["effects"]]
+    page.select_option("#scene", "arrest")
+    page.wait_for_function("window.crackscope.started() && "
+                           "window.crackscope.started().params.L === 100", timeout=30_000)
+    started = page.evaluate("window.crackscope.started().params")
+    assert started == pytest.approx(catalog["arrest"]["params"])
+    assert page.text_content("#scene-note") == catalog["arrest"]["note"]
+    assert "scene=arrest" in page.url
+    page.close()
+    assert not problems, problems

@@ -12,7 +12,7 @@ from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
-from .routes import health, jobs, live
+from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
 
 log = logging.getLogger("crackscope.api")
@@ -45,19 +45,20 @@ async def lifespan(app: FastAPI):
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    from ..live import LiveRegistry
+    from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
                   description="Live explorer of crack propagation in a visco-elastic lattice "
                               "(Aoyanagi & Okumura). WebSocket protocol: `/ws/live`, "
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
-    app.state.live = LiveRegistry(settings.max_live)
+    app.state.live = LiveSlots(settings.max_live)
     app.state.jobs = None
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(health.router)
     app.include_router(live.router)
     app.include_router(jobs.router)
+    app.include_router(scenes.router)
 
     plotly_js = plotly_js_path()
 

@@ -20,6 +20,7 @@ a value 1 at ``0`` in "before" is the threshold.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -46,15 +47,22 @@ class TipShape:
         return asdict(self)
 
 
+def layer_opening(sim, buf_index: int | None = None) -> tuple[int, np.ndarray]:
+    """(global column of the first, opening / (eps_c d)) along the whole crack layer,
+    of the current displacements or of buffer ``buf_index``."""
+    s, p = sim.state, sim.p
+    u = s.u if buf_index is None else s.buf[buf_index, 1:-1, :]
+    m = p.crack_row
+    return s.col_offset, (u[:, m + 1] - u[:, m]).astype(np.float64) / (p.eps_c * p.d)
+
+
 def _opening(sim, buf_index: int, cols: np.ndarray) -> np.ndarray:
-    s = sim.state
-    u = s.buf[buf_index, 1:-1, :]
-    m = sim.p.crack_row
-    local = cols - s.col_offset
-    ok = (local >= 0) & (local < u.shape[0])
+    col0, op = layer_opening(sim, buf_index)
+    local = cols - col0
+    ok = (local >= 0) & (local < len(op))
     out = np.full(len(cols), np.nan)
-    out[ok] = (u[local[ok], m + 1] - u[local[ok], m]).astype(np.float64)
-    return out / (sim.p.eps_c * sim.p.d)
+    out[ok] = op[local[ok]]
+    return out
 
 
 def _next_tip_break(sim) -> float:
@@ -104,3 +112,33 @@ def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
     if code == K.STOP_NONFINITE:
         raise RuntimeError("non-finite displacement")
     return capture(sim, span=span, after_frac=after_frac)
+
+
+def live_profile(sim, V: float | None, *, budget_s: float = 0.05):
+    """For the live view: (columns relative to the bond that broke, opening before,
+    opening after) around the next tip break, or None when it does not come within
+    ``budget_s`` of wall time.
+
+    'Before' is at most an eighth of the time between tip breaks (``d / V``) ahead
+    of the break, 'after' the same time after it.  The caller drains the events."""
+    p = sim.p
+    per_break = (p.d / V / sim.dt) if V else 400.0
+    k = int(min(max(per_break / 8.0, 1), 4000))
+    deadline = time.perf_counter() + budget_s
+    before = layer_opening(sim)
+    while True:
+        code = sim.advance(max_steps=k, stop_on_tip=True)
+        if code == K.STOP_TIP_BREAK:
+            break
+        if code == K.STOP_NONFINITE or time.perf_counter() > deadline:
+            return None
+        before = layer_opening(sim)
+    ref = sim.tip_count - 1  # global column of the bond that just broke
+    sim.advance(max_steps=k)
+    after = layer_opening(sim)
+    lo = max(before[0], after[0], ref - max(8, p.n // 3))
+    hi = min(before[0] + len(before[1]), after[0] + len(after[1]), ref + max(4, p.n // 8))
+    if hi - lo < 2:
+        return None
+    cols = np.arange(lo, hi, max(1, (hi - lo) // 400))
+    return cols - ref, before[1][cols - before[0]], after[1][cols - after[0]]

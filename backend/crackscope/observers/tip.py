@@ -9,15 +9,27 @@ import numpy as np
 
 from ..kernels import EV_T, EV_TIP
 
+#: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
+BLOCK_L = 0.125
 
-def tip_history(events: np.ndarray, tip0: int, d: float) -> tuple[np.ndarray, np.ndarray]:
-    """(t, x_tip) at t = 0 and at every event that moved the tip."""
+
+def fit_block(p) -> float:
+    """Length of the blocks of tip path the speed fit averages over."""
+    return max(4.0 * p.d, BLOCK_L * p.L)
+
+
+def tip_moves(events: np.ndarray, tip0: int) -> tuple[np.ndarray, np.ndarray]:
+    """(t, tip count) of the events that moved the tip past ``tip0`` and each other."""
     tips = events[:, EV_TIP]
     prev = np.concatenate(([tip0], tips[:-1]))
     moved = tips != prev
-    t = np.concatenate(([0.0], events[moved, EV_T]))
-    x = np.concatenate(([tip0], tips[moved])) * d
-    return t, x
+    return events[moved, EV_T], tips[moved]
+
+
+def tip_history(events: np.ndarray, tip0: int, d: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, x_tip) at t = 0 and at every event that moved the tip."""
+    t, tips = tip_moves(events, tip0)
+    return np.concatenate(([0.0], t)), np.concatenate(([tip0], tips)) * d
 
 
 @dataclass(frozen=True)
@@ -36,6 +48,12 @@ class SpeedFit:
 
 
 NO_FIT = SpeedFit(math.nan, math.inf, math.nan, math.nan, 0, math.nan)
+
+
+def is_steady(fit: SpeedFit, tol: float) -> bool:
+    """Enough steady blocks, V known to ``tol`` and no drift beyond it."""
+    return (fit.blocks >= 8 and fit.rel_err < tol
+            and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
 
 
 def block_speeds(t: np.ndarray, x: np.ndarray, block: float):

@@ -41,15 +41,15 @@ def _thin(t: np.ndarray, x: np.ndarray, n: int = 400):
 
 def trace(payload: dict) -> dict:
     """x_tip(t) and the block speeds V(t) of one time-stepped run (Fig. 1b)."""
-    from ..observers.tip import block_speeds
-    from ..run import _block, run_point
+    from ..observers.tip import block_speeds, fit_block
+    from ..run import run_point
     from ..stepper import Effects
 
     p = RunParams(**payload["params"])
     eff = Effects(mass=payload.get("mass", 0.0))
     r = run_point(p, _acc(payload), effects=eff, keep_history=True)
     t, x = r.history
-    v, tb, _ = block_speeds(t, x, _block(p))
+    v, tb, _ = block_speeds(t, x, fit_block(p))
     tt, xx = _thin(t, x)
     out = r.to_dict()
     out.update(t=tt, x=xx, block_t=tb.tolist(), block_V=v.tolist())

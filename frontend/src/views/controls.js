@@ -1,12 +1,13 @@
 // The control panel: reads and writes the form, exposes bindX(handler) hooks,
-// and never touches the simulation or the socket itself.
-import { SCENES } from '../scenes.js';
+// and never touches the simulation or the socket itself.  `scenes` are the presets
+// the page offers (from the server's GET /api/scenes).
 
 const $ = (id) => document.getElementById(id);
 const PARAMS = ['E', 'eta', 'eps_c', 'd', 'L'];
 
 export class Controls {
-  constructor() {
+  constructor(scenes) {
+    this.scenes = scenes;
     this.el = {
       scene: $('scene'), eps0: $('eps0'), eps0Num: $('eps0-value'), gRead: $('g-readout'),
       acc: $('accuracy'), apply: $('apply'), play: $('play'), step: $('step'), reset: $('reset'),
@@ -14,7 +15,7 @@ export class Controls {
       span: $('span'), x: $('exaggeration'), xOut: $('exaggeration-value'),
       png: $('export-png'), csv: $('export-csv'), link: $('copy-link'), note: $('scene-note'),
     };
-    for (const [name, sc] of Object.entries(SCENES)) {
+    for (const [name, sc] of Object.entries(scenes)) {
       const o = document.createElement('option');
       o.value = name; o.textContent = sc.label;
       this.el.scene.appendChild(o);
@@ -49,8 +50,8 @@ export class Controls {
     this.el.x.value = s.x; this.el.xOut.textContent = `×${Number(s.x).toFixed(1)}`;
     this.el.speed.value = s.speed; this.el.speedOut.textContent = `${Math.round(100 * s.speed)} %`;
     this.el.span.value = s.span;
-    this.el.scene.value = s.scene in SCENES ? s.scene : '';
-    this.el.note.textContent = SCENES[s.scene]?.note || '';
+    this.el.scene.value = s.scene in this.scenes ? s.scene : '';
+    this.el.note.textContent = this.scenes[s.scene]?.note || '';
     this.readout();
   }
 
@@ -78,7 +79,7 @@ export class Controls {
   }
   bindScene(fn) {
     this.el.scene.addEventListener('change', () => {
-      this.el.note.textContent = SCENES[this.el.scene.value]?.note || '';
+      this.el.note.textContent = this.scenes[this.el.scene.value]?.note || '';
       fn(this.el.scene.value);
     });
   }

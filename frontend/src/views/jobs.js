@@ -6,7 +6,9 @@
 //     api.available  false when the server has no jobs router
 //     api.getParams  () => current run parameters {E, eta, eps_c, d, L, W, a0, eps0}
 //                    (default: runParams(window.crackscope.setup()))
-//     api.accuracy   () => current accuracy preset name (default: setup().acc or 'preview')
+//     api.accuracy   () => current accuracy preset name (default: setup().acc or the first)
+//     api.accuracies the accuracy presets, api.sweepable the sweepable parameters
+//                    (default: those of the server's `hello`, window.crackscope.hello)
 //     api.vgPlot     the VGPlot (default: window.crackscope.vgPlot); job points go in with
 //                    upsert({segment: 'job:<id>:<i>', source: 'job', ...}); without a
 //                    plot nothing is drawn
@@ -14,8 +16,6 @@
 // Returns { refresh(), stop() }.
 import { runParams } from '../urlstate.js';
 
-const SWEEPABLE = ['eps0', 'E', 'eta', 'eps_c', 'd', 'L', 'W', 'a0'];
-const ACCURACIES = ['preview', 'standard', 'precise'];
 const ACTIVE = new Set(['queued', 'running']);
 
 function el(tag, attrs = {}, ...children) {
@@ -61,10 +61,13 @@ export async function mountJobsPanel(container, api = {}) {
   const base = api.base || '/api/jobs';
   const doFetch = api.fetch || ((...a) => fetch(...a));
   const getParams = api.getParams || defaultParams;
+  const hello = (window.crackscope && window.crackscope.hello) || {};
+  const ACCURACIES = api.accuracies || hello.accuracy || [];
+  const SWEEPABLE = api.sweepable || hello.sweepable || [];
   const getAccuracy = api.accuracy || (() => {
     const app = window.crackscope;
     const acc = app && app.setup ? app.setup().acc : null;
-    return ACCURACIES.includes(acc) ? acc : 'preview';
+    return ACCURACIES.includes(acc) ? acc : ACCURACIES[0];
   });
   const drawn = new Set(); // segments already on the plot
   const plot = () => api.vgPlot || (window.crackscope && window.crackscope.vgPlot) || null;
@@ -83,6 +86,7 @@ export async function mountJobsPanel(container, api = {}) {
     field('sweep', param), field('from', start), field('to', stop), field('points', num),
     field('spacing', spacing), field('accuracy', accuracy), name, submit);
   container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, list);
+  if (SWEEPABLE.includes('eps0')) param.value = 'eps0'; // the load: the usual sweep
   accuracy.value = getAccuracy();
 
   if (api.available === false) {

@@ -9,15 +9,19 @@ import logging
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
-from ... import live as live_mod
+from ...accuracy import PRESETS
+from ...live import LiveSession
+from ...scene import preset_catalog
+from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..settings import SettingsDep
+from ..slots import LiveSlots
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
 
 
-async def _sender(ws: WebSocket, session: live_mod.LiveSession, wake: asyncio.Event) -> None:
+async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event) -> None:
     """Move the outbox to the socket; a slow socket makes frames replace each other."""
     while True:
         await wake.wait()
@@ -31,7 +35,7 @@ async def _sender(ws: WebSocket, session: live_mod.LiveSession, wake: asyncio.Ev
                 await ws.send_text(payload)
 
 
-async def _put(session: live_mod.LiveSession, msg) -> None:
+async def _put(session: LiveSession, msg) -> None:
     """Queue a must-arrive message from the event loop without blocking it."""
     while not session.outbox.has_room() and not session.outbox.closed:
         await asyncio.sleep(0.01)
@@ -40,26 +44,27 @@ async def _put(session: live_mod.LiveSession, msg) -> None:
 
 @router.websocket("/ws/live")
 async def live(ws: WebSocket, settings: SettingsDep) -> None:
-    registry: live_mod.LiveRegistry = ws.app.state.live
+    slots: LiveSlots = ws.app.state.live
     await ws.accept()
-    if not registry.acquire():
+    if not slots.acquire():
         await ws.send_text(S.Busy(
-            message=(f"all {registry.max_live} live simulations are in use; "
-                     "try again when one is free"), max_live=registry.max_live).model_dump_json())
+            message=(f"all {slots.max_live} live simulations are in use; "
+                     "try again when one is free"), max_live=slots.max_live).model_dump_json())
         await ws.close(code=1013, reason="busy")
         return
     loop = asyncio.get_running_loop()
     wake = asyncio.Event()
-    session = live_mod.LiveSession(
+    session = LiveSession(
         frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
         default_accuracy=settings.live_accuracy,
         wake=lambda: loop.call_soon_threadsafe(wake.set))
-    registry.sessions.add(session)
+    slots.sessions.add(session)
     sender = asyncio.create_task(_sender(ws, session, wake))
     try:
         await ws.send_text(S.Hello(frame_rate=settings.frame_rate,
-                                   scenes=live_mod.CLASSROOM_SCENES,
-                                   accuracy=list(live_mod.PRESETS)).model_dump_json())
+                                   scenes=preset_catalog(),
+                                   accuracy=list(PRESETS),
+                                   sweepable=list(SWEEPABLE)).model_dump_json())
         session.start()
         while True:
             msg = await ws.receive()
@@ -81,14 +86,14 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 if kind is not None and kind not in S.CLIENT_TYPES:
                     message = (f"unknown message type {kind!r}; expected one of "
                                f"{', '.join(S.CLIENT_TYPES)}")
-                await _put(session, S.Error(message=message, detail=live_mod._jsonable(detail)))
+                await _put(session, S.Error(message=message, detail=detail))
                 continue
             session.submit(parsed)
     except WebSocketDisconnect:
         pass
     finally:
-        registry.release()
-        registry.sessions.discard(session)
+        slots.release()
+        slots.sessions.discard(session)
         session.close()
         sender.cancel()
         try:

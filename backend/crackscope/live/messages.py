@@ -1,0 +1,177 @@
+"""Messages of a live session: the controls it takes and the events it sends.
+
+Text messages are JSON objects tagged by ``type``; binary frames follow the
+layout of ``observers/frames.py``.  The web layer (``api/schemas.py``) adds
+the connection's own messages (``hello``, ``busy``) and serves them all on
+``/ws/live``.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+from ..accuracy import PRESETS
+from ..observers.frames import Viewport
+
+PROTOCOL_VERSION = 1
+
+AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
+
+
+class Msg(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# -- client -> session ----------------------------------------------------------
+class Start(Msg):
+    type: Literal["start"]
+    params: dict[str, Any] | None = Field(None, description="RunParams fields")
+    scene: str | None = Field(None, description="a named scene instead of params")
+    accuracy: AccuracyName | None = None
+    paused: bool = False
+    viewport: Viewport | None = None
+
+
+class SetEps0(Msg):
+    type: Literal["set_eps0"]
+    eps0: float = Field(gt=0)
+
+
+class Pause(Msg):
+    type: Literal["pause"]
+
+
+class Resume(Msg):
+    type: Literal["resume"]
+
+
+class Step(Msg):
+    type: Literal["step"]
+    breaks: int = Field(1, ge=1, le=10_000, description="advance until the tip moved this far")
+
+
+class Reset(Msg):
+    type: Literal["reset"]
+
+
+class Speed(Msg):
+    type: Literal["speed"]
+    factor: float = Field(gt=0, le=1, description="fraction of full speed")
+
+
+class SetView(Viewport):
+    type: Literal["view"]
+
+
+class Ping(Msg):
+    type: Literal["ping"]
+    id: int | str | None = None
+
+
+CLIENT_CLASSES = (Start, SetEps0, Pause, Resume, Step, Reset, Speed, SetView, Ping)
+ClientMessage = Annotated[Union[CLIENT_CLASSES], Field(discriminator="type")]
+CLIENT_MESSAGE = TypeAdapter(ClientMessage)
+CLIENT_TYPES = tuple(c.model_fields["type"].annotation.__args__[0] for c in CLIENT_CLASSES)
+
+
+# -- session -> client ----------------------------------------------------------
+class Error(Msg):
+    type: Literal["error"] = "error"
+    message: str
+    detail: Any = None
+
+
+class Started(Msg):
+    type: Literal["started"] = "started"
+    params: dict[str, float]
+    accuracy: str
+    scene: str | None
+    derived: dict[str, float]
+
+
+class Ack(Msg):
+    type: Literal["ack"] = "ack"
+    of: str
+    state: str
+
+
+class Stats(Msg):
+    """Latest state (replaced, not queued): tip, current V estimate, G/G0."""
+
+    type: Literal["stats"] = "stats"
+    t: float
+    x_tip: float
+    V: float | None
+    V_err: float | None
+    V_over_V0: float | None
+    G_over_G0: float
+    eps0: float
+    breaks_stretch: int
+    breaks_shear: int
+    steady: bool
+    state: str
+    segment: int
+    fps: float
+    steps_per_s: float
+
+
+class Breaks(Msg):
+    """Bond breaks since the last batch: rows [t, kind (0 stretch, 1 shear), column, row, tip]."""
+
+    type: Literal["breaks"] = "breaks"
+    items: list[list[float]]
+
+
+class Point(Msg):
+    """A steady (V, G) point of this session, one per eps0 segment (upserted by segment)."""
+
+    type: Literal["point"] = "point"
+    segment: int
+    eps0: float
+    G_over_G0: float
+    V: float
+    V_err: float
+    V_over_V0: float
+    arrested: bool = False
+    final: bool = False
+    params: dict[str, float]
+
+
+class Profile(Msg):
+    """Crack-layer opening near the tip in units of eps_c*d, just before and after a break.
+
+    ``x`` is the column relative to the tip bond (negative behind the tip)."""
+
+    type: Literal["profile"] = "profile"
+    t: float
+    x: list[float]
+    before: list[float]
+    after: list[float]
+    G_over_G0: float
+    V_over_V0: float | None
+
+
+class Stopped(Msg):
+    type: Literal["stopped"] = "stopped"
+    reason: Literal["arrested", "non_finite", "instant"]
+    message: str
+
+
+def describe_error(exc: Exception) -> tuple[str, Any]:
+    """A short message and a JSON-able detail for a rejected client message."""
+    if isinstance(exc, ValidationError):
+        errs = exc.errors(include_url=False, include_context=False, include_input=False)
+        parts = [f"{'.'.join(str(x) for x in e['loc']) or 'message'}: {e['msg']}" for e in errs]
+        return "invalid message: " + "; ".join(parts), _jsonable(errs)
+    return str(exc), None
+
+
+def _jsonable(detail):
+    try:
+        json.dumps(detail)
+        return detail
+    except (TypeError, ValueError):
+        return str(detail)

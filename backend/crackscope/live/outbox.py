@@ -1,0 +1,89 @@
+"""The outbox between a session's simulation thread and the event loop.
+
+* must-arrive messages (breaks, points, stop reasons, errors, acks) in a
+  bounded FIFO: when it is full the simulation thread waits, so a client that
+  stops reading pauses its own run instead of growing the server's memory;
+* replaceable messages (the latest stats and tip profile) in one slot per kind;
+* the latest binary frame in one slot: a newer frame replaces an unsent one.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import deque
+from typing import Callable
+
+
+class Outbox:
+    """Bounded must-arrive FIFO plus replace-latest slots; see the module doc."""
+
+    def __init__(self, limit: int, wake: Callable[[], None]):
+        self._cv = threading.Condition()
+        self._must: deque[str] = deque()
+        self._latest: dict[str, str] = {}
+        self._frame: bytes | None = None
+        self._wake = wake
+        self._wake_pending = False
+        self.limit = limit
+        self.closed = False
+        self.frames_replaced = 0
+        self.frames_put = 0
+        self.max_must = 0
+
+    def _poke(self) -> None:
+        if not self._wake_pending:
+            self._wake_pending = True
+            self._wake()
+
+    def put_must(self, text: str, *, block: bool = True) -> bool:
+        """Queue a message that must arrive; waits while the queue is full."""
+        with self._cv:
+            while block and len(self._must) >= self.limit and not self.closed:
+                self._cv.wait(0.25)
+            if self.closed:
+                return False
+            self._must.append(text)
+            self.max_must = max(self.max_must, len(self._must))
+            self._poke()
+            return True
+
+    def has_room(self) -> bool:
+        with self._cv:
+            return len(self._must) < self.limit
+
+    def put_latest(self, key: str, text: str) -> None:
+        with self._cv:
+            self._latest[key] = text
+            self._poke()
+
+    def put_frame(self, data: bytes) -> None:
+        with self._cv:
+            if self._frame is not None:
+                self.frames_replaced += 1
+            self._frame = data
+            self.frames_put += 1
+            self._poke()
+
+    def take(self) -> list[tuple[str, str | bytes]]:
+        """Everything waiting: must-arrive first (in order), then latest, then the frame."""
+        with self._cv:
+            out: list[tuple[str, str | bytes]] = [("text", t) for t in self._must]
+            self._must.clear()
+            out += [("text", t) for t in self._latest.values()]
+            self._latest.clear()
+            if self._frame is not None:
+                out.append(("bytes", self._frame))
+                self._frame = None
+            self._wake_pending = False
+            self._cv.notify_all()
+            return out
+
+    def pending(self) -> tuple[int, int, int]:
+        """(must-arrive messages, latest slots, frame bytes) waiting now."""
+        with self._cv:
+            return len(self._must), len(self._latest), len(self._frame or b"")
+
+    def close(self) -> None:
+        with self._cv:
+            self.closed = True
+            self._cv.notify_all()

@@ -1,0 +1,273 @@
+"""A live session: one running lattice streamed to one client.
+
+The simulation runs in its own thread (the compiled kernels release the GIL);
+the event loop only moves messages through the session's ``Outbox``.  Frames
+are made at most ``frame_rate`` times a second, and at once after a control
+message, so a changed ``eps0`` shows in the next frame.  Live runs always use a
+moving window: the lattice is an unbounded strip and a live run never stops at
+an edge.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from typing import Callable
+
+import numpy as np
+
+from .. import kernels as K
+from ..accuracy import Accuracy
+from ..observers.frames import FLAG_ARRESTED, FLAG_PAUSED, Viewport, encode_frame
+from ..observers.shape import live_profile
+from ..observers.tip import tip_moves
+from ..params import RunParams
+from ..run import ARREST_RELAXATION_TIMES
+from ..stepper import Effects, Simulation, Window
+from . import messages as M
+from .controls import Controls
+from .outbox import Outbox
+from .segment import Segment
+
+STATS_EVERY = 0.1         # s between stats messages
+PROFILE_EVERY = 1.0       # s between tip-profile captures
+FIT_EVERY = 0.25          # s between speed fits
+CHUNK_TARGET = 0.008      # s of compiled work between looks at the controls
+BREAKS_FLUSH = 2000       # breaks per batch at most
+POINT_REFRESH = 3.0       # s between refreshed (non-final) V-G points
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the kernels for both live dtypes."""
+    p = RunParams(L=8, W=24, a0=6, eps0=0.3)
+    for dtype in (np.float32, np.float64):
+        sim = Simulation(p, dtype=dtype, window=Window(2.0, 1.0))
+        sim.advance(max_steps=50)
+        sim.advance(max_steps=5, stop_on_tip=True)
+        encode_frame(sim, Viewport(), seq=0)
+
+
+def take_events(sim: Simulation) -> np.ndarray:
+    """Break events since the last call (and forget them: a live run is endless)."""
+    ev = sim.events()
+    sim._events.clear()  # the Simulation keeps every event; a live session must not
+    return ev
+
+
+class LiveSession(Controls):
+    """One live simulation, driven by control messages, feeding an Outbox."""
+
+    def __init__(self, *, frame_rate: float = 30.0, queue_limit: int = 64,
+                 default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None):
+        self.frame_rate = frame_rate
+        self.default_accuracy = default_accuracy
+        self.outbox = Outbox(queue_limit, wake)
+        self.controls: queue.SimpleQueue = queue.SimpleQueue()
+        self.frames_sent = 0      # counted by the sender on the event loop
+        self.bytes_sent = 0
+        self.error: BaseException | None = None
+        self._closed = threading.Event()
+        self._thread = threading.Thread(target=self._main, name="crackscope-live", daemon=True)
+        # what runs (simulation thread only from here on)
+        self.sim: Simulation | None = None
+        self.p: RunParams | None = None
+        self.acc: Accuracy | None = None
+        self.scene: str | None = None
+        self.effects = Effects()
+        self.state = "idle"       # idle | running | paused | arrested | stopped
+        self.vp = Viewport()
+        self.speed = 1.0
+        self.step_left = 0
+        self.step_deadline = 0.0
+        self.segment: Segment | None = None
+        self.segments = 0
+        self.points = 0
+        self.seq = 0
+        self.fps = 0.0
+        self._breaks: list[list[float]] = []
+        self._prev_tip = 0
+        self._chunk = 16
+        self._steps_rate = 0.0
+        self._force_frame = False
+        self._last_frame = self._last_stats = self._last_profile = 0.0
+        self._last_fit = self._last_point = 0.0
+        self._fps_t, self._fps_n = time.perf_counter(), 0
+
+    # -- event-loop side -------------------------------------------------------
+    def start(self) -> None:
+        self._thread.start()
+
+    def submit(self, msg) -> None:
+        self.controls.put(msg)
+
+    def close(self) -> None:
+        self._closed.set()
+        self.outbox.close()
+        self.controls.put(None)
+
+    def join(self, timeout: float | None = None) -> None:
+        self._thread.join(timeout)
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    # -- simulation thread: the loop ------------------------------------------
+    def _send(self, msg) -> None:
+        self.outbox.put_must(msg.model_dump_json())
+
+    def _main(self) -> None:
+        try:
+            self._loop()
+        except BaseException as exc:  # report, never die silently
+            self.error = exc
+            self.outbox.put_must(M.Error(message=f"live session failed: {exc!r}")
+                                 .model_dump_json(), block=False)
+            raise
+
+    def _running(self) -> bool:
+        return self.sim is not None and (self.state == "running" or self.step_left > 0)
+
+    def _loop(self) -> None:
+        while not self._closed.is_set():
+            self._drain_controls(block=not self._running() and not self._force_frame)
+            if self._closed.is_set():
+                return
+            if self._running():
+                self._work()
+            now = time.perf_counter()
+            if self.sim is not None and (self._force_frame or now - self._last_frame
+                                         >= 1.0 / self.frame_rate):
+                self._frame(now)
+            if self.sim is not None and now - self._last_stats >= STATS_EVERY:
+                self._stats(now)
+
+    def _drain_controls(self, block: bool) -> None:
+        first = True
+        while True:
+            try:
+                msg = self.controls.get(timeout=0.25) if block and first \
+                    else self.controls.get_nowait()
+            except queue.Empty:
+                return
+            first = False
+            if msg is None:
+                return
+            self._handle(msg)
+
+    # -- work ---------------------------------------------------------------------
+    def _work(self) -> None:
+        sim = self.sim
+        stepping = self.step_left > 0
+        t0 = time.perf_counter()
+        code = sim.advance(max_steps=self._chunk, stop_on_tip=stepping)
+        el = time.perf_counter() - t0
+        self._steps_rate = 0.8 * self._steps_rate + 0.2 * (self._chunk / max(el, 1e-9))
+        if el > 0:
+            self._chunk = int(min(max(self._chunk * min(CHUNK_TARGET / el, 4.0), 1), 1 << 20))
+        self._events()
+        if code == K.STOP_NONFINITE:
+            self.state = "stopped"
+            self._send(M.Stopped(reason="non_finite",
+                                 message=f"non-finite displacement at t={sim.t:.6g}"))
+            return
+        if stepping and (code == K.STOP_TIP_BREAK or time.perf_counter() > self.step_deadline):
+            self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
+            self._force_frame = self._force_frame or self.step_left == 0
+        idle = sim.t - self.segment.t_last_tip
+        if idle > ARREST_RELAXATION_TIMES * self.p.relaxation_time:
+            self._arrest(idle)
+            return
+        now = time.perf_counter()
+        if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
+            self._last_profile = now
+            self._profile()
+        if self.speed < 1.0:
+            self._slow_down(el * (1.0 / self.speed - 1.0))
+
+    def _arrest(self, idle: float) -> None:
+        self.segment.refit()
+        self.state = "arrested"
+        self.step_left = 0
+        self._point(final=True)
+        self.segment.steady = False
+        self._send(M.Stopped(reason="arrested", message=(
+            f"no tip advance for {idle:.4g} time units "
+            f"({ARREST_RELAXATION_TIMES:g} strip relaxation times): the crack arrested at "
+            f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
+            f"{self.p.lower_bound_G_over_G0():.4g})")))
+
+    def _slow_down(self, pause: float) -> None:
+        """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
+        try:
+            msg = self.controls.get(timeout=min(pause, 0.5))
+        except queue.Empty:
+            return
+        self.controls.put(msg) if msg is None else self._handle(msg)
+
+    def _events(self) -> None:
+        ev = take_events(self.sim)
+        if not len(ev):
+            return
+        t, tips = tip_moves(ev, self._prev_tip)
+        if len(t):
+            self.segment.add(t.copy(), tips * self.p.d)
+            self._prev_tip = int(tips[-1])
+        rows = ev[:, [K.EV_T, K.EV_KIND, K.EV_COL, K.EV_ROW, K.EV_TIP]]
+        self._breaks.extend(rows.tolist())
+        if len(self._breaks) >= BREAKS_FLUSH:
+            self._flush_breaks()
+
+    def _flush_breaks(self) -> None:
+        while self._breaks:
+            batch, self._breaks = self._breaks[:BREAKS_FLUSH], self._breaks[BREAKS_FLUSH:]
+            self._send(M.Breaks(items=batch))
+
+    def _profile(self) -> None:
+        fit, p = self.segment.fit, self.p
+        V = fit.V if math.isfinite(fit.V) and fit.V > 0 else None
+        got = live_profile(self.sim, V)
+        self._events()
+        if got is None:
+            return
+        x, before, after = got
+        self.outbox.put_latest("profile", M.Profile(
+            t=self.sim.t, x=x.astype(float).tolist(), before=before.tolist(),
+            after=after.tolist(), G_over_G0=p.G_over_G0,
+            V_over_V0=(V / p.V0) if V else None).model_dump_json())
+
+    # -- output --------------------------------------------------------------------------
+    def _frame(self, now: float) -> None:
+        self.seq += 1
+        flags = {"paused": FLAG_PAUSED, "arrested": FLAG_ARRESTED}.get(self.state, 0)
+        self.outbox.put_frame(encode_frame(self.sim, self.vp, seq=self.seq, flags=flags))
+        self._last_frame = now
+        self._force_frame = False
+
+    def _stats(self, now: float) -> None:
+        self._last_stats = now
+        self._flush_breaks()
+        seg = self.segment
+        if now - self._last_fit > FIT_EVERY and self.state in ("running", "paused"):
+            self._last_fit = now
+            was = seg.steady
+            seg.refit()
+            if seg.steady and (not was or not seg.point_sent
+                               or now - self._last_point > POINT_REFRESH):
+                self._last_point = now
+                self._point(final=False)
+        if now - self._fps_t >= 1.0:
+            self.fps = (self.frames_sent - self._fps_n) / (now - self._fps_t)
+            self._fps_t, self._fps_n = now, self.frames_sent
+        sim, p, fit = self.sim, self.p, seg.fit
+        V = 0.0 if self.state == "arrested" else (fit.V if math.isfinite(fit.V) else None)
+        s, h = sim.breaks
+        self.outbox.put_latest("stats", M.Stats(
+            t=sim.t, x_tip=sim.x_tip, V=V,
+            V_err=fit.V_err if V and math.isfinite(fit.V_err) else None,
+            V_over_V0=V / p.V0 if V is not None else None, G_over_G0=p.G_over_G0,
+            eps0=p.eps0, breaks_stretch=s, breaks_shear=h, steady=seg.steady,
+            state=self.state, segment=seg.number, fps=self.fps,
+            steps_per_s=self._steps_rate).model_dump_json())

@@ -1,0 +1,91 @@
+"""Layers: every module imports on its own, and the engine never imports the web layer.
+
+Each module is imported in a fresh child process, forked from one interpreter that
+has loaded nothing of crackscope and no web framework (only numpy, numba, scipy
+and pydantic, to keep the forks cheap): an import cycle inside crackscope, or an
+engine module that pulls in the web layer, shows exactly as in a new interpreter.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "backend" / "crackscope"
+WEB = ("fastapi", "starlette", "uvicorn")
+#: the web layer and the modules allowed to reach it: the app, the CLI entry point
+#: (``crackscope serve``) and the reproduction (it drives whole runs from the top)
+NOT_ENGINE = ("crackscope.api", "crackscope.cli", "crackscope.reproduce")
+
+FORK_SERVER = r"""
+import importlib, json, os, sys
+import numpy, numba, scipy, scipy.sparse, pydantic, pydantic_settings  # noqa: F401 (cheap forks)
+assert not [m for m in sys.modules if m.split('.')[0] in ('crackscope', 'fastapi', 'starlette', 'uvicorn')]
+out = {}
+for name in sys.argv[1:]:
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(r)
+        try:
+            importlib.import_module(name)
+            res = {"ok": True, "loaded": sorted(m for m in sys.modules
+                   if m.split('.')[0] in ('fastapi', 'starlette', 'uvicorn')
+                   or m == 'crackscope.api' or m.startswith('crackscope.api.'))}
+        except BaseException as exc:
+            res = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
+        os.write(w, json.dumps(res).encode())
+        os._exit(0)
+    os.close(w)
+    with os.fdopen(r, 'rb') as f:
+        data = f.read()
+    os.waitpid(pid, 0)
+    out[name] = json.loads(data) if data else {"ok": False, "error": "child died"}
+print(json.dumps(out))
+"""
+
+
+def module_names() -> list[str]:
+    names = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+        names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+@pytest.fixture(scope="module")
+def imports() -> dict:
+    env = {**os.environ, "PYTHONPATH": str(PACKAGE.parent)}
+    proc = subprocess.run([sys.executable, "-c", FORK_SERVER, *module_names()], env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_the_package_has_its_modules():
+    names = module_names()
+    assert {"crackscope.kernels", "crackscope.live.session", "crackscope.api.app",
+            "crackscope.observers.frames"} <= set(names)
+
+
+def test_every_module_imports_in_a_fresh_interpreter(imports):
+    failed = {name: r["error"] for name, r in imports.items() if not r["ok"]}
+    assert not failed, failed
+    assert set(imports) == set(module_names())
+
+
+def test_no_engine_module_imports_the_web_layer(imports):
+    engine = {n: r for n, r in imports.items()
+              if not any(n == p or n.startswith(p + ".") for p in NOT_ENGINE)}
+    assert "crackscope.live.session" in engine and "crackscope.sweeps.jobs" in engine
+    leaks = {n: r["loaded"] for n, r in engine.items() if r.get("loaded")}
+    assert not leaks, leaks
+
+
+def test_importing_the_web_package_builds_nothing(imports):
+    assert imports["crackscope.api"]["loaded"] == ["crackscope.api"]
