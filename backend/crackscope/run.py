@@ -16,7 +16,8 @@ import numpy as np
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
 from .footprint import check_memory, check_numbers
-from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
+from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
+                            is_steady, tip_history)
 from .params import RunParams
 from .stepper import Effects, Simulation, reduced_stable_step
 
@@ -31,8 +32,6 @@ SLOW_SITES_PER_STEP = 0.01
 CHUNK_BEAD_UPDATES = 2e7
 #: Progress reports at most this often (seconds).
 PROGRESS_EVERY_S = 0.2
-#: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
-BLOCK_L = 0.125
 #: The default budget of a run: the slowest running crack the model allows moves
 #: V_MIN_D_OVER_L (d/L) V0 (the slowest steady crack measured, just above the lower
 #: bound at L/d = 40, moves 0.35 (d/L) V0), and a run gets BUDGET_TRANSIENT strip
@@ -101,10 +100,6 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
                         budget=memory_budget)
-
-
-def _block(p: RunParams) -> float:
-    return max(4.0 * p.d, BLOCK_L * p.L)
 
 
 def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
@@ -185,13 +180,13 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
     chunk = max(1, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
     budget = default_step_budget(p, acc, effects.mass) if max_steps is None else max_steps
-    next_fit_tip = p.crack_cols + 8 * _block(p) / p.d
+    next_fit_tip = p.crack_cols + 8 * fit_block(p) / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     fit: SpeedFit = NO_FIT
     reason, message = "limit", ""
     t_last = 0.0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
-    look_every = max(1, int(0.5 * _block(p) / p.d))  # sites between two looks
+    look_every = max(1, int(0.5 * fit_block(p) / p.d))  # sites between two looks
     shown = -math.inf
     while True:
         code = sim.advance(max_steps=min(chunk, budget - sim.steps),
@@ -209,10 +204,10 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
             reason = "arrested"
             break
         if acc.steady_tol is not None and sim.tip_count >= next_fit_tip:
-            next_fit_tip = sim.tip_count + 0.5 * _block(p) / p.d
+            next_fit_tip = sim.tip_count + 0.5 * fit_block(p) / p.d
             t, x = tip_history(ev, p.crack_cols, p.d)
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
-            if _is_steady(fit, acc.steady_tol):
+            fit = fit_speed(t, x, block=fit_block(p), x_max=x_max)
+            if is_steady(fit, acc.steady_tol):
                 reason = "steady"
                 break
         if sim.t >= max_sim_time:
@@ -236,7 +231,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
         V, V_err = math.nan, math.nan
     else:
         if reason != "steady":
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+            fit = fit_speed(t, x, block=fit_block(p), x_max=x_max)
         if fit.blocks == 0:
             fit = fallback_speed(t, x)
             message = message or "no steady state detected: V from the second half of the path"
@@ -251,12 +246,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                      history=(t, x) if keep_history else None)
 
 
-def _is_steady(fit: SpeedFit, tol: float) -> bool:
-    return (fit.blocks >= 8 and fit.rel_err < tol
-            and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
-
-
 def _progress(sim: Simulation, p: RunParams, windowed: bool) -> float:
     """Fraction done: of the strip, or of a typical path to a steady fit."""
-    span = p.columns - p.crack_cols if not windowed else 24 * _block(p) / p.d
+    span = p.columns - p.crack_cols if not windowed else 24 * fit_block(p) / p.d
     return min(0.99, max(0.0, (sim.tip_count - p.crack_cols) / max(1.0, span)))

@@ -14,7 +14,7 @@ from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
 from .limits import BodyLimit, validation_error
-from .routes import health, jobs, live
+from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
 
 log = logging.getLogger("crackscope.api")
@@ -47,7 +47,7 @@ async def lifespan(app: FastAPI):
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    from ..live import LiveRegistry
+    from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
                   description="Live explorer of crack propagation in a visco-elastic lattice "
@@ -56,12 +56,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     app.add_exception_handler(RequestValidationError, validation_error)
-    app.state.live = LiveRegistry(settings.max_live)
+    app.state.live = LiveSlots(settings.max_live)
     app.state.jobs = None
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(health.router)
     app.include_router(live.router)
     app.include_router(jobs.router)
+    app.include_router(scenes.router)
 
     plotly_js = plotly_js_path()
 
