@@ -1,4 +1,4 @@
-"""Request limits of the web app: a body-size cap enforced while the body streams in, and
+"""Request limits of the web app: who a client is (for the per-client caps), a body-size cap enforced while the body streams in, and
 422 replies that never echo more than a short excerpt of the input (nor a non-finite
 number, which strict JSON cannot hold)."""
 
@@ -10,9 +10,21 @@ from fastapi import Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.requests import HTTPConnection
 
 #: Characters of a rejected input a 422 reply may quote.
 EXCERPT_CHARS = 200
+CLIENT_HEADER = "X-Crackscope-Client"
+CLIENT_COOKIE = "crackscope_client"
+
+
+def client_id(conn: HTTPConnection) -> str:
+    """Who a request or WebSocket comes from, for the per-client limits: the header, else
+    the cookie, else the peer's address."""
+    given = conn.headers.get(CLIENT_HEADER) or conn.cookies.get(CLIENT_COOKIE)
+    if given:
+        return "id:" + given[:128]
+    return "ip:" + (conn.client.host if conn.client else "unknown")
 
 
 class BodyLimit:

@@ -43,6 +43,18 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(1 << 20, ge=1024, description="request body size before 413")
     max_jobs_per_client: int = Field(8, ge=1, description=(
         "unfinished jobs one client (X-Crackscope-Client header, else its address) may hold"))
+    live_controls: int = Field(64, ge=4, description=(
+        "control messages waiting per live client before it is closed (1008)"))
+    live_idle_s: float = Field(120.0, gt=0, description=(
+        "a live session with nothing running and no message for this long is closed"))
+    live_max_s: float = Field(1800.0, gt=0, description=(
+        "a live run pauses after running this long (resume to go on)"))
+    max_live_per_client: int = Field(2, ge=1, description=(
+        "live sessions of one client (X-Crackscope-Client header, cookie, else address)"))
+    allowed_origins: list[str] = Field(default_factory=list, description=(
+        "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
+    trusted_hosts: list[str] | None = Field(None, description=(
+        "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
     lease_s: float = Field(30.0, gt=0, description=(
         "how long the job lease of a server lasts without renewal (two servers, one database)"))
 

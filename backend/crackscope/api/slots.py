@@ -1,32 +1,52 @@
-"""The cap on simultaneous live simulations, and the sessions holding a slot."""
+"""The cap on simultaneous live sessions, in all and per client, and the sessions holding a
+slot.  A slot is taken at connect and given back when the session's thread has ended (not
+when the socket closes), so the cap counts simulation threads."""
 
 from __future__ import annotations
 
 import threading
+from collections import Counter
 
 from ..live import LiveSession
 
 
 class LiveSlots:
-    """At most ``max_live`` live sessions at once (the app holds one)."""
+    """At most ``max_live`` live sessions at once, ``per_client`` of them for one client."""
 
-    def __init__(self, max_live: int):
+    def __init__(self, max_live: int, per_client: int | None = None):
         self.max_live = max_live
+        self.per_client = per_client
         self._lock = threading.Lock()
         self.sessions: set[LiveSession] = set()
         self._active = 0
+        self._by_client: Counter = Counter()
 
-    def acquire(self) -> bool:
+    def acquire(self, client: str | None = None) -> str | None:
+        """Take a slot; None, or why not (``"busy"`` or ``"client"``)."""
         with self._lock:
             if self._active >= self.max_live:
-                return False
+                return "busy"
+            if (client is not None and self.per_client is not None
+                    and self._by_client[client] >= self.per_client):
+                return "client"
             self._active += 1
-            return True
+            if client is not None:
+                self._by_client[client] += 1
+            return None
 
-    def release(self) -> None:
+    def release(self, client: str | None = None) -> None:
         with self._lock:
             self._active = max(0, self._active - 1)
+            if client is not None and self._by_client[client] > 0:
+                self._by_client[client] -= 1
+                if not self._by_client[client]:
+                    del self._by_client[client]
 
     @property
     def active(self) -> int:
         return self._active
+
+    @staticmethod
+    def threads() -> int:
+        """Live-session threads alive in this process now (what the cap is about)."""
+        return sum(t.name == "crackscope-live" for t in threading.enumerate())

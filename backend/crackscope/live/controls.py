@@ -36,7 +36,7 @@ class Controls:
             if getattr(self, f"_on_{msg.type}")(msg) is not False:
                 self._force_frame = True
                 self._send(M.Ack(of=msg.type, state=self.state))
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, ArithmeticError) as exc:  # overflow: a bad value too
             message, detail = M.describe_error(exc)
             self._send(M.Error(message=message, detail=detail))
         except Exception as exc:  # a bug: report it and keep the session usable
@@ -109,7 +109,8 @@ class Controls:
             self._end_segment()
         window = self.acc.window or Window()  # live runs are always windowed
         self.sim = Simulation(p, dt_frac=self.acc.dt_frac, dtype=self.acc.np_dtype,
-                              window=window, effects=self.effects)
+                              window=window, effects=self.effects,
+                              memory_budget=self.memory_budget)  # refused before allocating
         self.p = p
         self.state = "paused" if paused else "running"
         self.step_left = 0

@@ -11,7 +11,6 @@ an edge.
 from __future__ import annotations
 
 import math
-import queue
 import threading
 import time
 from typing import Callable
@@ -28,6 +27,7 @@ from ..run import ARREST_RELAXATION_TIMES
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
 from .controls import Controls
+from .inbox import Inbox
 from .outbox import Outbox
 from .segment import Segment
 
@@ -60,11 +60,20 @@ class LiveSession(Controls):
     """One live simulation, driven by control messages, feeding an Outbox."""
 
     def __init__(self, *, frame_rate: float = 30.0, queue_limit: int = 64,
-                 default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None):
+                 default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None,
+                 control_limit: int = 64, idle_s: float | None = None,
+                 max_s: float | None = None, memory_budget: float | None = None,
+                 on_exit: Callable[[], None] = lambda: None):
         self.frame_rate = frame_rate
         self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
-        self.controls: queue.SimpleQueue = queue.SimpleQueue()
+        self.controls = Inbox(control_limit)
+        self.idle_s, self.max_s = idle_s, max_s
+        self.memory_budget = memory_budget
+        self._on_exit = on_exit
+        self._wake = wake
+        self.ended: str | None = None  # why the thread ended: closed | idle | failed
+        self._last_control = self._run_since = time.monotonic()
         self.frames_sent = 0      # counted by the sender on the event loop
         self.bytes_sent = 0
         self.error: BaseException | None = None
@@ -99,13 +108,15 @@ class LiveSession(Controls):
     def start(self) -> None:
         self._thread.start()
 
-    def submit(self, msg) -> None:
-        self.controls.put(msg)
+    def submit(self, msg) -> bool:
+        """Queue a control message; False when the client is over its queue limit."""
+        self._last_control = time.monotonic()
+        return self.controls.put(msg)
 
     def close(self) -> None:
         self._closed.set()
         self.outbox.close()
-        self.controls.put(None)
+        self.controls.close()  # a start queued by a client that has gone never runs
 
     def join(self, timeout: float | None = None) -> None:
         self._thread.join(timeout)
@@ -114,6 +125,10 @@ class LiveSession(Controls):
     def alive(self) -> bool:
         return self._thread.is_alive()
 
+    @property
+    def started(self) -> bool:
+        return self._thread.ident is not None
+
     # -- simulation thread: the loop ------------------------------------------
     def _send(self, msg) -> None:
         self.outbox.put_must(msg.model_dump_json())
@@ -121,11 +136,16 @@ class LiveSession(Controls):
     def _main(self) -> None:
         try:
             self._loop()
+            self.ended = self.ended or "closed"
         except BaseException as exc:  # report, never die silently
-            self.error = exc
+            self.error, self.ended = exc, "failed"
             self.outbox.put_must(M.Error(message=f"live session failed: {exc!r}")
                                  .model_dump_json(), block=False)
             raise
+        finally:
+            self.sim = None  # the lattice goes with the thread
+            self._on_exit()  # the slot follows the thread
+            self._wake()
 
     def _running(self) -> bool:
         return self.sim is not None and (self.state == "running" or self.step_left > 0)
@@ -133,7 +153,7 @@ class LiveSession(Controls):
     def _loop(self) -> None:
         while not self._closed.is_set():
             self._drain_controls(block=not self._running() and not self._force_frame)
-            if self._closed.is_set():
+            if self._closed.is_set() or self._over_time():
                 return
             if self._running():
                 self._work()
@@ -146,16 +166,31 @@ class LiveSession(Controls):
 
     def _drain_controls(self, block: bool) -> None:
         first = True
-        while True:
-            try:
-                msg = self.controls.get(timeout=0.25) if block and first \
-                    else self.controls.get_nowait()
-            except queue.Empty:
-                return
+        while not self._closed.is_set():
+            msg = self.controls.get(timeout=0.25 if block and first else None)
             first = False
             if msg is None:
                 return
             self._handle(msg)
+
+    def _over_time(self) -> bool:
+        """Idle too long (ends the session), or running too long (pauses it)."""
+        now = time.monotonic()
+        if not self._running():
+            self._run_since = now
+            if self.idle_s is not None and now - self._last_control > self.idle_s:
+                self.ended = "idle"
+                self._send(M.Error(message=(
+                    f"no control message for {self.idle_s:g} s and nothing running: the "
+                    "live session is closed to free its slot (CRACKSCOPE_LIVE_IDLE_S)")))
+                return True
+        elif self.max_s is not None and now - self._run_since > self.max_s:
+            self.state, self.step_left = "paused", 0
+            self._force_frame = True
+            self._send(M.Error(message=(
+                f"this live run reached its maximum of {self.max_s:g} s and is paused; "
+                "resume to run again (CRACKSCOPE_LIVE_MAX_S)")))
+        return False
 
     # -- work ---------------------------------------------------------------------
     def _work(self) -> None:
@@ -201,11 +236,9 @@ class LiveSession(Controls):
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
-        try:
-            msg = self.controls.get(timeout=min(pause, 0.5))
-        except queue.Empty:
-            return
-        self.controls.put(msg) if msg is None else self._handle(msg)
+        msg = self.controls.get(timeout=min(pause, 0.5))
+        if msg is not None:
+            self._handle(msg)
 
     def _events(self) -> None:
         ev = take_events(self.sim)

@@ -14,7 +14,7 @@ router = APIRouter(prefix="/api", tags=["health"])
 async def health(request: Request, settings: SettingsDep) -> dict:
     live = request.app.state.live
     return {"status": "ok", "version": __version__,
-            "live": {"active": live.active, "max": live.max_live},
+            "live": {"active": live.active, "max": live.max_live, "threads": live.threads()},
             "frame_rate": settings.frame_rate,
             "jobs": getattr(request.app.state, "jobs", None) is not None,
             "jobs_service": _jobs_state(getattr(request.app.state, "jobs", None))}

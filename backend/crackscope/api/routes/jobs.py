@@ -18,6 +18,7 @@ from ...sweeps.executors import make_executor
 from ...sweeps.jobs import JobRunner, job_view, results_csv, setting
 from ...sweeps.spec import SpecError, SweepSpec
 from ...sweeps.store import STATUSES, QueueFull, Store
+from ..limits import client_id
 
 log = logging.getLogger("crackscope.api.jobs")
 
@@ -106,19 +107,6 @@ def _service(request: Request) -> JobService:
         raise HTTPException(503, "sweep jobs are not running on this server"
                                  + (f": {why}" if why else ""))
     return svc
-
-
-CLIENT_HEADER = "X-Crackscope-Client"
-CLIENT_COOKIE = "crackscope_client"
-
-
-def client_id(request: Request) -> str:
-    """Who a request comes from, for the per-client limits: the header, else the cookie,
-    else the peer's address."""
-    given = request.headers.get(CLIENT_HEADER) or request.cookies.get(CLIENT_COOKIE)
-    if given:
-        return "id:" + given[:128]
-    return "ip:" + (request.client.host if request.client else "unknown")
 
 
 def _job_or_404(svc: JobService, job_id: str) -> dict:

@@ -15,17 +15,35 @@ from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..settings import SettingsDep
+from ..limits import client_id
 from ..slots import LiveSlots
 
 router = APIRouter(tags=["live"])
+
+
+async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str) -> None:
+    """Send what waits (the error saying why), then close with policy violation."""
+    for kind, payload in session.outbox.take():
+        if kind == "text":
+            await ws.send_text(payload)
+    await ws.close(code=POLICY_VIOLATION, reason=reason)
 log = logging.getLogger("crackscope.live")
 
 
+#: Nesting of a control message's JSON beyond which it is refused (and the socket closed).
+MAX_JSON_DEPTH = 32
+POLICY_VIOLATION = 1008
+
+
 async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event) -> None:
-    """Move the outbox to the socket; a slow socket makes frames replace each other."""
+    """Move the outbox to the socket; a slow socket makes frames replace each other.
+    Once the session's thread has ended (idle, failed), send what it left and close."""
     while True:
         await wake.wait()
         wake.clear()
+        ended = session.ended
+        if ended is not None:
+            await asyncio.to_thread(session.join, 2.0)  # it is in its last lines
         for kind, payload in session.outbox.take():
             if kind == "bytes":
                 await ws.send_bytes(payload)
@@ -33,6 +51,35 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event) -> N
                 session.bytes_sent += len(payload)
             else:
                 await ws.send_text(payload)
+        if ended is not None:
+            await ws.close(code=1011 if ended == "failed" else 1000, reason=f"session {ended}")
+            return
+
+
+def origin_allowed(ws: WebSocket, allowed: list[str]) -> bool:
+    """Same origin (the Origin header names this Host), or one of ``allowed``; a client
+    that sends no Origin (not a browser) is let in."""
+    origin = ws.headers.get("origin")
+    if origin is None:
+        return True
+    host = ws.headers.get("host", "")
+    return origin in allowed or origin in (f"http://{host}", f"https://{host}")
+
+
+def json_depth(text: str, limit: int) -> int:
+    """Nesting depth of a JSON text, counted up to ``limit + 1`` (brackets in strings too:
+    an over-count only refuses a message that is odd anyway)."""
+    depth = deepest = 0
+    for ch in text:
+        if ch in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+                if deepest > limit:
+                    break
+        elif ch in "]}":
+            depth -= 1
+    return deepest
 
 
 async def _put(session: LiveSession, msg) -> None:
@@ -45,11 +92,19 @@ async def _put(session: LiveSession, msg) -> None:
 @router.websocket("/ws/live")
 async def live(ws: WebSocket, settings: SettingsDep) -> None:
     slots: LiveSlots = ws.app.state.live
+    if not origin_allowed(ws, settings.allowed_origins):
+        log.warning("live connection from origin %r refused", ws.headers.get("origin"))
+        await ws.close(code=POLICY_VIOLATION, reason="origin not allowed")  # before accept: 403
+        return
     await ws.accept()
-    if not slots.acquire():
-        await ws.send_text(S.Busy(
-            message=(f"all {slots.max_live} live simulations are in use; "
-                     "try again when one is free"), max_live=slots.max_live).model_dump_json())
+    client = client_id(ws)
+    refused = slots.acquire(client)
+    if refused is not None:
+        message = (f"all {slots.max_live} live simulations are in use; try again when one "
+                   "is free" if refused == "busy" else
+                   f"this client has {slots.per_client} live sessions already "
+                   "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
+        await ws.send_text(S.Busy(message=message, max_live=slots.max_live).model_dump_json())
         await ws.close(code=1013, reason="busy")
         return
     loop = asyncio.get_running_loop()
@@ -57,15 +112,18 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     session = LiveSession(
         frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
         default_accuracy=settings.live_accuracy,
-        wake=lambda: loop.call_soon_threadsafe(wake.set))
+        wake=lambda: loop.call_soon_threadsafe(wake.set),
+        control_limit=settings.live_controls, idle_s=settings.live_idle_s,
+        max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
+        on_exit=lambda: slots.release(client))
     slots.sessions.add(session)
     sender = asyncio.create_task(_sender(ws, session, wake))
     try:
+        session.start()  # from here the thread's end gives the slot back
         await ws.send_text(S.Hello(frame_rate=settings.frame_rate,
                                    scenes=preset_catalog(),
                                    accuracy=list(PRESETS),
                                    sweepable=list(SWEEPABLE)).model_dump_json())
-        session.start()
         while True:
             msg = await ws.receive()
             if msg["type"] == "websocket.disconnect":
@@ -75,6 +133,11 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 await _put(session, S.Error(message="binary messages are not accepted; "
                                                     "send JSON text tagged by 'type'"))
                 continue
+            if json_depth(text, MAX_JSON_DEPTH) > MAX_JSON_DEPTH:
+                await _put(session, S.Error(message=f"message nested deeper than "
+                                                    f"{MAX_JSON_DEPTH} levels: refused"))
+                await _close_after_outbox(ws, session, "message too deeply nested")
+                break
             try:
                 parsed = S.CLIENT_MESSAGE.validate_json(text)
             except ValidationError as exc:
@@ -88,11 +151,17 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                f"{', '.join(S.CLIENT_TYPES)}")
                 await _put(session, S.Error(message=message, detail=detail))
                 continue
-            session.submit(parsed)
+            if not session.submit(parsed):
+                await _put(session, S.Error(message=(
+                    f"more than {settings.live_controls} control messages waiting: this "
+                    "client sends faster than its session works (CRACKSCOPE_LIVE_CONTROLS)")))
+                await _close_after_outbox(ws, session, "too many control messages")
+                break
     except WebSocketDisconnect:
         pass
     finally:
-        slots.release()
+        if not session.alive and session.ended is None and not session.started:
+            slots.release(client)  # the thread never ran
         slots.sessions.discard(session)
         session.close()
         sender.cancel()
