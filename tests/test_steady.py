@@ -9,8 +9,9 @@ import pytest
 
 from crackscope.params import RunParams
 from crackscope.static import semi_infinite_tip_strain, static_threshold
-from crackscope.steady import (limits, richardson, solve_grid, steady_cli_main, steady_for_G,
-                               steady_point, tip_strain_wh)
+from crackscope.steady import (SteadyInputError, limits, max_bytes, richardson, solve_grid,
+                               steady_cli_main, steady_for_G, steady_point, tip_strain_wh)
+from crackscope.steady_grid import grid_bytes
 from crackscope.stepper import Simulation, Window
 
 
@@ -95,6 +96,60 @@ def test_cli_bad_input(argv, capsys):
     assert steady_cli_main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_cli_accepts_L_100000(capsys):
+    assert steady_cli_main(["--G-over-G0", "0.01", "--L", "100000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["L_over_d"] == 100000 and out["G_over_G0"] == pytest.approx(0.01, rel=1e-9)
+    assert steady_cli_main(["--limits", "--L", "100000", "--json"]) == 0
+    lim = json.loads(capsys.readouterr().out)
+    assert lim["k1"] == pytest.approx(1 + 2**0.5, rel=1e-5) and lim["k2"] == pytest.approx(
+        lim["k1"] ** -0.5)
+    assert steady_cli_main(["--V", "1e-12", "--L", "100000", "--json"]) == 0   # c n^2 < 0.01
+    slow = json.loads(capsys.readouterr().out)
+    assert slow["G_over_G0"] == pytest.approx(lim["V_to_0"]["G_over_G0"], rel=1e-9)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["steady", "--V", "0.5", "--L", "100000", "--method", "grid"], "L/d: the grid method"),
+    (["steady", "--limits", "--L", "100000", "--W", "800000", "--a0", "200000"], "beads"),
+    (["steady", "--V", "0.5", "--W", "800"], "only with --limits"),
+    (["run", "--L", "100000", "--eps0", "0.2"], "beads exceeds the limit"),
+    (["static", "--L", "100000"], "beads exceeds the limit"),
+])
+def test_cli_refuses_a_lattice_of_L_100000(argv, needle, capsys):
+    from crackscope.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_cli_limits_with_a_finite_lattice(capsys):
+    assert steady_cli_main(["--limits", "--L", "50", "--W", "200", "--a0", "100", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    # a0 = 2L, 2L ahead: the finite lattice within 1e-4 of the semi-infinite strip
+    assert out["finite_lattice"]["k2"] == pytest.approx(out["k2"], rel=1e-4)
+
+
+def test_grid_memory_estimate_bounds_the_limit(monkeypatch):
+    monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_BYTES", str(2**24))   # 16 MiB
+    with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
+        steady_point(21, 0.3, method="grid")
+    assert steady_point(21, 0.3, method="wh").G_over_G0 > 0       # wh needs far less
+
+
+@pytest.mark.slow
+def test_grid_agrees_with_exact_at_the_largest_L_it_reaches():
+    """The largest odd L/d whose grid (M = 4, 8) fits the default memory limit."""
+    n = 11
+    while grid_bytes(n + 2, 8, 2 * (n + 2), 2 * (n + 2)) <= max_bytes():
+        n += 2
+    assert n >= 101
+    r = steady_point(n, 0.05, M=4, levels=2, method="grid")
+    assert r.admissible
+    assert r.S == pytest.approx(r.S_wh, rel=2e-5)
 
 
 # -- against the time-stepping engine ----------------------------------------------

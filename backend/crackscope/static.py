@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy import integrate
 
 from .params import RunParams
+from .wiener_hopf import chain_compliance, crack_halves, static_tip_strain  # noqa: F401
 
 
 @dataclass(frozen=True)
@@ -99,25 +99,7 @@ def static_threshold(p: RunParams) -> float:
     return static_tip_stress(p).sigma_M_over_sigma0 ** -2
 
 
-# -- exact semi-infinite value ----------------------------------------------
-def chain_compliance(N: int, lam):
-    """k * (face displacement / face force) of a half strip in one mode.
-
-    A chain of N springs from a fixed grip to the face bead, each free bead
-    tied to the ground with stiffness ``lam * k`` (``lam`` may be complex):
-    ``1 / (2 sinh^2(q/2) + sinh(q) coth(N q))`` with ``4 sinh^2(q/2) = lam``.
-    """
-    lam = np.asarray(lam, dtype=complex)
-    q = 2.0 * np.arcsinh(np.sqrt(lam) / 2.0)
-    return 1.0 / (2.0 * np.sinh(q / 2.0) ** 2 + np.sinh(q) / np.tanh(N * q))
-
-
-def crack_halves(n: int) -> tuple[int, int]:
-    """Springs below and above the crack layer: (m, n - m - 1)."""
-    m = n // 2 - 1 if n % 2 == 0 else (n - 1) // 2
-    return m, n - m - 1
-
-
+# -- exact semi-infinite value (wiener_hopf.py) ------------------------------
 def semi_infinite_tip_strain(n: int) -> float:
     """Exact sigma_M/sigma0 of a semi-infinite crack in an infinite strip of n rows.
 
@@ -125,8 +107,4 @@ def semi_infinite_tip_strain(n: int) -> float:
     the two half strips in series, theta the wavenumber along the strip),
     S = sqrt(n / GM), GM = exp(<log K>) the geometric mean over theta.
     """
-    lo, hi = crack_halves(n)
-    f = lambda th: math.log(float(np.real(  # noqa: E731
-        1.0 + chain_compliance(lo, 2 - 2 * math.cos(th)) + chain_compliance(hi, 2 - 2 * math.cos(th)))))
-    val, _ = integrate.quad(f, 0.0, math.pi, limit=500, points=[1.0 / n, 10.0 / n, 0.1])
-    return math.sqrt(n / math.exp(val / math.pi))
+    return static_tip_strain(int(n))

@@ -9,45 +9,63 @@ From ``eta du/dt = k sum(u_nb - u)`` with ``du/dt = -(V/d) f_j'(s)``:
 
 the crack-layer bond (rows m, m+1) intact (w = 1) for s >= 0 and broken for
 s < 0; grips f_0 = 0, f_n = n (eps0 = 1, d = 1); homogeneous far ahead and
-relaxed far behind.  The crack-layer bond at column i reaches threshold when
-the tip passes it (s = 0), so with S(V) = f_{m+1}(0) - f_m(0) (the tip strain
-per unit eps0) the steady state needs eps0 * S = eps_c:
+relaxed far behind.  With S(V) = f_{m+1}(0) - f_m(0) (the tip strain per unit
+eps0) the steady state needs eps0 * S = eps_c: ``eps0/eps_c = 1/S``, ``G/G0 = 1/S^2``.
 
-    eps0/eps_c = 1/S(V),   G/G0 = 1/S(V)^2.
-
-Two independent solvers of the same equation (see docs/steady.md):
-
-* ``grid``: s on a sub-lattice grid h = 1/M, first-order upwind advection,
-  truncated ``behind``/``ahead`` lattice spacings, one sparse direct solve per
-  M, Richardson extrapolation over M, 2M, 4M.  Gives the whole field, so it
-  checks admissibility (no other bond reaches threshold).
-* ``wh``: the exact continuous-s solution by Wiener-Hopf factorisation,
-  ``S = sqrt(n) exp((1/pi) int_0^inf arg K(t) dt / t)``, K the crack-line
-  kernel; a 1-D quadrature, affordable at any L/d.
+Two independent solvers of the same equation (docs/steady.md): ``grid``
+(steady_grid.py: sub-lattice sparse solves, Richardson, the whole field and its
+admissibility) and ``wh`` (wiener_hopf.py: the exact Wiener-Hopf quadrature,
+relative error of S below 1e-9 at any L/d and V).  Neither builds the lattice
+of a RunParams: :func:`check_cost` bounds what each really needs.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
+import os
 import time
 from dataclasses import asdict, dataclass, field
 
-import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from scipy import optimize
 
 from .params import RunParams
-from .static import chain_compliance, crack_halves, semi_infinite_tip_strain
+from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
+from .wiener_hopf import (DEFAULT, K1_LIMIT, K2_LIMIT, Quadrature, kernel_evaluations,
+                          largest_array, panel_evaluations, static_tip_strain,
+                          steady_tip_strain)
 
-#: The grid solver is used up to this many unknowns at the finest M.
+#: ``auto`` uses the grid solver up to this many unknowns at the finest M.
 GRID_MAX_UNKNOWNS = 200_000
 #: Default truncation, in units of L: measured in docs/steady.md.
 BEHIND_L = 2.0
 AHEAD_L = 2.0
+#: What one steady point may cost (environment overrides): memory in bytes, and
+#: kernel evaluations of the exact solver (about 1.4 us each on 2 loaded cores).
+DEFAULT_MAX_BYTES = 2 * 1024**3
+DEFAULT_MAX_EVALUATIONS = 20_000_000
+#: L/d the exact solver accepts (its meshes grow like log L/d; float64 resolves 1/n).
+WH_MAX_N = 10**12
+
+
+class SteadyInputError(ValueError):
+    """A steady problem refused: names the field and the rule it breaks."""
+
+    def __init__(self, field: str, rule: str):
+        self.field, self.rule = field, rule
+        super().__init__(f"{field}: {rule}")
+
+
+def max_bytes() -> float:
+    return float(os.environ.get("CRACKSCOPE_STEADY_MAX_BYTES", DEFAULT_MAX_BYTES))
+
+
+def max_evaluations() -> float:
+    return float(os.environ.get("CRACKSCOPE_STEADY_MAX_EVALUATIONS", DEFAULT_MAX_EVALUATIONS))
+
+
+def tip_strain_wh(c: float, n: int, q: Quadrature = DEFAULT) -> float:
+    """Exact S(c) (wiener_hopf.steady_tip_strain)."""
+    return steady_tip_strain(c, n, q)
 
 
 # -- geometry ------------------------------------------------------------------
@@ -65,11 +83,26 @@ class Geometry:
             return p
         if isinstance(p, RunParams):
             return cls(p.n, p.d, p.k / p.eta)
-        if isinstance(p, (int, np.integer)):
-            if p < 4:
-                raise ValueError(f"L/d must be at least 4, got {p}")
-            return cls(int(p))
+        if isinstance(p, (int, float)) and not isinstance(p, bool):
+            return cls.physical(L=float(p))
         raise TypeError(f"expected RunParams, Geometry or L/d, got {type(p).__name__}")
+
+    @classmethod
+    def physical(cls, *, E: float | None = None, eta: float | None = None,
+                 d: float | None = None, L: float | None = None) -> "Geometry":
+        """From the material and strip (RunParams' defaults for what is not given)."""
+        f = RunParams.model_fields
+        E, eta, d, L = (f[k].default if v is None else v
+                        for k, v in (("E", E), ("eta", eta), ("d", d), ("L", L)))
+        for name, v in (("E", E), ("eta", eta), ("d", d), ("L", L)):
+            if not (math.isfinite(v) and v > 0):
+                raise SteadyInputError(name, f"must be a positive number, got {v:g}")
+        q = round(L / d)
+        if abs(L / d - q) > 1e-9 * max(1.0, L / d):
+            raise SteadyInputError("L/d", f"must be a whole number, got {L / d:g}")
+        if q < 4:
+            raise SteadyInputError("L/d", f"must be at least 4, got {q}")
+        return cls(int(q), d, E * d / eta)
 
     def c(self, V: float) -> float:
         """Dimensionless speed V eta / (k d)."""
@@ -82,198 +115,36 @@ class Geometry:
         return self.k_over_eta
 
 
-# -- exact solver (Wiener-Hopf) --------------------------------------------------
-_GLX, _GLW = np.polynomial.legendre.leggauss(8)
+def check_cost(n: int, c: float, method: str, Ms=(), behind: float = 0.0,
+               ahead: float = 0.0, q: Quadrature = DEFAULT) -> dict:
+    """What a steady point needs; SteadyInputError where it exceeds the limits.
 
-
-def _graded(a: float, b: float, first: float, ratio: float) -> np.ndarray:
-    edges = [a]
-    w = first
-    while edges[-1] + w < b:
-        edges.append(edges[-1] + w)
-        w *= ratio
-    edges.append(b)
-    return np.array(edges)
-
-
-def _gauss(edges: np.ndarray):
-    a, b = edges[:-1, None], edges[1:, None]
-    return ((a + b) / 2 + (b - a) / 2 * _GLX).ravel(), ((b - a) / 2 * _GLW).ravel()
-
-
-def _arg_kernel(t, c: float, lo: int, hi: int):
-    """arg K(t): K = 1 + C_lo + C_hi with lambda = 2 - 2 cos t + i c t."""
-    lam = 2.0 - 2.0 * np.cos(t) + 1j * c * t
-    return np.angle(1.0 + chain_compliance(lo, lam) + chain_compliance(hi, lam))
-
-
-def _tail(X0: float) -> float:
-    """int_{X0}^inf dx/x <arg K_inf(2 - 2cos(theta) + i x)>_theta (c t = x, t >> 1)."""
-    th = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
-    y, wy = _gauss(_graded(math.log(X0), math.log(X0) + 40.0, 0.05, 1.3))
-    lam = 2 - 2 * np.cos(th)[None, :] + 1j * np.exp(y)[:, None]
-    g = np.angle(1.0 + 2.0 * chain_compliance(10**6, lam)).mean(axis=1)
-    return float(np.sum(wy * g))
-
-
-def tip_strain_wh(c: float, n: int, X0: float = 40.0) -> float:
-    """Exact S(c) for a semi-infinite steady crack in an infinite strip of n rows.
-
-    ``S = sqrt(n) exp(I / pi)``, ``I = int_0^inf arg K(t) / t dt``.  The range
-    t < X0/c is integrated by Gauss-Legendre on meshes graded towards t = 0
-    and each t = 2 pi m (where K varies on the scales c, 1/n and sqrt(2 pi m c));
-    beyond, t >> 1/c, the kernel is averaged over its 2 pi period (the
-    slow variable c t is frozen within a period; error far below 1e-9).
-    Cost grows as 1/c: about 3 s at c = 1e-3.
+    ``wh``: kernel evaluations (time) and its largest array (memory), at any c
+    (the panels of the period average counted as if not yet cached).  ``grid``:
+    the memory of its LU factors at the finest M (:func:`steady_grid.grid_bytes`).
     """
-    if c <= 0:
-        return semi_infinite_tip_strain(n)
-    if math.isinf(c):
-        return 1.0
-    lo, hi = crack_halves(n)
-    x, w = _gauss(_graded(0.0, math.pi, 1e-3 * min(c, 1.0 / n), 1.6))
-    total = float(np.sum(w * _arg_kernel(x, c, lo, hi) / x))
-    periods = max(4, int(math.ceil(X0 / (2 * math.pi * c))))
-    u, wu = _gauss(_graded(0.0, 1.0, 1e-3, 1.4))
-    for m0 in range(1, periods + 1, 2000):
-        ms = np.arange(m0, min(periods, m0 + 1999) + 1)
-        dmin = 1e-2 * np.minimum(np.sqrt(2 * np.pi * c * ms), 1.0 / n)[:, None]
-        span = np.log1p(np.pi / dmin)
-        delta = dmin * np.expm1(span * u[None, :])
-        jac = dmin * span * np.exp(span * u[None, :]) * wu[None, :]
-        tc = 2 * np.pi * ms[:, None]
-        for sgn in (1.0, -1.0):
-            t = tc + sgn * delta
-            total += float(np.sum(jac * _arg_kernel(t, c, lo, hi) / t))
-    total += _tail(c * (2 * periods + 1) * math.pi)
-    return math.sqrt(n) * math.exp(total / math.pi)
-
-
-# -- grid solver -------------------------------------------------------------------
-@dataclass
-class GridSolution:
-    """One sparse solve at one M."""
-
-    M: int
-    S: float
-    unknowns: int
-    crack_ahead_ratio: float     # max crack-layer elongation at s > 0 / S
-    stretch_ratio: float         # max other stretch-bond elongation / S
-    shear_ratio: float           # max |shear elongation| / S
-    wall_s: float
-    s: np.ndarray | None = field(default=None, repr=False)
-    f: np.ndarray | None = field(default=None, repr=False)   # (rows 0..n, grid)
-
-
-def solve_grid(c: float, n: int, M: int, behind: float, ahead: float,
-               keep_field: bool = False, symmetric: bool | None = None) -> GridSolution:
-    """Sparse solve of the upwind sub-lattice equations at h = 1/M.
-
-    ``behind``/``ahead`` in lattice spacings.  Beyond ``ahead`` the field is
-    homogeneous (f_j = j); beyond ``behind`` it is extrapolated with zero
-    gradient (an outflow boundary: the material leaves the domain there).
-    ``symmetric`` (default: odd n) uses f_{n-j} = n - f_j about the crack
-    layer, which holds only for odd n, where the layer is the middle one.
-    """
-    t0 = time.perf_counter()
-    lo, hi = crack_halves(n)
-    m = lo
-    if symmetric is None:
-        symmetric = n % 2 == 1
-    if symmetric and n % 2 == 0:
-        raise ValueError("the antisymmetric reduction needs odd L/d")
-    KB, KA = int(round(behind * M)), int(round(ahead * M))
-    nk = KB + KA + 1
-    s = (np.arange(nk) - KB) / M
-    rows = np.arange(1, m + 1) if symmetric else np.arange(1, n)
-    nr = rows.size
-    h = 1.0 / M
-    idx = lambda kk, jj: kk * nr + (jj - 1)  # noqa: E731
-    K, J = np.meshgrid(np.arange(nk), rows, indexing="ij")
-    K, J = K.ravel(), J.ravel()
-    me = idx(K, J)
-    N = nk * nr
-    diag = np.zeros(N)
-    rhs = np.zeros(N)
-    Is, Js, Vs = [], [], []
-
-    def couple(sel, kk, jj, coef):
-        Is.append(me[sel]); Js.append(idx(kk, jj)); Vs.append(-coef)  # noqa: E702
-
-    crack_w = (s[K] >= 0).astype(float)       # the crack bond is intact at s >= 0
-    # vertical bonds
-    below_w = np.where(J - 1 == m, crack_w, 1.0)
-    above_w = np.where(J == m, crack_w, 1.0)
-    diag += below_w + above_w
-    sel = J - 1 >= 1
-    couple(sel, K[sel], J[sel] - 1, below_w[sel])
-    if symmetric:
-        # f_{m+1} = n - f_m: the crack bond pulls row m with w (n - 2 f_m)
-        face = J == m
-        diag[face] += above_w[face]
-        rhs[face] += above_w[face] * n
-        sel = (J + 1 <= n - 1) & ~face
-    else:
-        sel = J + 1 <= n - 1
-    couple(sel, K[sel], J[sel] + 1, above_w[sel])
-    top = J + 1 == n
-    rhs[top] += above_w[top] * n
-    # horizontal (shear) bonds at s +- 1
-    diag += 2.0
-    kp = K + M
-    inside = kp < nk
-    couple(inside, kp[inside], J[inside], np.ones(inside.sum()))
-    rhs[~inside] += J[~inside]                 # homogeneous ahead
-    km = np.maximum(K - M, 0)                  # zero-gradient behind
-    couple(np.ones(N, bool), km, J, np.ones(N))
-    # upwind advection c (f(s+h) - f(s)) / h
-    a = c / h
-    diag += a
-    kp = K + 1
-    inside = kp < nk
-    couple(inside, kp[inside], J[inside], np.full(inside.sum(), a))
-    rhs[~inside] += a * J[~inside]
-    Is.append(me); Js.append(me); Vs.append(diag)  # noqa: E702
-    A = sp.csc_matrix((np.concatenate(Vs), (np.concatenate(Is), np.concatenate(Js))),
-                      shape=(N, N))
-    x = spla.splu(A, permc_spec="MMD_AT_PLUS_A").solve(rhs)
-    f = np.empty((n + 1, nk))
-    f[0] = 0.0
-    f[n] = n
-    X = x.reshape(nk, nr).T
-    if symmetric:
-        f[1:m + 1] = X
-        f[m + 1:n] = n - X[::-1]
-    else:
-        f[1:n] = X
-    i0 = KB
-    e_crack = f[m + 1] - f[m]
-    S = float(e_crack[i0])
-    ahead_ratio = float(np.max(e_crack[i0 + 1:])) / S
-    others = np.delete(np.diff(f, axis=0), m, axis=0)
-    stretch_ratio = float(np.max(others)) / S
-    shear_ratio = float(np.max(np.abs(f[:, M:] - f[:, :-M]))) / S
-    return GridSolution(M, S, N, ahead_ratio, stretch_ratio, shear_ratio,
-                        time.perf_counter() - t0,
-                        s if keep_field else None, f if keep_field else None)
-
-
-def richardson(values: list[float], order: int = 1) -> tuple[float, float]:
-    """Extrapolate S(h) at h, h/2, h/4.. to h = 0 assuming S = S0 + a h + b h^2 + ...
-
-    Returns (extrapolated value, observed order from the last three values).
-    """
-    tab = list(values)
-    p = order
-    while len(tab) > 1:
-        tab = [(2**p * b - a) / (2**p - 1) for a, b in zip(tab, tab[1:])]
-        p += 1
-    obs = math.nan
-    if len(values) >= 3:
-        d1, d2 = values[-3] - values[-2], values[-2] - values[-1]
-        if d2 != 0 and d1 / d2 > 0:
-            obs = math.log2(d1 / d2)
-    return tab[0], obs
+    if method == "grid":
+        need = grid_bytes(n, max(Ms), behind, ahead)
+        if need > max_bytes():
+            raise SteadyInputError(
+                "L/d", f"the grid method at L/d = {n}, M = {max(Ms)} needs about "
+                f"{need / 2**30:.3g} GiB for its LU factors, above the limit of "
+                f"{max_bytes() / 2**30:.3g} GiB (CRACKSCOPE_STEADY_MAX_BYTES); "
+                "the exact method (wh) needs no grid")
+        return {"method": "grid", "bytes": need, "unknowns": grid_unknowns(n, max(Ms), behind, ahead)}
+    if n > WH_MAX_N:
+        raise SteadyInputError("L/d", f"must be at most {WH_MAX_N:.0e} for the exact solver, got {n}")
+    evals = kernel_evaluations(c, n, q) + (panel_evaluations(c, n, q) if c > 0 else 0)
+    need = 16 * 8 * largest_array(c, n, q)            # complex, a few temporaries
+    if evals > max_evaluations():
+        raise SteadyInputError(
+            "V", f"the exact solver would need {evals:.3g} kernel evaluations at "
+            f"V eta/(k d) = {c:.3g}, above the limit of {max_evaluations():.3g} "
+            "(CRACKSCOPE_STEADY_MAX_EVALUATIONS)")
+    if need > max_bytes():
+        raise SteadyInputError("L/d", f"the exact solver would need {need / 2**30:.3g} GiB, "
+                               f"above the limit of {max_bytes() / 2**30:.3g} GiB")
+    return {"method": "wh", "kernel_evaluations": evals, "bytes": need}
 
 
 # -- the public API -------------------------------------------------------------------
@@ -308,42 +179,42 @@ class SteadyResult:
         return out
 
 
-def _grid_unknowns(n: int, M: int, behind: float, ahead: float) -> int:
-    rows = (n - 1) // 2 if n % 2 else n - 1
-    return rows * (int(round((behind + ahead) * M)) + 1)
-
-
 def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
                  method: str = "auto", behind: float | None = None,
-                 ahead: float | None = None, check_wh: bool = True) -> SteadyResult:
+                 ahead: float | None = None, check_wh: bool = True,
+                 q: Quadrature = DEFAULT) -> SteadyResult:
     """The steady crack at speed V: G/G0 and eps0/eps_c that drive it.
 
-    ``p_or_geometry``: a RunParams (E, eta, d, L are used; V in its units) or
-    an int L/d (V then in units of d k/eta).  ``method``: "grid" (sub-lattice
-    sparse solves at M, 2M, .. 2^(levels-1) M and Richardson), "wh" (exact
-    quadrature), "auto" (grid where it fits GRID_MAX_UNKNOWNS, else wh).
-    ``behind``/``ahead``: truncation in lattice spacings (default 2 L each).
+    ``p_or_geometry``: a RunParams or Geometry (V in its units) or an L/d
+    (V then in units of d k/eta).  ``method``: "grid" (sub-lattice sparse solves
+    at M, 2M, .. 2^(levels-1) M and Richardson), "wh" (exact quadrature), "auto"
+    (grid where it fits GRID_MAX_UNKNOWNS, else wh).  ``behind``/``ahead``:
+    truncation in lattice spacings (default 2 L each).  Refused with
+    SteadyInputError where the method would exceed its cost limits.
     """
     t0 = time.perf_counter()
     g = Geometry.of(p_or_geometry)
     if not (V > 0):
-        raise ValueError(f"V must be positive, got {V}")
+        raise SteadyInputError("V", f"must be positive, got {V}")
+    if M < 1 or levels < 1:
+        raise SteadyInputError("M", f"M and levels must be at least 1, got {M}, {levels}")
     c = g.c(V)
     n = g.n
     behind = BEHIND_L * n if behind is None else behind
     ahead = AHEAD_L * n if ahead is None else ahead
     Ms = [M * 2**i for i in range(levels)]
     if method == "auto":
-        method = "grid" if _grid_unknowns(n, Ms[-1], behind, ahead) <= GRID_MAX_UNKNOWNS else "wh"
+        method = "grid" if grid_unknowns(n, Ms[-1], behind, ahead) <= GRID_MAX_UNKNOWNS else "wh"
     if method not in ("grid", "wh"):
-        raise ValueError(f"method must be grid, wh or auto, got {method!r}")
+        raise SteadyInputError("method", f"must be grid, wh or auto, got {method!r}")
     res = dict(V=V, V_over_V0=V / g.V0(), c=c, L_over_d=n, method=method,
                behind=behind, ahead=ahead)
     if math.isinf(c):
         return SteadyResult(**res, S=1.0, G_over_G0=1.0, eps0_over_epsc=1.0,
                             admissible=True, S_wh=1.0, wall_s=time.perf_counter() - t0,
                             message="V = inf: the limit eps0 -> eps_c")
-    S_wh = tip_strain_wh(c, n) if (check_wh or method == "wh") else None
+    check_cost(n, c, method, Ms, behind, ahead, q)
+    S_wh = steady_tip_strain(c, n, q) if (check_wh or method == "wh") else None
     if method == "wh":
         S = S_wh
         res.update(admissible=None, message="admissibility not checked by the wh method")
@@ -363,16 +234,25 @@ def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
                         wall_s=time.perf_counter() - t0)
 
 
-def limits(p_or_geometry) -> dict:
-    """The V -> 0 and V -> inf limits of G/G0 (exact, semi-infinite crack)."""
+def limits(p_or_geometry, q: Quadrature = DEFAULT) -> dict:
+    """The bounds of the V-G curve at this L/d (exact, semi-infinite crack).
+
+    V -> 0: G/G0 -> 1/S0^2 = k1 d/L, k1 = GM, the static k2 = S0 (d/L)^(1/2) = k1^(-1/2);
+    V -> inf: G/G0 -> 1.  ``*_limit``: the closed forms as d/L -> 0, approached as
+    k1 = (1 + sqrt 2) exp(-pi d/(4 L)) (docs/steady.md).
+    """
     g = Geometry.of(p_or_geometry)
-    S0 = semi_infinite_tip_strain(g.n)
-    return {"V_to_0": {"S": S0, "G_over_G0": S0**-2},
+    n = g.n
+    S0 = static_tip_strain(n, q)
+    return {"L_over_d": n, "k1": n / S0**2, "k2": S0 / math.sqrt(n),
+            "k1_limit": K1_LIMIT, "k2_limit": K2_LIMIT,
+            "k1_asymptote": K1_LIMIT * math.exp(-math.pi / (4 * n)),
+            "V_to_0": {"S": S0, "G_over_G0": S0**-2},
             "V_to_inf": {"S": 1.0, "G_over_G0": 1.0}}
 
 
 def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
-                 rtol: float = 1e-10) -> SteadyResult:
+                 rtol: float = 1e-10, q: Quadrature = DEFAULT) -> SteadyResult:
     """The steady speed at G/G0: the root of G/G0(V) = target (increasing in V).
 
     Below the V -> 0 limit no steady crack exists (V = 0, arrested); at and
@@ -382,10 +262,10 @@ def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
     t0 = time.perf_counter()
     g = Geometry.of(p)
     if not (G_over_G0 > 0):
-        raise ValueError(f"G/G0 must be positive, got {G_over_G0}")
+        raise SteadyInputError("G/G0", f"must be positive, got {G_over_G0}")
     if G_over_G0 >= 1.0:
         return steady_point(g, math.inf)
-    lower = semi_infinite_tip_strain(g.n) ** -2
+    lower = static_tip_strain(g.n, q) ** -2
     if G_over_G0 <= lower:
         return SteadyResult(V=0.0, V_over_V0=0.0, c=0.0, L_over_d=g.n,
                             S=G_over_G0**-0.5, G_over_G0=G_over_G0,
@@ -393,14 +273,15 @@ def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
                             wall_s=time.perf_counter() - t0,
                             message=f"below the static threshold G/G0 = {lower:.6g}: no propagation")
     target = math.log(G_over_G0)
-    fun = lambda lc: -2.0 * math.log(tip_strain_wh(math.exp(lc), g.n)) - target  # noqa: E731
+    fun = lambda lc: -2.0 * math.log(steady_tip_strain(math.exp(lc), g.n, q)) - target  # noqa: E731
     lo, hi = math.log(1e-2), math.log(1e2)
-    while fun(lo) > 0 and lo > math.log(1e-6):
+    while fun(lo) > 0:
         lo -= math.log(10)
+        check_cost(g.n, math.exp(lo), "wh", q=q)
     while fun(hi) < 0:
         hi += math.log(10)
     lc = optimize.brentq(fun, lo, hi, rtol=rtol, xtol=1e-12)
-    r = steady_point(g, g.V(math.exp(lc)), M=M, method=method)
+    r = steady_point(g, g.V(math.exp(lc)), M=M, method=method, q=q)
     r.wall_s = time.perf_counter() - t0
     return r
 
@@ -415,59 +296,16 @@ def steady_curve(p, *, V: list[float] | None = None, G_over_G0: list[float] | No
     return [steady_for_G(p, x, method=method, M=M) for x in G_over_G0]
 
 
-# -- command line -------------------------------------------------------------------
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage dump, exit code 2
-        raise ValueError(message)
+def curve_G(n: int, points: int = 12) -> list[float]:
+    """The CLI's curve: ``points`` G/G0 log-spaced from 1.02 x the lower bound to 0.95."""
+    import numpy as np
+
+    lower = static_tip_strain(n) ** -2
+    return [float(x) for x in np.geomspace(lower * 1.02, 0.95, points)]
 
 
 def steady_cli_main(argv) -> int:
-    """``crackscope steady --V 0.5 [--E --eta --eps-c --d --L] [--G-over-G0 X] [--curve] --json``."""
-    ap = _Parser(prog="crackscope steady", add_help=True)
-    ap.add_argument("--V", type=float)
-    ap.add_argument("--G-over-G0", dest="G_over_G0", type=float)
-    ap.add_argument("--E", type=float, default=100.0)
-    ap.add_argument("--eta", type=float, default=80.0)
-    ap.add_argument("--eps-c", dest="eps_c", type=float, default=0.35)
-    ap.add_argument("--d", type=float, default=1.0)
-    ap.add_argument("--L", type=float, default=200.0)
-    ap.add_argument("--method", default="auto", choices=["auto", "grid", "wh"])
-    ap.add_argument("--M", type=int, default=4)
-    ap.add_argument("--curve", action="store_true",
-                    help="the V-G curve at 12 G/G0 values between the bounds")
-    ap.add_argument("--json", action="store_true")
-    try:
-        a = ap.parse_args(list(argv))
-        if a.M < 1:
-            raise ValueError("--M must be at least 1")
-        p = RunParams(E=a.E, eta=a.eta, eps_c=a.eps_c, d=a.d, L=a.L,
-                      W=max(1600.0, 2 * a.L), a0=a.L, eps0=0.5 * a.eps_c)
-        if a.curve:
-            lower = limits(p)["V_to_0"]["G_over_G0"]
-            Gs = np.geomspace(lower * 1.02, 0.95, 12)
-            out = [r.to_dict() for r in steady_curve(p, G_over_G0=list(Gs))]
-        elif a.G_over_G0 is not None:
-            m = "wh" if a.method == "auto" else a.method
-            out = steady_for_G(p, a.G_over_G0, method=m, M=a.M).to_dict()
-        elif a.V is not None:
-            out = steady_point(p, a.V, M=a.M, method=a.method).to_dict()
-        else:
-            raise ValueError("give --V, --G-over-G0 or --curve")
-    except SystemExit as e:       # --help
-        return int(e.code or 0)
-    except (ValueError, TypeError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"crackscope steady: error: {msg}", file=sys.stderr)
-        return 2
-    if a.json:
-        print(json.dumps(out))
-    else:
-        rows = out if isinstance(out, list) else [out]
-        for r in rows:
-            print(f"V={r['V']} V/V0={r['V_over_V0']} G/G0={r['G_over_G0']:.6g} "
-                  f"eps0/eps_c={r['eps0_over_epsc']:.6g} admissible={r['admissible']}")
-    return 0
+    """``crackscope steady`` (steady_cli.py)."""
+    from .steady_cli import main
 
-
-if __name__ == "__main__":
-    sys.exit(steady_cli_main(sys.argv[1:]))
+    return main(argv)
