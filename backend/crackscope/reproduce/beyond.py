@@ -1,15 +1,20 @@
-"""The exponent nu by the paper's rule at d/L = 1/100 ... 1/1600 (exact steady solver),
-time-stepped where affordable, and the time-stepped cross-check at 1/800."""
+"""Beyond the paper: the exponent nu at d/L = 1/100 ... 1/1e8 by the paper's rule and over
+all seven points (exact steady solver), time-stepped where affordable, the time-stepped
+cross-check at 1/800, the fit of nu - 1 against d/L, and the bounds k1, k2 as d/L -> 0."""
 
 from __future__ import annotations
 
 import math
 
+from ..scaling import fit_nu_minus_1
 from ..static import semi_infinite_tip_strain
+from ..wiener_hopf import K1_LIMIT, K2_LIMIT
 from .common import loglog_slope, ok, rel
 from .plan import regime_G, strip
 
 PAPER_NU = {400: 1.13, 200: 1.23, 100: 1.25}
+#: (G/G0)/c deep in the linear regime of a wide strip: -> (1 + sqrt 2)/2 as c -> 0
+SLOPE = {"n": 10**12, "c": [1e-10, 1e-8, 1e-6, 1e-4, 1e-2]}
 
 
 def _ts_G(n):
@@ -46,7 +51,23 @@ def _check_all(pl):
 
 def tasks(ctx):
     pl = ctx.plan
-    return _check_all(pl) + [("exponent", {"n": n}) for n in (*pl.beyond_n, *pl.exponent_n)]
+    return (_check_all(pl) + [("exponent", {"n": n}) for n in (*pl.beyond_n, *pl.exponent_n)]
+            + [("exact_static", {"n": n}) for n in pl.limits_n] + [("slope_at_0", SLOPE)])
+
+
+def _limits(ctx):
+    """k1, k2 against L/d (exact, semi-infinite), their closed-form limits and the
+    slope of the infinite lattice's V-G curve at V -> 0."""
+    pl = ctx.plan
+    rows = ctx.tasks([("exact_static", {"n": n}) for n in pl.limits_n])
+    slope = ctx.task("slope_at_0", SLOPE)
+    ladder = [{"L_over_d": r["L_over_d"], "k1": r["k1"], "k2": r["k2"],
+               "k1_limit_minus_k1_times_L_over_d": (K1_LIMIT - r["k1"]) * r["L_over_d"]}
+              for r in rows]
+    return {"ladder": ladder, "k1_limit": K1_LIMIT, "k2_limit": K2_LIMIT,
+            "k1_approach": "k1 = (1 + sqrt 2) exp(-pi d/(4L)) + O((d/L)^2)",
+            "approach_coefficient": math.pi / 4 * K1_LIMIT,
+            "slope_at_0": slope, "slope_limit": K1_LIMIT / 2}
 
 
 def build(ctx):
@@ -98,7 +119,7 @@ def build(ctx):
                           "stop_reason": [r["stop_reason"] for r in rs],
                           "wall_s": [r["wall_s"] for r in rs]})
     nus = [(r["L_over_d"], r["nu"]) for r in rows]
-    fig = {"id": "nu", "title": "Beyond the paper: the exponent nu against d/L",
+    fig = {"id": "nu", "title": "Beyond the paper: the exponent nu and the bounds against d/L",
            "panels": [{"title": "nu (three central points of the scaling regime)",
                        "xlabel": "d/L", "ylabel": "nu", "xlog": True,
                        "series": [{"name": "exact steady solver", "x": [1 / n for n, _ in nus],
@@ -115,17 +136,27 @@ def build(ctx):
                        "series": [{"name": f"d/L = 1/{r['L_over_d']}", "x": r["G_over_G0"],
                                    "y": r["V_over_V0"], "mode": "lines"} for r in rows]}],
            "caption": ("Scaling regime 3 G_lb < G/G0 < 0.5 (G_lb the exact V -> 0 limit), "
-                       "seven log-spaced G/G0; nu = slope through the central three.")}
+                       "seven log-spaced G/G0; nu = slope through the central three (and "
+                       "through all seven). Bottom: k1 and k2 of the exact solver and their "
+                       "limits as d/L -> 0.")}
     trend = None
-    if len(nus) >= 3:
-        # nu - 1 against (d/L)^a: fit log(nu - 1) vs log(d/L)
-        xs = [math.log(1 / n) for n, v in nus if v > 1]
-        ys = [math.log(v - 1) for n, v in nus if v > 1]
-        if len(xs) >= 3:
-            import numpy as np
-
-            a, b = np.polyfit(xs, ys, 1)
-            trend = {"nu_minus_1_power_of_d_over_L": float(a),
-                     "prefactor": float(math.exp(b))}
+    if len(nus) >= 4:
+        trend = {"central3": fit_nu_minus_1([r["L_over_d"] for r in rows], [r["nu"] for r in rows]),
+                 "all7": fit_nu_minus_1([r["L_over_d"] for r in rows],
+                                        [r["nu_all7"] for r in rows])}
+    lim = _limits(ctx)
+    fig["panels"][0]["series"].insert(1, {"name": "exact, all seven points",
+                                          "x": [1 / n for n, _ in nus],
+                                          "y": [r["nu_all7"] for r in rows], "mode": "markers"})
+    lad = lim["ladder"]
+    fig["panels"].append({
+        "title": "the bounds: k1 (V -> 0 limit x L/d) and the static k2", "xlabel": "d/L",
+        "ylabel": "k1, k2", "xlog": True,
+        "series": [{"name": "k1 (exact)", "x": [1 / r["L_over_d"] for r in lad],
+                    "y": [r["k1"] for r in lad], "mode": "markers"},
+                   {"name": "k2 (exact)", "x": [1 / r["L_over_d"] for r in lad],
+                    "y": [r["k2"] for r in lad], "mode": "markers"}],
+        "hlines": [{"y": K1_LIMIT, "name": "1 + sqrt 2"}, {"y": K2_LIMIT, "name": "(1 + sqrt 2)^-1/2"},
+                   {"y": 2.4, "name": "paper k1 = 2.4"}, {"y": 0.64, "name": "paper k2 = 0.64"}]})
     return [fig], {"exponents": rows, "time_stepping": {str(k): v for k, v in ts.items()},
-                   "check": check, "trend": trend}
+                   "check": check, "trend": trend, "limits": lim}

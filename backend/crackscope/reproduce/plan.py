@@ -55,6 +55,7 @@ class Plan:
     k1_rounds: int = 4
     exponent_n: tuple = (100, 200, 400)
     beyond_n: tuple = ()
+    limits_n: tuple = (10, 100, 1000, 10**4, 10**5, 10**6, 10**7, 10**8)   # k1, k2 ladder
     ts_exponent_n: tuple = ()                 # L/d where time stepping checks nu too
     check_n: int = 0                          # L/d of the time-stepped cross-check (0: none)
     check_points: tuple = ()                  # (G/G0, dt_fracs): two dt_fracs are extrapolated
@@ -77,7 +78,7 @@ QUICK = Plan(
     variant_G=(0.3, 0.7), fig4_L=(25.0, 100.0), fig4_d=(0.5, 2.0),
     fig4_G=(0.3, 0.7), fig4_G_big=(0.7,),
     static_n=(10, 20, 50, 100), k1_n=50, k1_rounds=4,
-    exponent_n=(100, 200, 400), beyond_n=(), ts_exponent_n=(50,),
+    exponent_n=(100, 200, 400), beyond_n=(10**5,), ts_exponent_n=(50,),
     inertia_G=(0.3, 0.5, 0.8, 0.95, 0.99), curve_n=(25, 50, 100, 200, 400),
 )
 
@@ -88,7 +89,8 @@ FULL = Plan(
     fig4_L=(50.0, 100.0, 400.0), fig4_d=(0.5, 2.0, 4.0), fig4_G=(0.15, 0.3, 0.5, 0.7),
     fig4_G_big=(0.7,), fig4_big_n=400,
     static_n=(10, 20, 50, 100, 200), k1_n=100, k1_rounds=4,
-    exponent_n=(100, 200, 400), beyond_n=(800, 1600), ts_exponent_n=(100, 200),
+    exponent_n=(100, 200, 400), ts_exponent_n=(100, 200),
+    beyond_n=(800, 1600, 3200, 10**4, 31623, 10**5, 10**6, 10**7, 10**8),
     check_n=800, check_points=((0.3, (0.5, 0.25)), (0.5, (0.5,))),
 )
 
@@ -101,6 +103,7 @@ TINY = Plan(
     variants={"eps_c": (0.45,), "E": (200.0,), "eta": (40.0,)}, variant_G=(0.5,),
     fig4_L=(12.0,), fig4_d=(2.0,), fig4_G=(0.7,), fig4_G_big=(0.7,),
     static_n=(8, 24, 32), exact_n=(8, 16, 32), k1_n=16, k1_rounds=2, exponent_n=(40,),
+    limits_n=(10, 1000),
     ts_exponent_n=(), inertia_L=16.0, inertia_mass=(16.0,), inertia_G=(0.5, 0.9),
     curve_n=(16,),
 )

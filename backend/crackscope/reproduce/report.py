@@ -44,7 +44,13 @@ def table(nums: dict) -> list[dict]:
     for n in sorted(ex):
         if n not in (100, 200, 400):
             rows.append((f"nu at d/L = 1/{n} (beyond the paper)", ex[n]["nu"], None,
-                         "exact steady solver"))
+                         f"exact steady solver; all seven points: {ex[n]['nu_all7']:.4f}"))
+    lim = bey.get("limits")
+    if lim:
+        rows.append(("k1 as d/L -> 0 (beyond the paper)", lim["k1_limit"], PAPER["k1"],
+                     "exact: 1 + sqrt 2, approached as exp(-pi d/(4L))"))
+        rows.append(("k2 as d/L -> 0 (beyond the paper)", lim["k2_limit"], PAPER["k2"],
+                     "exact: (1 + sqrt 2)^-1/2"))
     for n, v in ts.items():
         if int(n) not in (100, 200, 400):
             rows.append((f"nu at d/L = 1/{n} (time stepping)", v["nu_time_stepping"], None,

@@ -121,26 +121,20 @@ def steady_curve(payload: dict) -> dict:
 
 
 def exponent(payload: dict) -> dict:
-    """nu at L/d = n by the paper's rule, from the exact steady solver.
+    """nu at L/d = n by the paper's rule and over all points (scaling.exponent)."""
+    from ..scaling import exponent as nu
 
-    Scaling regime: 3 G_lb < G/G0 < 0.5 (G_lb the exact V -> 0 limit); seven
-    G/G0 log-spaced across it; nu = least-squares slope of log V against log G
-    through the central three (the paper's rule), and through all seven.
-    """
-    from ..static import semi_infinite_tip_strain
-    from ..steady import steady_for_G
+    return nu(int(payload["n"]), int(payload.get("points", 7)),
+              float(payload.get("lo_factor", 3.0)), float(payload.get("hi", 0.5)))
+
+
+def slope_at_0(payload: dict) -> dict:
+    """(G/G0)/c at small c = V eta/(k d), far inside a wide strip (L/d = n, c n >= 100)."""
+    from ..steady import tip_strain_wh
 
     n = int(payload["n"])
-    npts = int(payload.get("points", 7))
-    lo_f, hi = float(payload.get("lo_factor", 3.0)), float(payload.get("hi", 0.5))
-    g_lb = semi_infinite_tip_strain(n) ** -2
-    G = np.geomspace(lo_f * g_lb, hi, npts)
-    c = [steady_for_G(n, float(x)).c for x in G]  # int L/d: V in units d k/eta, = c
-    mid = slice(npts // 2 - 1, npts // 2 + 2)
-    nu3 = float(np.polyfit(np.log(G[mid]), np.log(np.array(c)[mid]), 1)[0])
-    nu_all = float(np.polyfit(np.log(G), np.log(c), 1)[0])
-    return {"L_over_d": n, "G_lb": g_lb, "k1": g_lb * n, "G_over_G0": G.tolist(),
-            "V_over_V0": c, "nu": nu3, "nu_all": nu_all, "central": [npts // 2 - 1, npts // 2 + 1]}
+    cs = [float(c) for c in payload["c"]]
+    return {"L_over_d": n, "c": cs, "G_over_G0_over_c": [tip_strain_wh(c, n) ** -2 / c for c in cs]}
 
 
 def steady_G(payload: dict) -> dict:

@@ -1,0 +1,64 @@
+"""The exponent nu of V ~ G^nu in the scaling regime, and how nu - 1 falls with d/L.
+
+Scaling regime (docs/steady.md): 3 G_lb < G/G0 < 0.5, G_lb the exact V -> 0
+limit; seven G/G0 log-spaced across it; nu = least-squares slope of log V
+against log G through the central three (the paper's rule) and through all seven.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize
+
+from .steady import steady_for_G
+from .wiener_hopf import static_tip_strain
+
+
+def regime(n: int, points: int = 7, lo_factor: float = 3.0, hi: float = 0.5) -> np.ndarray:
+    return np.geomspace(lo_factor * static_tip_strain(n) ** -2, hi, points)
+
+
+def exponent(n: int, points: int = 7, lo_factor: float = 3.0, hi: float = 0.5) -> dict:
+    """nu at L/d = n by both rules, from the exact steady solver (V in units d k/eta)."""
+    g_lb = static_tip_strain(n) ** -2
+    G = regime(n, points, lo_factor, hi)
+    c = np.array([steady_for_G(n, float(x)).c for x in G])
+    mid = slice(points // 2 - 1, points // 2 + 2)
+    nu3 = float(np.polyfit(np.log(G[mid]), np.log(c[mid]), 1)[0])
+    nu_all = float(np.polyfit(np.log(G), np.log(c), 1)[0])
+    return {"L_over_d": n, "G_lb": g_lb, "k1": g_lb * n, "G_over_G0": G.tolist(),
+            "V_over_V0": c.tolist(), "nu": nu3, "nu_all": nu_all,
+            "central": [points // 2 - 1, points // 2 + 1]}
+
+
+def _rms(r) -> float:
+    return float(np.sqrt(np.mean(np.square(r))))
+
+
+def fit_nu_minus_1(n, nu) -> dict:
+    """Fits of nu - 1 against d/L = 1/n, each with its rms residual in nu.
+
+    ``power``: A (d/L)^a; ``log``: B / (ln(L/d) - C); ``offset``: nu_inf + A (d/L)^a
+    (is the limit 1?); ``local``: the power between neighbours (a pure power law
+    keeps it constant).
+    """
+    n = np.asarray(n, float)
+    y = np.asarray(nu, float) - 1.0
+    x = np.log(n)
+    a, b = np.polyfit(-x, np.log(y), 1)
+    power = {"A": float(math.exp(b)), "a": float(a),
+             "rms": _rms(math.exp(b) * n ** -a - y)}
+    (B, C), _ = optimize.curve_fit(lambda x, B, C: B / (x - C), x, y, p0=(1.0, 0.0))
+    log = {"B": float(B), "C": float(C), "rms": _rms(B / (x - C) - y)}
+    try:
+        (ni, A3, a3), _ = optimize.curve_fit(lambda x, ni, A, a: ni - 1 + A * np.exp(-a * x),
+                                             x, y, p0=(1.0, power["A"], power["a"]), maxfev=20000)
+        offset = {"nu_inf": float(ni), "A": float(A3), "a": float(a3),
+                  "rms": _rms(ni - 1 + A3 * np.exp(-a3 * x) - y)}
+    except RuntimeError:
+        offset = None
+    local = [{"from": int(n0), "to": int(n1), "a": float(-math.log(y1 / y0) / math.log(n1 / n0))}
+             for n0, n1, y0, y1 in zip(n, n[1:], y, y[1:])]
+    return {"power": power, "log": log, "offset": offset, "local": local}
