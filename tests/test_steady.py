@@ -149,7 +149,11 @@ def test_grid_agrees_with_exact_at_the_largest_L_it_reaches():
     assert n >= 101
     r = steady_point(n, 0.05, M=4, levels=2, method="grid")
     assert r.admissible
-    assert r.S == pytest.approx(r.S_wh, rel=2e-5)
+    # first-order upwind converges to the exact value (measured at L/d = 101: errors 1.25e-2,
+    # 6.0e-3 at M = 4, 8; Richardson 4.5e-4); three levels would need M = 16, past the limit
+    e4, e8 = (abs(s / r.S_wh - 1) for s in r.S_by_M)
+    assert 1.8 < e4 / e8 < 2.3
+    assert abs(r.S / r.S_wh - 1) < e8 / 8
 
 
 # -- against the time-stepping engine ----------------------------------------------

@@ -120,7 +120,7 @@ def build(ctx):
                           "wall_s": [r["wall_s"] for r in rs]})
     nus = [(r["L_over_d"], r["nu"]) for r in rows]
     fig = {"id": "nu", "title": "Beyond the paper: the exponent nu and the bounds against d/L",
-           "panels": [{"title": "nu (three central points of the scaling regime)",
+           "panels": [{"title": "nu: central three points (the paper's rule) and all seven",
                        "xlabel": "d/L", "ylabel": "nu", "xlog": True,
                        "series": [{"name": "exact steady solver", "x": [1 / n for n, _ in nus],
                                    "y": [v for _, v in nus], "mode": "markers"},
@@ -137,8 +137,8 @@ def build(ctx):
                                    "y": r["V_over_V0"], "mode": "lines"} for r in rows]}],
            "caption": ("Scaling regime 3 G_lb < G/G0 < 0.5 (G_lb the exact V -> 0 limit), "
                        "seven log-spaced G/G0; nu = slope through the central three (and "
-                       "through all seven). Bottom: k1 and k2 of the exact solver and their "
-                       "limits as d/L -> 0.")}
+                       "through all seven). Right: how k1 and k2 approach "
+                       "1 + sqrt 2 and (1 + sqrt 2)^-1/2 as d/L -> 0.")}
     trend = None
     if len(nus) >= 4:
         trend = {"central3": fit_nu_minus_1([r["L_over_d"] for r in rows], [r["nu"] for r in rows]),
@@ -149,14 +149,17 @@ def build(ctx):
                                           "x": [1 / n for n, _ in nus],
                                           "y": [r["nu_all7"] for r in rows], "mode": "markers"})
     lad = lim["ladder"]
+    x = [1 / r["L_over_d"] for r in lad]
     fig["panels"].append({
-        "title": "the bounds: k1 (V -> 0 limit x L/d) and the static k2", "xlabel": "d/L",
-        "ylabel": "k1, k2", "xlog": True,
-        "series": [{"name": "k1 (exact)", "x": [1 / r["L_over_d"] for r in lad],
-                    "y": [r["k1"] for r in lad], "mode": "markers"},
-                   {"name": "k2 (exact)", "x": [1 / r["L_over_d"] for r in lad],
-                    "y": [r["k2"] for r in lad], "mode": "markers"}],
-        "hlines": [{"y": K1_LIMIT, "name": "1 + sqrt 2"}, {"y": K2_LIMIT, "name": "(1 + sqrt 2)^-1/2"},
-                   {"y": 2.4, "name": "paper k1 = 2.4"}, {"y": 0.64, "name": "paper k2 = 0.64"}]})
+        "title": "the bounds: distance of k1 and k2 from their limits", "xlabel": "d/L",
+        "ylabel": "relative distance", "xlog": True, "ylog": True,
+        "series": [{"name": "1 - k1/(1 + sqrt 2) (exact)", "x": x,
+                    "y": [1 - r["k1"] / K1_LIMIT for r in lad], "mode": "markers"},
+                   {"name": "k2/(1 + sqrt 2)^-1/2 - 1 (exact)", "x": x,
+                    "y": [r["k2"] / K2_LIMIT - 1 for r in lad], "mode": "markers"},
+                   {"name": "pi d/(4L)", "x": x, "y": [math.pi / 4 * v for v in x],
+                    "mode": "lines"}],
+        "hlines": [{"y": 1 - 2.4 / K1_LIMIT, "name": "paper k1 = 2.4"},
+                   {"y": 1 - 0.64 / K2_LIMIT, "name": "paper k2 = 0.64 (below the limit)"}]})
     return [fig], {"exponents": rows, "time_stepping": {str(k): v for k, v in ts.items()},
                    "check": check, "trend": trend, "limits": lim}
