@@ -49,8 +49,7 @@ def test_everything_optional_is_off_by_default():
     assert eff == Effects()  # paper's breaking, no mass, no disorder, no energy
     assert p == RunParams() and acc.name == "standard"
     s = Scene()
-    assert s.outputs.frames is None and not s.outputs.tip_shape
-    assert not s.outputs.energy_budget and s.outputs.vg_point
+    assert not s.outputs.energy_budget
 
 
 def test_effect_mapping():
@@ -67,12 +66,12 @@ def test_effect_mapping():
 def test_json_and_yaml_files(tmp_path):
     data = dict(name="my-scene", params=dict(SMALL, eps0=0.2),
                 effects=dict(inertia=dict(mass=1.0)),
-                outputs=dict(frames=dict(rate=10, resolution=200), tip_shape=True))
+                outputs=dict(energy_budget=True))
     (tmp_path / "a.json").write_text(json.dumps(data))
     (tmp_path / "a.yaml").write_text(yaml.safe_dump(data))
     a = Scene.from_file(tmp_path / "a.json")
     b = load_scene(tmp_path / "a.yaml")
-    assert a == b and a.outputs.frames.rate == 10
+    assert a == b and a.outputs.energy_budget
     assert Scene.model_validate_json(a.to_json()) == a
     with pytest.raises(ValueError):
         Scene.from_file(tmp_path / "a.txt")

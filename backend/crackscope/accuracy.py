@@ -5,6 +5,7 @@ README, "What accuracy costs")."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
@@ -40,6 +41,10 @@ PRESETS: dict[str, Accuracy] = {
     "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
                         steady_tol=0.001, extrapolate=True),
 }
+
+
+#: The preset names as a type (pydantic fields of scenes, sweep specs, live messages).
+AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
 
 
 def get_accuracy(name: str) -> Accuracy:

@@ -6,18 +6,14 @@ Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
 
 from __future__ import annotations
 
-import os
-
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-#: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
-#: paper's L = 200 and W = 1600 (6401 x 801 beads); override with the
-#: ``CRACKSCOPE_MAX_BEADS`` environment variable.
-DEFAULT_MAX_BEADS = 6_000_000
+from .settings import get_settings
 
 
 def max_beads() -> int:
-    return int(os.environ.get("CRACKSCOPE_MAX_BEADS", DEFAULT_MAX_BEADS))
+    """Largest lattice a run may ask for: ``Settings.max_beads`` (``CRACKSCOPE_MAX_BEADS``)."""
+    return get_settings().max_beads
 
 
 def _whole(value: float, name: str) -> int:

@@ -23,7 +23,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .accuracy import PRESETS, Accuracy, get_accuracy
+from .accuracy import PRESETS, Accuracy, AccuracyName, get_accuracy
 from .params import RunParams
 from .stepper import Effects
 
@@ -56,29 +56,12 @@ class SceneEffects(BaseModel):
     inertia: Inertia = Inertia()
     disorder: Disorder = Disorder()
 
-    @property
-    def optional_off(self) -> bool:
-        return self.inertia.mass == 0 and self.disorder.width == 0
-
-
-class Frames(BaseModel):
-    """Frames for the live view: how often and how fine."""
-
-    model_config = _FROZEN
-    rate: float = Field(20.0, gt=0, le=120, description="frames per second of wall time")
-    resolution: int = Field(400, ge=16, le=4096,
-                            description="at most this many pixels along the strip "
-                            "(columns are binned to fit)")
-
 
 class Outputs(BaseModel):
-    """What is observed.  Nothing but the V–G point is made unless asked."""
+    """What is observed besides the V–G point."""
 
     model_config = _FROZEN
-    frames: Frames | None = None
-    tip_shape: bool = False
-    energy_budget: bool = False
-    vg_point: bool = True
+    energy_budget: bool = Field(False, description="track the energy budget U, K, D, B, W")
 
 
 class Scene(BaseModel):
@@ -98,7 +81,7 @@ class Scene(BaseModel):
     G_over_G0_per_d_over_L: float | None = Field(None, gt=0)
     effects: SceneEffects = SceneEffects()
     outputs: Outputs = Outputs()
-    accuracy: Literal["preview", "standard", "precise"] = "standard"
+    accuracy: AccuracyName = "standard"
     dt_frac: float | None = Field(None, gt=0, le=1,
                                   description="override of the accuracy preset's step")
 
@@ -225,6 +208,6 @@ def preset_catalog() -> dict[str, dict]:
             for s in presets}
 
 
-__all__ = ["Scene", "SceneEffects", "Inertia", "Disorder", "Frames", "Outputs",
+__all__ = ["Scene", "SceneEffects", "Inertia", "Disorder", "Outputs",
            "scene_to_run", "load_scene", "load_preset", "preset_names", "all_presets",
            "preset_catalog", "PRESETS"]

@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from crackscope.api.app import create_app
-from crackscope.api.settings import Settings
+from crackscope.settings import Settings, get_settings
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -41,6 +41,7 @@ def live_app(tmp_path_factory):
     """Run APP's lifespan (the JobService) on a fresh SQLite file under the tight limits."""
     saved = {k: os.environ.get(k) for k in LIMITS}
     os.environ.update(LIMITS)
+    get_settings.cache_clear()  # the process's settings are read once from the environment
     APP.state.settings = APP.state.settings.model_copy(
         update={"db_path": tmp_path_factory.mktemp("fuzz") / "jobs.db"})
     try:
@@ -53,6 +54,7 @@ def live_app(tmp_path_factory):
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+        get_settings.cache_clear()
 
 
 @schema.parametrize()

@@ -116,9 +116,16 @@ def test_limit_on_points_per_job():
 
 
 def test_lattice_size_limit(monkeypatch):
+    from crackscope.settings import get_settings
+
     monkeypatch.setenv("CRACKSCOPE_MAX_BEADS", "1000")
-    with pytest.raises(SpecError) as ei:
-        SweepSpec(base={"L": 100, "W": 400, "a0": 100}, values=[0.2]).points()
+    get_settings.cache_clear()
+    try:
+        with pytest.raises(SpecError) as ei:
+            SweepSpec(base={"L": 100, "W": 400, "a0": 100}, values=[0.2]).points()
+    finally:
+        monkeypatch.undo()
+        get_settings.cache_clear()
     assert "exceeds the limit" in ei.value.msg and ei.value.loc == ("base",)
 
 

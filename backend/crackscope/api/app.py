@@ -12,6 +12,7 @@ from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
+from ..sweeps.service import JobService
 from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
 
@@ -32,8 +33,7 @@ async def lifespan(app: FastAPI):
         from ..live import warm_up
 
         await asyncio.to_thread(warm_up)  # compile or load the cached kernels once
-    service = jobs.JobService(settings)
-    app.state.jobs = service
+    app.state.jobs = service = JobService(settings)
     await service.start()
     try:
         yield
@@ -53,8 +53,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
     app.state.live = LiveSlots(settings.max_live)
-    app.state.jobs = None
+    app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
+    app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs
     app.include_router(health.router)
     app.include_router(live.router)
     app.include_router(jobs.router)

@@ -1,48 +1,14 @@
-"""Settings of the web app: one ``BaseSettings``, environment prefix ``CRACKSCOPE_``.
-
-Reach them through the ``get_settings`` dependency (tests override it, or pass a
-``Settings`` to ``create_app``); there is no module-level instance.
-"""
+"""The settings as a FastAPI dependency (``SettingsDep``); ``create_app`` binds the
+app's own ``Settings`` to it, tests pass theirs.  The fields: ``crackscope/settings.py``."""
 
 from __future__ import annotations
 
-import os
-from functools import lru_cache
-from pathlib import Path
 from typing import Annotated
 
 from fastapi import Depends
-from pydantic import Field
-from pydantic_settings import BaseSettings, SettingsConfigDict
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
-
-
-class Settings(BaseSettings):
-    model_config = SettingsConfigDict(env_prefix="CRACKSCOPE_", extra="ignore")
-
-    host: str = "127.0.0.1"
-    port: int = Field(8000, ge=0, le=65535)
-    max_live: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=0,
-                          description="simultaneous live simulations")
-    frame_rate: float = Field(30.0, gt=0, le=240, description="frames per second cap")
-    db_path: Path = Path(".crackscope/crackscope.db")
-    dask_address: str | None = None
-    frontend_dir: Path = REPO_ROOT / "frontend"
-    warmup: bool = Field(True, description="compile the kernels in the lifespan")
-    live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
-    live_accuracy: str = Field("preview", description="accuracy preset of a live run "
-                               "when the start message names none")
-    max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")
-    max_queued_jobs: int = Field(32, ge=1, description="unfinished jobs before 429")
-    workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
-    point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
-
-
-@lru_cache
-def get_settings() -> Settings:
-    """The process's settings, read once from the environment."""
-    return Settings()
-
+from ..settings import REPO_ROOT, Settings, get_settings
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
+
+__all__ = ["REPO_ROOT", "Settings", "SettingsDep", "get_settings"]

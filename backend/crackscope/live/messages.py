@@ -13,13 +13,10 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
-from ..accuracy import PRESETS
+from ..accuracy import AccuracyName
 from ..observers.frames import Viewport
 
 PROTOCOL_VERSION = 1
-
-AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
-
 
 class Msg(BaseModel):
     model_config = ConfigDict(extra="forbid")

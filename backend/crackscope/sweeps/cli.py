@@ -133,18 +133,21 @@ class Bar:
 # -- running --------------------------------------------------------------------------
 def run_local(spec, args, bar: Bar) -> dict:
     from .executors import make_executor
-    from .jobs import JobRunner, job_view, setting
+    from ..settings import get_settings
+    from .jobs import JobRunner, job_view
     from .store import Store
 
-    db = args.db or setting(None, "db_path", ".crackscope/crackscope.db", str)
-    dask = args.dask or setting(None, "dask_address", None, str)
+    settings = get_settings()
+    db = args.db or str(settings.db_path)
+    dask = args.dask or settings.dask_address
     try:
         executor = make_executor(dask, args.workers)
     except Exception as exc:
         raise UsageError(f"--dask: cannot reach {dask}: {exc}") from None
     store = Store(db)
-    runner = JobRunner(store, executor, point_timeout_s=setting(None, "point_timeout_s",
-                                                               None, float))
+    # no time limit on a point here unless CRACKSCOPE_POINT_TIMEOUT_S sets one
+    timeout = settings.point_timeout_s if "point_timeout_s" in settings.model_fields_set else None
+    runner = JobRunner(store, executor, point_timeout_s=timeout)
     runner.start()
     job = None
     try:

@@ -30,7 +30,7 @@ import os
 import threading
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 #: polls of a Dask cancel event, at most this often (seconds)
@@ -117,7 +117,6 @@ class Task:
     cancel: Callable[[], None]
     progress: Callable[[], float | None] = lambda: None
     release: Callable[[], None] = lambda: None
-    meta: dict = field(default_factory=dict)
 
 
 class Executor:
@@ -186,7 +185,7 @@ class LocalPoolExecutor(Executor):
         def cancel() -> None:
             self._flags[slot] = 1
 
-        return Task(fut, cancel, lambda: float(self._prog[slot]), release, {"slot": slot})
+        return Task(fut, cancel, lambda: float(self._prog[slot]), release)
 
     def reset_if_broken(self, exc: BaseException) -> None:
         if isinstance(exc, cf.process.BrokenProcessPool):
@@ -262,7 +261,7 @@ class DaskExecutor(Executor):
                 except Exception:
                     pass
 
-        return Task(out, cancel, lambda: None, release, {"key": dfut.key, "dask": dfut})
+        return Task(out, cancel, lambda: None, release)  # cancel() holds dfut
 
     def close(self) -> None:
         try:

@@ -13,8 +13,8 @@
   ``max_attempts`` times is recorded as failed for that job; the job goes on with the
   rest and ends ``failed`` (its other results kept), else ``done``.
 
-The runner knows nothing of HTTP; :class:`crackscope.api.routes.jobs.JobService` and
-the CLI wrap it.
+The runner knows nothing of HTTP; :class:`crackscope.sweeps.service.JobService` (the
+server's) and the CLI wrap it.
 """
 
 from __future__ import annotations
@@ -33,23 +33,7 @@ from .store import ACTIVE, NewPoint, QueueFull, Store
 
 log = logging.getLogger("crackscope.jobs")
 
-__all__ = ["JobRunner", "QueueFull", "setting", "job_view"]
-
-
-def setting(settings, name: str, default, cast=None):
-    """``settings.<name>``, else the ``CRACKSCOPE_<NAME>`` environment variable, else default.
-
-    (Fields the app's Settings does not have yet are read from the environment.)
-    """
-    v = getattr(settings, name, None) if settings is not None else None
-    if v is None:
-        env = os.environ.get(f"CRACKSCOPE_{name.upper()}")
-        if env not in (None, ""):
-            v = env
-    if v is None:
-        return default
-    cast = cast or (type(default) if default is not None else None)
-    return cast(v) if cast is not None else v
+__all__ = ["JobRunner", "QueueFull", "job_view"]
 
 
 @dataclass

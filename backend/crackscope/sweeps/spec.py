@@ -22,13 +22,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from .. import __version__
-from ..accuracy import PRESETS
+from ..accuracy import AccuracyName
 from ..params import RunParams
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
 SweepParam = Literal[SWEEPABLE]  # type: ignore[valid-type]
-AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
 
 #: Hard ceiling on points in one spec (the server's own limit, CRACKSCOPE_MAX_POINTS_PER_JOB,
 #: is usually lower).
@@ -234,7 +233,3 @@ def point_key(p: RunParams, accuracy: str, version: str = __version__) -> str:
 def job_id(keys: list[str]) -> str:
     """A job's id: the hash of its ordered point keys (so resubmission is idempotent)."""
     return hashlib.sha256("\n".join(keys).encode()).hexdigest()[:16]
-
-
-def is_finite_number(x) -> bool:
-    return isinstance(x, (int, float)) and math.isfinite(x)

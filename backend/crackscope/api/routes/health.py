@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Request
+from typing import Annotated
+
+from fastapi import APIRouter, Depends, Request
 
 from ... import __version__
+from ...sweeps.service import JobService
 from ..settings import SettingsDep
+from .jobs import get_jobs
 
 router = APIRouter(prefix="/api", tags=["health"])
 
 
 @router.get("/health", summary="Is the server up, and how busy is it")
-async def health(request: Request, settings: SettingsDep) -> dict:
+async def health(request: Request, settings: SettingsDep,
+                 jobs: Annotated[JobService | None, Depends(get_jobs)]) -> dict:
     live = request.app.state.live
     return {"status": "ok", "version": __version__,
             "live": {"active": live.active, "max": live.max_live},
             "frame_rate": settings.frame_rate,
-            "jobs": getattr(request.app.state, "jobs", None) is not None}
+            "jobs": jobs is not None}

@@ -1,0 +1,57 @@
+"""Settings of a crackscope process: one ``BaseSettings``, environment prefix ``CRACKSCOPE_``.
+
+This is the only place that reads the environment.  The server reaches its
+settings through the ``get_settings`` dependency (``api/settings.py``; tests
+override it, or pass a ``Settings`` to ``create_app``); the engine (the bead
+limit of ``RunParams``) and the ``sweep`` command call ``get_settings()``.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field, field_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+#: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
+#: paper's L = 200 and W = 1600 (6401 x 801 beads).
+DEFAULT_MAX_BEADS = 6_000_000
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="CRACKSCOPE_", extra="ignore")
+
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    max_live: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=0,
+                          description="simultaneous live simulations")
+    frame_rate: float = Field(30.0, gt=0, le=240, description="frames per second cap")
+    db_path: Path = Path(".crackscope/crackscope.db")
+    dask_address: str | None = None
+    frontend_dir: Path = REPO_ROOT / "frontend"
+    warmup: bool = Field(True, description="compile the kernels in the lifespan")
+    live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
+    live_accuracy: str = Field("preview", description="accuracy preset of a live run "
+                               "when the start message names none")
+    max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")
+    max_queued_jobs: int = Field(32, ge=1, description="unfinished jobs before 429")
+    workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
+    point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
+    max_beads: int = Field(DEFAULT_MAX_BEADS, ge=1, description="largest lattice a run may ask for")
+
+    @field_validator("live_accuracy")
+    @classmethod
+    def _an_accuracy_preset(cls, name: str) -> str:
+        from .accuracy import get_accuracy
+
+        return get_accuracy(name).name
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process's settings, read once from the environment."""
+    return Settings()

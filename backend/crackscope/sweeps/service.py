@@ -1,0 +1,64 @@
+"""JobService: the store, the executor and the runner of one server process.
+
+The app builds one from its ``Settings`` and awaits ``start()``/``stop()`` in its
+lifespan; the ``/api/jobs`` routes reach it through a FastAPI dependency.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+
+from ..settings import Settings
+from .executors import make_executor
+from .jobs import JobRunner
+from .store import Store
+
+log = logging.getLogger("crackscope.api.jobs")
+
+
+class JobService:
+    """Sweep jobs of one server: ``runner`` is None until started (or when the
+    executor could not be reached: ``error`` says why)."""
+
+    def __init__(self, settings: Settings):
+        self.settings = settings
+        self.db_path = str(settings.db_path)
+        self.dask_address = settings.dask_address or None
+        self.max_points_per_job = settings.max_points_per_job
+        self.max_queued_jobs = settings.max_queued_jobs
+        self.workers = settings.workers
+        self.point_timeout_s = settings.point_timeout_s
+        self.store: Store | None = None
+        self.runner: JobRunner | None = None
+        self.executor = None
+        self.error: str | None = None
+
+    async def start(self) -> None:
+        try:
+            self.executor = await asyncio.to_thread(make_executor, self.dask_address,
+                                                    self.workers)
+        except Exception as exc:  # the explorer still serves; /api/jobs answers 503
+            self.error = f"cannot reach the Dask scheduler at {self.dask_address}: {exc}"
+            log.error("sweep jobs disabled: %s", self.error)
+            return
+        self.store = Store(self.db_path)
+        self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
+                                max_points_per_job=self.max_points_per_job,
+                                point_timeout_s=self.point_timeout_s)
+        self.runner.start()
+        log.info("sweep jobs: store %s, executor %s", self.db_path, self.executor.describe())
+
+    async def stop(self) -> None:
+        if self.runner is not None:
+            await asyncio.to_thread(self.runner.stop)
+        if self.executor is not None:
+            await asyncio.to_thread(self.executor.close)
+        if self.store is not None:
+            self.store.close()
+        self.runner = self.executor = self.store = None
+
+    def describe(self) -> dict:
+        return {"db_path": self.db_path, "executor": self.executor.describe() if self.executor
+                else None, "max_points_per_job": self.max_points_per_job,
+                "max_queued_jobs": self.max_queued_jobs}
