@@ -36,3 +36,11 @@ def chromium():
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         yield browser
         browser.close()
+
+
+@pytest.fixture
+def job_env(tmp_path):
+    """Settings of a jobs-enabled app on a fresh SQLite file (helpers: jobhelpers.py)."""
+    from crackscope.settings import Settings
+
+    return Settings(db_path=tmp_path / "jobs.db", warmup=False, workers=2)

@@ -15,7 +15,7 @@ from crackscope.sweeps.jobs import JobRunner
 from crackscope.sweeps.spec import SweepSpec
 from crackscope.sweeps.store import Store
 
-from sweephelpers import VENV_BIN, free_port, start_group, stop_group, tiny_spec, wait_job
+from jobhelpers import VENV_BIN, free_port, start_group, stop_group, tiny_spec, wait_job
 
 pytestmark = pytest.mark.timeout(180)
 

@@ -11,7 +11,7 @@ from crackscope import __version__
 from crackscope.sweeps.spec import (SpecError, SweepRange, SweepSpec, job_id, parse_range,
                                     point_key)
 
-from sweephelpers import TINY
+from jobhelpers import TINY
 
 
 def test_range_linear_and_log():

@@ -12,7 +12,7 @@ from crackscope.sweeps.jobs import JobRunner, job_view, results_csv
 from crackscope.sweeps.spec import SweepSpec
 from crackscope.sweeps.store import NewPoint, QueueFull, Store
 
-from sweephelpers import instant_spec, tiny_spec
+from jobhelpers import instant_spec, tiny_spec
 
 
 def pts(n, prefix="k"):

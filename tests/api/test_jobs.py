@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 
 from crackscope.api.app import create_app
 
-from sweephelpers import instant_spec, tiny_spec, wait_job
+from jobhelpers import instant_spec, tiny_spec, wait_job
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -142,7 +142,7 @@ def test_unknown_job(client):
 
 
 def test_unreachable_dask_is_503_not_a_dead_server(job_env, monkeypatch):
-    from sweephelpers import free_port
+    from jobhelpers import free_port
 
     settings = job_env.model_copy(update={"dask_address": f"tcp://127.0.0.1:{free_port()}"})
     import crackscope.sweeps.executors as ex

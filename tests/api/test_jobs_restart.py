@@ -10,7 +10,7 @@ import sys
 import httpx
 import pytest
 
-from sweephelpers import free_port, start_group, stop_group, tiny_spec, wait_http, wait_job
+from jobhelpers import free_port, start_group, stop_group, tiny_spec, wait_http, wait_job
 
 pytestmark = pytest.mark.timeout(180)
 
