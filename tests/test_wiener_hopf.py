@@ -72,3 +72,27 @@ def test_cost_limits_name_field_and_rule(monkeypatch):
     monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_EVALUATIONS", "1000")
     with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
         steady_point(10**5, 1e-9, method="wh")
+
+
+def test_wide_strip_curve_is_linear_at_small_V():
+    # (G/G0)/c -> (1 + sqrt 2)/2 with a square-root correction, independent of L/d for c L/d >> 1
+    A0 = wh.K1_LIMIT / 2
+    beta = [(A0 - wh.steady_tip_strain(c, 10**12) ** -2 / c) / math.sqrt(c)
+            for c in (1e-10, 1e-9, 1e-8)]
+    assert all(b == pytest.approx(0.9945, rel=1e-3) for b in beta)
+    assert wh.steady_tip_strain(1e-6, 10**8) == pytest.approx(wh.steady_tip_strain(1e-6, 10**12),
+                                                              rel=1e-9)
+
+
+@pytest.mark.slow
+def test_nu_falls_towards_1():
+    from crackscope.scaling import exponent
+
+    rows = [exponent(n) for n in (10**4, 10**6, 10**8)]
+    for key in ("nu", "nu_all"):
+        nus = [r[key] for r in rows]
+        assert nus[0] > nus[1] > nus[2] > 1.0
+    assert rows[-1]["nu"] < 1.01
+    # the paper's rule: nu - 1 ~ (d/L)^(1/4) asymptotically (local power 0.22 here, rising)
+    a = math.log((rows[1]["nu"] - 1) / (rows[2]["nu"] - 1)) / math.log(100)
+    assert 0.2 < a < 0.26

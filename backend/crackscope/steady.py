@@ -274,7 +274,8 @@ def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
                             message=f"below the static threshold G/G0 = {lower:.6g}: no propagation")
     target = math.log(G_over_G0)
     fun = lambda lc: -2.0 * math.log(steady_tip_strain(math.exp(lc), g.n, q)) - target  # noqa: E731
-    lo, hi = math.log(1e-2), math.log(1e2)
+    guess = G_over_G0 / (K1_LIMIT / 2)            # the wide strip's linear law (docs/steady.md)
+    lo, hi = math.log(guess / 4), math.log(guess * 4)
     while fun(lo) > 0:
         lo -= math.log(10)
         check_cost(g.n, math.exp(lo), "wh", q=q)
