@@ -121,7 +121,8 @@ def test_above_lower_bound_propagates():
 
 def test_standard_extrapolates_in_dt_and_beats_either_step():
     p = RunParams(L=20, W=200, a0=30, eps0=0.25)
-    single = PRESETS["standard"].with_(window=None, steady_tol=None, extrapolate=False)
+    single = PRESETS["standard"].with_(window=None, steady_tol=None, extrapolate=False,
+                                       sites_per_step=None)  # a fixed step: the pair is exact
     v = {f: run_point(p, single, dt_frac=f, max_tip=150).V for f in (0.5, 0.25, 0.125)}
     reference = 2 * v[0.125] - v[0.25]
     r = run_point(p, single.with_(extrapolate=True), max_tip=150)

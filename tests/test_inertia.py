@@ -1,13 +1,14 @@
 """Inertia: m u'' + eta u' = k lap u.
 
 Measured (L = 20, W = 200, a0 = 40, E = 100, eta = 80, eps_c = 0.35, full
-strip, dt_frac = 0.125; the same at L = 40): V / (d sqrt(k/m)) against eps0/eps_c
+strip, the standard preset: its step follows the crack, V dt/d <= 0.05 in the
+finer run of its Richardson pair): V / (d sqrt(k/m)) against eps0/eps_c
 
     m      0.6    0.75   0.85   0.9    0.95   0.97   0.99   0.999
-    6.4    0.17   0.35   0.53   0.66   0.89   1.06   1.48   2.76
-    64     0.55   0.77   0.93   1.05   1.25   1.42   1.83   3.16
-    640    0.85   0.98   1.11   1.21   1.39   1.55   1.95   3.32
-    6400   0.90   1.02   1.15   1.26   1.44   1.59   1.99   3.36
+    6.4    0.17   0.34   0.53   0.67   0.90   1.08   1.50   2.81
+    64     0.55   0.76   0.93   1.04   1.24   1.40   1.79   3.05
+    640    0.83   0.96   1.10   1.19   1.37   1.51   1.89   3.13
+    6400   0.89   1.01   1.14   1.24   1.41   1.55   1.92   3.16
 
 (overdamped, V eta/(k d): 0.68 ... 28.0).  Inertia cuts the divergence down to
 a slow growth, and V sits near the wave speed over most of the range, but
@@ -15,7 +16,9 @@ close to eps_c the discrete lattice lets V exceed d sqrt(k/m): a bond loaded
 within a fraction delta of its threshold needs only a small increment, which
 the neighbour's near field delivers in a time ~ sqrt(delta) sqrt(m/k), so the
 site-to-site time, not the continuum wave speed, bounds V.  The numbers are
-converged in dt (0.5 -> 0.125 -> 0.03 agree to ~2 %) and independent of L.
+converged in the step: at 0.99 and 0.999 eps_c the standard preset, the same
+with a 4x smaller tip advance per step and the precise preset agree to 0.05 %;
+a fixed dt_frac = 0.125 (up to 0.11 sites per step) reads them 0.7-1.4 % high.
 """
 
 import math
@@ -129,9 +132,10 @@ def test_near_eps_c_inertia_caps_the_divergence():
 
 def test_saturation_table():
     """The module doc's table (m = 64 row), to 3 %."""
-    m, row = 64.0, {0.6: 0.55, 0.75: 0.77, 0.85: 0.93, 0.9: 1.05, 0.95: 1.25, 0.97: 1.42,
-                    0.99: 1.83, 0.999: 3.16}
+    m, row = 64.0, {0.6: 0.545, 0.75: 0.761, 0.85: 0.925, 0.9: 1.042, 0.95: 1.240,
+                    0.97: 1.397, 0.99: 1.790, 0.999: 3.054}
     for ratio, want in row.items():
         p = RunParams(L=20, W=200, a0=40, eps0=0.35 * ratio)
-        r = run_point(p, "standard", full_strip=True, dt_frac=0.125, effects=Effects(mass=m))
+        r = run_point(p, "standard", full_strip=True, effects=Effects(mass=m))
+        assert not r.step_limited
         assert r.V / wave_speed(p, m) == pytest.approx(want, rel=0.03)

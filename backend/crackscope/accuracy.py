@@ -4,6 +4,7 @@ README, "What accuracy costs")."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -19,6 +20,10 @@ class Accuracy:
     window: Window | None     # moving window, or None for the full strip
     steady_tol: float | None  # stop once V is stable to this (relative); None: run to the edge
     extrapolate: bool = False  # run at dt and dt/2, report V* = 2 V(dt/2) - V(dt)
+    # the tip advances at most this many sites per step (the step follows the
+    # crack, stepcontrol.py); None: the fixed step dt_frac (convergence ladders)
+    sites_per_step: float | None = None
+    V_bound: float = math.inf  # stated relative error bound on V, across the curve
 
     @property
     def np_dtype(self):
@@ -28,17 +33,19 @@ class Accuracy:
         return replace(self, **changes)
 
 
-#: Forward Euler's error in V is first order in dt and large (1.5 % at eps0 = 0.2 and
-#: 3.5 % at 0.3 for dt_frac = 0.5), while the Richardson pair (0.5, 0.25) is within
-#: 2e-5 and 0.23 % for 1.5x the cost of the finer run alone: the extrapolation wins
-#: on error per second (docs/accuracy.md has the table).
+#: Forward Euler's error in V is first order in the tip advance per step,
+#: |dV/V| <= 0.5 V dt/d from the slow end to 0.998 eps_c (docs/accuracy.md), so
+#: every preset bounds V dt/d as well as dt.  The Richardson pair (dt, dt/2)
+#: leaves a residual of about 2 (dV/V)^2; it wins on error per second.
 PRESETS: dict[str, Accuracy] = {
     "preview": Accuracy("preview", dt_frac=0.9, dtype="float32", window=Window(1.0, 0.5),
-                        steady_tol=0.02),
+                        steady_tol=0.02, sites_per_step=0.1, V_bound=0.05),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
-                         steady_tol=0.003, extrapolate=True),
+                         steady_tol=0.003, extrapolate=True, sites_per_step=0.1,
+                         V_bound=0.005),
     "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
-                        steady_tol=0.001, extrapolate=True),
+                        steady_tol=0.001, extrapolate=True, sites_per_step=0.05,
+                        V_bound=0.001),
 }
 
 

@@ -83,7 +83,10 @@ def cmd_run(argv) -> int:
     ap = _Parser(prog="crackscope run", description="one crack-speed point")
     add_param_flags(ap)
     ap.add_argument("--accuracy", default="standard")
-    ap.add_argument("--dt-frac", type=float, default=None)
+    ap.add_argument("--dt-frac", type=float, default=None,
+                    help="the largest step, as a fraction of the stable step")
+    ap.add_argument("--fixed-step", action="store_true",
+                    help="keep the step at --dt-frac instead of following the crack")
     ap.add_argument("--until-steady", type=float, default=None, metavar="TOL")
     ap.add_argument("--full-strip", action="store_true", help="no moving window")
     ap.add_argument("--crack-layer-only", action="store_true",
@@ -104,12 +107,16 @@ def cmd_run(argv) -> int:
         raise UsageError(f"--dt-frac: must be in (0, 1], got {args.dt_frac:g}")
     if args.until_steady is not None and not 0 < args.until_steady < 1:
         raise UsageError(f"--until-steady: must be in (0, 1), got {args.until_steady:g}")
+    if args.fixed_step:
+        acc = acc.with_(sites_per_step=None)
     bar = Progress(f"eps0={p.eps0:g}", enabled=not args.json)
     effects = Effects(all_bonds=not args.crack_layer_only)
     r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
                   full_strip=args.full_strip, effects=effects, progress=bar,
                   keep_history=args.history is not None)
     bar.close()
+    if r.step_limited:
+        print(f"crackscope run: warning: {step_warning(r.to_dict())}", file=sys.stderr)
     if args.history:
         write_history(args.history, *r.history)
     out = r.to_dict()
@@ -118,6 +125,12 @@ def cmd_run(argv) -> int:
     else:
         print(summary(out))
     return 1 if r.stop_reason == "non_finite" else 0
+
+
+def step_warning(r: dict) -> str:
+    return (f"V is limited by the time step: the tip moves {r['sites_per_step']:.3g} sites per "
+            f"step, estimated step error {100 * r['step_bound']:.3g} % of V"
+            + (f" ({r['message']})" if r.get("message") else ""))
 
 
 def write_history(path: str, t, x) -> None:
@@ -142,6 +155,8 @@ def summary(r: dict) -> str:
         f"G/G0          {g('G_over_G0')}   (G = {g('G')}, G0 = {g('G0')})",
         f"breaks        {r['breaks_stretch']} stretch, {r['breaks_shear']} shear",
         f"steps         {r['steps']}  (dt = {g('dt')}, simulated time {g('sim_time')})",
+        f"step          {g('sites_per_step', '.3g')} sites per step, step error ≤ "
+        f"{g('step_bound', '.2%')}" + ("  STEP-LIMITED" if r.get("step_limited") else ""),
         f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}",
     ])
 

@@ -17,19 +17,26 @@ from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
 from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
 from .params import RunParams
+from .stepcontrol import StepController, prior_speed
+from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
 from .stepper import Effects, Simulation
 
-STOP_REASONS = ("completed", "steady", "arrested", "instant", "non_finite", "limit")
+STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
+                "limit")
 
 #: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
 #: without a break: about ten times the slowest mode's time constant.
 ARREST_RELAXATION_TIMES = 1.0
 #: Below this tip advance per step (V dt / d, in sites) the dt extrapolation is skipped.
-SLOW_SITES_PER_STEP = 0.01
+SLOW_SITES_PER_STEP = 0.005
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
 #: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
 BLOCK_L = 0.125
+#: A windowed run (an unbounded strip) ends after this much tip path, in L,
+#: if it has not become steady: stop reason "limit", said in the message.
+MAX_PATH_L = 48.0
+MOVING = ("steady", "completed", "limit")
 
 
 class Cancelled(Exception):
@@ -58,11 +65,19 @@ class RunResult:
     x_final: float = math.nan
     message: str = ""
     V_dt: tuple[float, float] | None = None  # (V at dt, V at dt/2) when extrapolated
+    dt_pair: tuple[float, float] | None = None  # the steps of V_dt
+    breaks_off_line: int = 0     # bonds broken off the crack line
+    sites_per_step: float = math.nan  # V dt/d of the (finest) run V was measured with
+    step_bound: float = math.nan      # estimated relative error of V from the step
+    step_limited: bool = False        # the step may still set V beyond the preset's bound
+    dt_changes: int = 0               # how often the step followed the crack
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
 
     def to_dict(self) -> dict:
         out = asdict(self)
         out.pop("history")
+        out.pop("stat_err")
         return {k: _json_number(v) for k, v in out.items()}
 
 
@@ -86,7 +101,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               keep_history: bool = False) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
-    if dt_frac is not None:
+    if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
     if until_steady is not None:
         acc = acc.with_(steady_tol=until_steady)
@@ -100,41 +115,80 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
 
 
 def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResult:
-    """V* = 2 V(dt/2) - V(dt): forward Euler's first-order error in V cancels."""
+    """Richardson in dt: V* = V_f + (V_f - V_c)/(r - 1) from runs at dt and dt/r.
+
+    Forward Euler's first-order error in V cancels; the pair is used only when
+    it is in the asymptotic regime (``steperror.pair_in_asymptotic_regime``),
+    and it is refined (both runs' ceilings halved) until its estimated residual
+    meets the preset's bound or MAX_REFINE refinements are spent."""
     part = (lambda a, b: (lambda f: progress(a + b * f))) if progress else (lambda a, b: None)
-    coarse = _run_once(p, acc.with_(extrapolate=False), progress=part(0.0, 1 / 3), **kw)
-    moving = ("steady", "completed", "limit")
-    if coarse.stop_reason not in moving:
+    single = acc.with_(extrapolate=False)
+    coarse = _run_once(p, single, progress=part(0.0, 1 / 3), **kw)
+    if coarse.stop_reason not in MOVING:
         # arrest is decided by the static tip field, which does not depend on dt
         coarse.accuracy = acc.name
         return coarse
-    if coarse.V * coarse.dt / p.d < SLOW_SITES_PER_STEP:
-        # Euler's error in V is at most ~0.25 V dt/d (docs/accuracy.md): a slow crack
-        # is already within ~0.25 % at this dt, and the finer run would double its cost.
+    if coarse.sites_per_step < SLOW_SITES_PER_STEP:
         coarse.accuracy = acc.name
-        coarse.V_err = math.hypot(coarse.V_err, 0.25 * coarse.V**2 * coarse.dt / p.d)
-        coarse.message = "not extrapolated: dt error below 0.25 % for this slow crack"
+        coarse.message = _join(coarse.message, "not extrapolated: the step error "
+                               f"({coarse.step_bound:.2%}) is below the bound for this slow crack")
         return coarse
-    fine = _run_once(p, acc.with_(extrapolate=False, dt_frac=acc.dt_frac / 2),
-                     progress=part(1 / 3, 2 / 3), **kw)
-    fine.accuracy = acc.name
-    fine.dt = coarse.dt  # the pair is (dt, dt/2)
-    fine.steps += coarse.steps
-    fine.wall_s += coarse.wall_s
-    if not (coarse.stop_reason in moving and fine.stop_reason in moving
-            and math.isfinite(coarse.V) and math.isfinite(fine.V)):
-        fine.message = (fine.message + "; " if fine.message else "") + \
-            f"not extrapolated: the dt run ended {coarse.stop_reason}"
-        return fine
-    fine.V_dt = (coarse.V, fine.V)
-    fine.V = 2.0 * fine.V - coarse.V
-    fine.V_err = math.hypot(2.0 * fine.V_err, coarse.V_err)
-    fine.V_over_V0 = fine.V / p.V0
+    steps, wall = coarse.steps, coarse.wall_s
+    for level in range(1, MAX_REFINE + 2):
+        fine_acc = single.with_(dt_frac=acc.dt_frac / 2**level,
+                                sites_per_step=_halved(acc.sites_per_step, level))
+        share = 2 / 3 if level == 1 else 0.0
+        fine = _run_once(p, fine_acc, ceiling_dt=coarse.dt / 2,
+                         progress=part(1 / 3, share) if share else None, **kw)
+        steps, wall = steps + fine.steps, wall + fine.wall_s
+        fine.accuracy = acc.name
+        if not (fine.stop_reason in MOVING and math.isfinite(fine.V)
+                and math.isfinite(coarse.V)):
+            fine.message = _join(fine.message, f"not extrapolated: the finer run ended "
+                                 f"{fine.stop_reason}")
+            break
+        pair = extrapolate_pair(coarse, fine)
+        if pair.asymptotic and pair.bound <= acc.V_bound or level > MAX_REFINE:
+            fine = _with_pair(fine, coarse, pair, acc)
+            break
+        coarse = fine
+    fine.steps, fine.wall_s = steps, wall
+    if progress is not None:
+        progress(1.0)
     return fine
 
 
+def _halved(c: float | None, level: int) -> float | None:
+    return None if c is None else c / 2**level
+
+
+def _with_pair(fine: RunResult, coarse: RunResult, pair, acc: Accuracy) -> RunResult:
+    fine.V_dt, fine.dt_pair = (coarse.V, fine.V), (coarse.dt, fine.dt)
+    fine.dt = coarse.dt  # the pair is named by its coarse step
+    stat = math.hypot(pair.stat_weight_fine * fine.stat_err, pair.stat_weight_coarse
+                      * coarse.stat_err)
+    if pair.asymptotic:
+        fine.V = pair.V
+        fine.step_bound = pair.bound
+    else:
+        fine.step_bound = max(fine.step_bound, pair.correction)
+        fine.message = _join(fine.message, "not extrapolated: the pair (dt, dt/"
+                             f"{pair.ratio:g}) is not in the asymptotic regime "
+                             f"(V ratio {coarse.V / fine.V:.4f})")
+        stat = fine.stat_err
+    fine.step_limited = (not pair.asymptotic) or fine.step_bound > acc.V_bound
+    fine.V_err = math.hypot(stat, fine.step_bound * fine.V)
+    fine.V_over_V0 = fine.V / fine.V0
+    return fine
+
+
+def _join(a: str, b: str) -> str:
+    return f"{a}; {b}" if a else b
+
+
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
-              max_tip: int | None, progress, cancel, keep_history: bool) -> RunResult:
+              max_tip: int | None, progress, cancel, keep_history: bool,
+              ceiling_dt: float | None = None) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -145,34 +199,55 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
                      window=acc.window)
+    ctl = None
+    if acc.sites_per_step is not None:
+        ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
+        ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
+                             ceiling_hc=ceiling, prior_V=prior_speed(p))
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
     chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
-    next_fit_tip = p.crack_cols + 8 * _block(p) / p.d
+    block = _block(p)
+    next_fit_tip = p.crack_cols + 8 * block / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
+    path_end = p.crack_cols + MAX_PATH_L * p.n if windowed else math.inf
+    off_line = OffLineBreaks(p)
     fit: SpeedFit = NO_FIT
     reason, message = "limit", ""
-    t_last = 0.0
+    t_last, fit_from = 0.0, 0.0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
-    look_every = max(1, int(0.5 * _block(p) / p.d))  # sites between two looks
+    look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
     while True:
         code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
         if len(ev):
             t_last = float(ev[-1, K.EV_T])
+        off_line.add(ev)
         if code == K.STOP_NONFINITE:
             reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
             break
         if sim.completed or sim.tip_count >= end_tip:
             reason = "completed" if sim.completed else "limit"
             break
-        if sim.t - t_last > arrest_after:
-            reason = "arrested"
+        if off_line.count >= off_line.limit:
+            reason, message = "shattered", off_line.describe(sim.x_tip)
             break
+        if sim.t - t_last > arrest_after:
+            # a tip that stopped after bonds broke off its line has branched, not arrested
+            reason = "shattered" if off_line.count else "arrested"
+            if off_line.count:
+                message = off_line.describe(sim.x_tip)
+            break
+        if sim.tip_count >= path_end:
+            message = f"no steady state within {MAX_PATH_L:g} L of tip path"
+            break
+        if ctl is not None and ctl.look():
+            fit_from = sim.t  # V is fitted at one step
+            next_fit_tip = sim.tip_count + 8 * block / p.d
         if acc.steady_tol is not None and sim.tip_count >= next_fit_tip:
-            next_fit_tip = sim.tip_count + 0.5 * _block(p) / p.d
-            t, x = tip_history(ev, p.crack_cols, p.d)
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+            next_fit_tip = sim.tip_count + 0.5 * block / p.d
+            fit = fit_speed(*_since(tip_history(ev, p.crack_cols, p.d), fit_from),
+                            block=block, x_max=x_max)
             if _is_steady(fit, acc.steady_tol):
                 reason = "steady"
                 break
@@ -186,23 +261,38 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     t, x = tip_history(ev, p.crack_cols, p.d)
     if reason == "arrested":
         V, V_err = 0.0, 0.0
-    elif reason == "non_finite":
+    elif reason in ("non_finite", "shattered"):
         V, V_err = math.nan, math.nan
     else:
         if reason != "steady":
-            fit = fit_speed(t, x, block=_block(p), x_max=x_max)
+            fit = fit_speed(*_since((t, x), fit_from), block=block, x_max=x_max)
+            if fit.blocks == 0 and fit_from > 0:
+                fit = fit_speed(t, x, block=block, x_max=x_max)
+                message = _join(message, "V fitted across a change of step")
         if fit.blocks == 0:
             fit = fallback_speed(t, x)
-            message = message or "no steady state detected: V from the second half of the path"
+            message = _join(message, "no steady state detected: V from the second half of the path")
         V, V_err = fit.V, fit.V_err
     if progress is not None:
         progress(1.0)
     s, h = sim.breaks
-    return RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
-                     steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
-                     wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
-                     x_final=sim.x_tip, message=message,
-                     history=(t, x) if keep_history else None)
+    r = RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
+                  steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
+                  wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
+                  x_final=sim.x_tip, message=message, breaks_off_line=off_line.count,
+                  dt_changes=ctl.changes if ctl is not None else 0,
+                  history=(t, x) if keep_history else None)
+    r.stat_err = V_err
+    judge_single_run(r, acc, at_floor=ctl is not None and ctl.at_floor)
+    return r
+
+
+def _since(history, t_from: float):
+    t, x = history
+    if t_from <= 0:
+        return t, x
+    i = int(np.searchsorted(t, t_from))
+    return t[i:], x[i:]
 
 
 def _is_steady(fit: SpeedFit, tol: float) -> bool:

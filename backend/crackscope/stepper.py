@@ -180,6 +180,17 @@ class Simulation:
         if self.effects.energy:
             self.work_grips += self.elastic_energy - before
 
+    def set_step(self, hc: float) -> None:
+        """Change the reduced step h k/eta between calls of the compiled loop.
+
+        The last (sub)step's length is kept as a fraction of dt, so it is
+        rescaled to keep its true length."""
+        if not 0 < hc <= reduced_stable_step(self.p, self.effects.mass):
+            raise ValueError(f"reduced step must be in (0, stable], got {hc}")
+        self.state.fst[K.HPREV] *= self.hc / hc
+        self.hc = hc
+        self.dt = hc * self.p.eta / self.p.k
+
     def advance(self, *, max_steps: int = 1 << 62, t_stop: float = math.inf,
                 tip_stop: int | None = None, stop_on_tip: bool = False) -> int:
         """Run the compiled loop until one of the limits; returns a STOP_* code."""

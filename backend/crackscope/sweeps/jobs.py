@@ -260,7 +260,8 @@ class JobRunner:
 
 # -- the JSON view of a job (REST and CLI) -----------------------------------------------
 RESULT_KEYS = ("V", "V_err", "G_over_G0", "V_over_V0", "stop_reason", "wall_s", "steps",
-               "sim_time", "breaks_stretch", "breaks_shear", "message")
+               "sim_time", "breaks_stretch", "breaks_shear", "message", "step_limited",
+               "step_bound", "sites_per_step", "breaks_off_line")
 
 
 def point_view(p: dict, running: dict) -> dict:
@@ -307,7 +308,7 @@ def job_view(store: Store, runner: JobRunner | None, job: dict, *, points: bool 
 
 CSV_COLUMNS = ("index", "param", "value", "status", "E", "eta", "eps_c", "d", "L", "W", "a0",
                "eps0", "accuracy", "G_over_G0", "V", "V_err", "V_over_V0", "stop_reason",
-               "wall_s", "steps", "message", "error", "key")
+               "wall_s", "steps", "step_limited", "message", "error", "key")
 
 
 def results_rows(view: dict) -> list[dict]:
@@ -321,7 +322,7 @@ def results_rows(view: dict) -> list[dict]:
                "G_over_G0": r.get("G_over_G0"), "V": r.get("V"), "V_err": r.get("V_err"),
                "V_over_V0": r.get("V_over_V0"), "stop_reason": r.get("stop_reason"),
                "wall_s": r.get("wall_s"), "steps": r.get("steps"),
-               "message": r.get("message") or "", "error": p.get("error") or "",
+               "step_limited": r.get("step_limited"), "message": r.get("message") or "", "error": p.get("error") or "",
                "key": p["key"]}
         rows.append(row)
     return rows
