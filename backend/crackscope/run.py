@@ -15,7 +15,8 @@ import numpy as np
 
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
-from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
+from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
+                            is_steady, tip_history)
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
@@ -31,8 +32,6 @@ ARREST_RELAXATION_TIMES = 1.0
 SLOW_SITES_PER_STEP = 0.005
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
-#: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
-BLOCK_L = 0.125
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
 #: if it has not become steady: stop reason "limit", said in the message.
 MAX_PATH_L = 48.0
@@ -86,10 +85,6 @@ def _json_number(v):
     if isinstance(v, float) and not math.isfinite(v):
         return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
     return v
-
-
-def _block(p: RunParams) -> float:
-    return max(4.0 * p.d, BLOCK_L * p.L)
 
 
 def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
@@ -207,7 +202,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
     chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
-    block = _block(p)
+    block = fit_block(p)
     next_fit_tip = p.crack_cols + 8 * block / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     path_end = p.crack_cols + MAX_PATH_L * p.n if windowed else math.inf
@@ -248,7 +243,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
             next_fit_tip = sim.tip_count + 0.5 * block / p.d
             fit = fit_speed(*_since(tip_history(ev, p.crack_cols, p.d), fit_from),
                             block=block, x_max=x_max)
-            if _is_steady(fit, acc.steady_tol):
+            if is_steady(fit, acc.steady_tol):
                 reason = "steady"
                 break
         if sim.t >= max_sim_time:
@@ -295,12 +290,7 @@ def _since(history, t_from: float):
     return t[i:], x[i:]
 
 
-def _is_steady(fit: SpeedFit, tol: float) -> bool:
-    return (fit.blocks >= 8 and fit.rel_err < tol
-            and abs(fit.drift) < 2.0 * tol + 4.0 * fit.rel_err)
-
-
 def _progress(sim: Simulation, p: RunParams, windowed: bool) -> float:
     """Fraction done: of the strip, or of a typical path to a steady fit."""
-    span = p.columns - p.crack_cols if not windowed else 24 * _block(p) / p.d
+    span = p.columns - p.crack_cols if not windowed else 24 * fit_block(p) / p.d
     return min(0.99, max(0.0, (sim.tip_count - p.crack_cols) / max(1.0, span)))
