@@ -102,9 +102,10 @@ def test_the_controller_keeps_the_tip_below_its_sites_per_step():
     assert V == pytest.approx(steady_V(0.99), rel=0.1)
 
 
-def test_the_prior_starts_near_the_steady_speed_close_to_eps_c():
+def test_the_prior_is_near_the_steady_speed():
     for ratio in (0.97, 0.99, 0.9995):
-        assert 1.0 <= prior_speed(strip(ratio)) / steady_V(ratio) < 1.3
+        assert prior_speed(strip(ratio)) == pytest.approx(steady_V(ratio), rel=0.02)
+    assert prior_speed(strip(0.9)) == pytest.approx(steady_V(0.9), rel=0.1)
 
 
 def test_a_change_of_step_keeps_the_last_substep_s_true_length():

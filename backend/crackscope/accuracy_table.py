@@ -1,8 +1,11 @@
-"""``crackscope accuracy``: what each bit of accuracy costs in wall time.
+"""``crackscope accuracy``: each preset's error in V against the exact steady
+solver along the V–G curve, up to the upper end, and what it costs.
 
-For a slow, a middle and a fast crack, run a ladder of settings and compare
-each V with a dt -> 0 Richardson extrapolation (forward Euler is first order,
-so V* = 2 V(dt/2) - V(dt) from the two finest float64 runs).
+Every row is one run to its own stop rule, with its real stop reason; the
+reference is ``steady_for_G`` (the Wiener–Hopf travelling wave: no time step at
+all).  A fixed-step row shows what a step that does not follow the crack gives.
+The default ladder is small enough to finish in a few minutes on two cores; the
+``long`` ladder runs the paper's strip.
 """
 
 from __future__ import annotations
@@ -12,111 +15,140 @@ import csv
 import json
 import math
 import os
-from dataclasses import dataclass
+import sys
+import time
+from dataclasses import asdict, dataclass
 
 from .accuracy import PRESETS, Accuracy
 from .params import RunParams
 from .run import run_point
+from .steady import steady_for_G
 
-EPS0 = (0.07, 0.2, 0.3)
-#: Every rung of the ladder runs the same tip path (this many L past a0), so the
-#: rungs differ only by their settings; V is fitted after the detected transient.
-LADDER_PATH_L = 3.0
+
+@dataclass(frozen=True)
+class Ladder:
+    L: float
+    ratios: tuple[float, ...]     # eps0 / eps_c
+    fixed: tuple[float, ...]      # dt_frac of the fixed-step rows
+    expected_s: float             # measured wall time of the whole ladder, two cores
+
+
+#: Measured with ``crackscope accuracy`` (docs/accuracy.md).
+LADDERS = {
+    "quick": Ladder(L=20, ratios=(0.6, 0.857, 0.97, 0.99, 0.998), fixed=(0.5,),
+                    expected_s=30),
+    "long": Ladder(L=200, ratios=(0.571, 0.857, 0.97, 0.99, 0.998), fixed=(0.5, 0.125),
+                   expected_s=900),
+}
 
 
 @dataclass
 class Row:
-    eps0: float
+    eps0_over_epsc: float
+    G_over_G0: float
     setting: str
     V: float
-    V_err: float
+    V_ref: float
+    rel_error: float
+    stop_reason: str
+    step_limited: bool
+    sites_per_step: float
+    step_bound: float
     wall_s: float
-    rel_error: float = math.nan
 
 
-def ladder() -> list[Accuracy]:
-    base = PRESETS["standard"].with_(steady_tol=None, extrapolate=False)
-    rungs = [base.with_(name=f"dt={f:g} f64", dt_frac=f) for f in (1.0, 0.5, 0.25, 0.125)]
-    rungs += [base.with_(name=f"dt={f:g} f32", dt_frac=f, dtype="float32") for f in (1.0, 0.5)]
-    return rungs
+def settings(ladder: Ladder) -> list[Accuracy]:
+    fixed = PRESETS["standard"].with_(extrapolate=False, sites_per_step=None)
+    return [*PRESETS.values(),
+            *(fixed.with_(name=f"fixed dt_frac={f:g}", dt_frac=f) for f in ladder.fixed)]
 
 
-def measure(p: RunParams, progress=print) -> tuple[list[Row], float, float]:
-    """Rows for one crack, the extrapolated V* and the observed order in dt."""
-    runs = {}
-    end = p.crack_cols + int(LADDER_PATH_L * p.n)
-    for acc in ladder():
-        r = run_point(p, acc, max_tip=end)
-        runs[acc.name] = Row(p.eps0, acc.name, r.V, r.V_err, r.wall_s)
-        progress(f"  eps0={p.eps0:g} {acc.name:<12} V={r.V:.6g} ({r.wall_s:.1f} s, {r.stop_reason})")
-    v1, v2, v3 = (runs[f"dt={f:g} f64"].V for f in (0.5, 0.25, 0.125))
-    v_star = 2.0 * v3 - v2
-    order = math.log2(abs(v1 - v2) / abs(v2 - v3)) if v2 != v3 else math.nan
-    rows = list(runs.values())
-    for preset in PRESETS.values():
-        r = run_point(p, preset)
-        rows.append(Row(p.eps0, f"preset {preset.name}", r.V, r.V_err, r.wall_s))
-        progress(f"  eps0={p.eps0:g} preset {preset.name:<9} V={r.V:.6g} ({r.wall_s:.1f} s)")
-    rows.append(Row(p.eps0, "Richardson 0.5/0.25", 2 * runs["dt=0.25 f64"].V - runs["dt=0.5 f64"].V,
-                    math.nan, runs["dt=0.25 f64"].wall_s + runs["dt=0.5 f64"].wall_s))
-    for row in rows:
-        row.rel_error = abs(row.V / v_star - 1.0)
-    return rows, v_star, order
+def strip(ladder: Ladder, ratio: float) -> RunParams:
+    L = ladder.L
+    return RunParams(L=L, W=8 * L, a0=2 * L, eps0=0.35 * ratio)
 
 
-def table_markdown(rows: list[Row], extrap: dict) -> str:
-    out = ["| ε0 | setting | V | error vs dt→0 | wall s |", "|---|---|---|---|---|"]
+def measure(ladder: Ladder, done=lambda row: None) -> list[Row]:
+    rows = []
+    for ratio in ladder.ratios:
+        p = strip(ladder, ratio)
+        V_ref = steady_for_G(p, p.G_over_G0).V
+        for acc in settings(ladder):
+            r = run_point(p, acc)
+            row = Row(ratio, p.G_over_G0, acc.name, r.V, V_ref, r.V / V_ref - 1.0,
+                      r.stop_reason, r.step_limited, r.sites_per_step, r.step_bound, r.wall_s)
+            rows.append(row)
+            done(row)
+    return rows
+
+
+def line(r: Row) -> str:
+    flag = "  STEP-LIMITED" if r.step_limited else ""
+    return (f"eps0/eps_c={r.eps0_over_epsc:<6g} {r.setting:<18} V={r.V:<10.6g} "
+            f"error {100 * r.rel_error:+.3f} %  {r.stop_reason:<9} {r.wall_s:6.2f} s{flag}")
+
+
+def table_markdown(rows: list[Row], ladder: Ladder) -> str:
+    out = [f"L = {ladder.L:g}, W = 8 L, a0 = 2 L; reference: `crackscope steady` (no time step)", "",
+           "| ε0/εc | G/G0 | setting | V | V steady | error | stop | V dt/d | step bound | wall s |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append(f"| {r.eps0:g} | {r.setting} | {r.V:.6g} | {100 * r.rel_error:.3f} % | {r.wall_s:.2f} |")
-    out.append("")
-    for eps0, (v, order) in extrap.items():
-        out.append(f"- ε0 = {eps0:g}: extrapolated V* = {v:.6g}, observed order in dt {order:.2f}")
+        lim = " **step-limited**" if r.step_limited else ""
+        out.append(f"| {r.eps0_over_epsc:g} | {r.G_over_G0:.4g} | {r.setting} | {r.V:.6g} | "
+                   f"{r.V_ref:.6g} | {100 * r.rel_error:+.3f} % | {r.stop_reason}{lim} | "
+                   f"{r.sites_per_step:.3g} | {100 * r.step_bound:.2g} % | {r.wall_s:.2f} |")
     return "\n".join(out)
 
 
-def write_figure(rows: list[Row], path: str) -> None:
-    import plotly.graph_objects as go
+def write_outputs(rows: list[Row], ladder: Ladder, out: str, complete: bool) -> None:
+    """Every file is replaced whole, so an interrupted ladder leaves its finished rows."""
+    md = table_markdown(rows, ladder) + ("" if complete else "\n\n(interrupted: partial)")
+    _replace(os.path.join(out, "accuracy.md"), lambda fh: fh.write(md + "\n"))
 
-    fig = go.Figure()
-    for eps0 in sorted({r.eps0 for r in rows}):
-        sel = [r for r in rows if r.eps0 == eps0 and r.rel_error > 0]
-        fig.add_trace(go.Scatter(x=[r.wall_s for r in sel], y=[r.rel_error for r in sel],
-                                 mode="markers+text", text=[r.setting for r in sel],
-                                 textposition="top center", name=f"ε0 = {eps0:g}"))
-    fig.update_layout(title="Error in V against wall time", xaxis_title="wall time (s)",
-                      yaxis_title="|V/V* − 1|", xaxis_type="log", yaxis_type="log")
-    fig.write_html(path, include_plotlyjs=True)
+    def write_csv(fh):
+        w = csv.writer(fh)
+        w.writerow(list(Row.__dataclass_fields__))
+        w.writerows([list(asdict(r).values()) for r in rows])
+    _replace(os.path.join(out, "accuracy.csv"), write_csv)
+    doc = {"ladder": asdict(ladder), "complete": complete,
+           "rows": [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                     for k, v in asdict(r).items()} for r in rows]}
+    _replace(os.path.join(out, "accuracy.json"), lambda fh: json.dump(doc, fh, indent=1))
+
+
+def _replace(path: str, write) -> None:
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", newline="") as fh:
+        write(fh)
+    os.replace(tmp, path)
 
 
 def accuracy_main(argv) -> int:
     ap = argparse.ArgumentParser(prog="crackscope accuracy")
     ap.add_argument("--out", default="accuracy-out")
-    ap.add_argument("--eps0", default=",".join(map(str, EPS0)))
-    ap.add_argument("--L", type=float, default=200.0, help="strip height (paper: 200)")
+    ap.add_argument("--ladder", choices=sorted(LADDERS), default="quick",
+                    help="quick: L = 20 (minutes); long: the paper's L = 200")
     args = ap.parse_args(argv)
-    try:
-        eps = [float(x) for x in args.eps0.split(",")]
-        points = [RunParams(eps0=e, L=args.L, a0=2 * args.L, W=8 * args.L) for e in eps]
-    except ValueError as exc:
-        print(f"crackscope accuracy: error: {exc}".splitlines()[0])
-        return 2
+    ladder = LADDERS[args.ladder]
+    n = len(ladder.ratios) * len(settings(ladder))
+    print(f"crackscope accuracy: {n} runs ({args.ladder} ladder, L = {ladder.L:g}), expected "
+          f"about {ladder.expected_s / 60:.0f} min on two cores; results in {args.out}/",
+          file=sys.stderr, flush=True)
     os.makedirs(args.out, exist_ok=True)
-    rows, extrap = [], {}
-    for p in points:
-        r, v, order = measure(p)
-        rows += r
-        extrap[p.eps0] = (v, order)
-    md = table_markdown(rows, extrap)
-    print(md)
-    with open(os.path.join(args.out, "accuracy.md"), "w") as fh:
-        fh.write(md + "\n")
-    with open(os.path.join(args.out, "accuracy.csv"), "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["eps0", "setting", "V", "V_err", "rel_error", "wall_s"])
-        w.writerows([r.eps0, r.setting, r.V, r.V_err, r.rel_error, r.wall_s] for r in rows)
-    with open(os.path.join(args.out, "accuracy.json"), "w") as fh:
-        json.dump({"rows": [r.__dict__ for r in rows],
-                   "extrapolated": {str(k): {"V": v, "order": o} for k, (v, o) in extrap.items()}},
-                  fh, indent=1, default=lambda x: None)
-    write_figure(rows, os.path.join(args.out, "accuracy.html"))
+    rows: list[Row] = []
+    t0 = time.perf_counter()
+
+    def done(row: Row) -> None:
+        print(f"  [{len(rows)}/{n}] {line(row)}", file=sys.stderr, flush=True)
+        write_outputs(rows, ladder, args.out, complete=False)
+
+    try:
+        measure(ladder, done=lambda row: (rows.append(row), done(row)))
+    except KeyboardInterrupt:
+        write_outputs(rows, ladder, args.out, complete=False)
+        print(f"interrupted: {len(rows)} of {n} rows kept in {args.out}/", file=sys.stderr)
+        return 130
+    write_outputs(rows, ladder, args.out, complete=True)
+    print(table_markdown(rows, ladder))
+    print(f"{n} runs in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     return 0

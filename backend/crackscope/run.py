@@ -209,7 +209,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     off_line = OffLineBreaks(p)
     fit: SpeedFit = NO_FIT
     reason, message = "limit", ""
-    t_last, fit_from = 0.0, 0.0
+    t_last, fit_from, seen = 0.0, 0.0, 0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
     look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
     while True:
@@ -217,7 +217,8 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
         ev = sim.events()
         if len(ev):
             t_last = float(ev[-1, K.EV_T])
-        off_line.add(ev)
+        off_line.add(ev[seen:])
+        seen = len(ev)
         if code == K.STOP_NONFINITE:
             reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
             break

@@ -7,7 +7,7 @@ fixed step a fast crack runs at ``V = d/dt`` whatever its true speed.  The
 controller measures the tip speed between calls of the compiled loop and keeps
 ``V dt / d`` at or below ``sites_per_step`` by moving ``dt`` along a ladder of
 halvings below the stable ceiling; the first rung comes from a prior for V
-(the divergence ``V/V0 ~ (2/(1 - G/G0))^(1/2)`` near the upper bound).  Rungs
+(the divergence ``V/V0 ~ (2/(1 - G/G0))^(1/2)`` near the upper bound, times G/G0).  Rungs
 are powers of two so that runs of a Richardson pair step exactly in the ratio
 of their ladders.
 """
@@ -23,20 +23,21 @@ from .stepper import Simulation, reduced_stable_step
 MEASURE_SITES = 4
 #: A rung coarser is taken only when the crack would still move at most this
 #: fraction of ``sites_per_step`` there (hysteresis against flip-flopping).
-COARSEN_BELOW = 0.25
+COARSEN_BELOW = 0.4
 #: The finest rung: 2^-MAX_RUNG of the ceiling.
 MAX_RUNG = 40
 
 
 def prior_speed(p: RunParams) -> float:
-    """A prior for the steady V: the upper bound's divergence (an overestimate
-    of V away from it, so a safe first step), in the lattice's own speed unit
-    d k/eta, which keeps the exact symmetries of PHYSICS.md (V0 = k/eta only
-    equals it at d = 1)."""
+    """A prior for the steady V: the upper bound's divergence times G/G0,
+    ``(d k/eta) (G/G0) (2/(1 - G/G0))^(1/2)``, within 1 % of the steady solver
+    from 0.97 eps_c up and within 20 % from G/G0 = 0.33 (L/d = 11 ... 200).  In
+    the lattice's own speed unit d k/eta, which keeps the exact symmetries of
+    PHYSICS.md (V0 = k/eta only equals it at d = 1)."""
     g = p.G_over_G0
     if g >= 1.0:
         return math.inf
-    return p.lattice_speed * math.sqrt(2.0 / (1.0 - g))
+    return p.lattice_speed * g * math.sqrt(2.0 / (1.0 - g))
 
 
 class StepController:
@@ -100,9 +101,16 @@ class StepController:
         sim = self.sim
         sites = sim.tip_count - self._tip0
         span = sim.t - self._t0
-        if sites < MEASURE_SITES or span <= 0:
+        if span <= 0:
             return False
-        V = sites * sim.p.d / span
+        if sites < MEASURE_SITES:
+            # too few sites to measure V; but a stalled tip (V below (sites + 1) d/span)
+            # lets the step coarsen, so that waiting for an arrest does not crawl
+            V = (sites + 1) * sim.p.d / span
+            if self.rung == 0 or V * sim.dt / sim.p.d >= COARSEN_BELOW * self.c:
+                return False
+        else:
+            V = sites * sim.p.d / span
         s = V * sim.dt / sim.p.d
         self.max_sites_per_step = max(self.max_sites_per_step, s)
         want = self.rung
@@ -119,5 +127,15 @@ class StepController:
         self.changes += 1
         return True
 
-    def sites_per_step(self, V: float) -> float:
-        return V * self.sim.dt / self.sim.p.d
+    def expect(self, V: float) -> bool:
+        """A sudden change (a new eps0): take at once the rung a crack at V needs,
+        if it is finer than the present one."""
+        want = max(self.rung, self.rung_for(V))
+        self._mark()
+        if want == self.rung:
+            return False
+        self.rung = want
+        self._apply()
+        self.changed_at = self.sim.t
+        self.changes += 1
+        return True

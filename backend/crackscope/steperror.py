@@ -36,6 +36,20 @@ MAX_REFINE = 2
 SHATTER_COLUMNS = 4.0
 
 
+def is_step_limited(sites_per_step: float, acc) -> bool:
+    """The step may set V beyond the preset's stated bound."""
+    return (sites_per_step > LIMITED_SITES_PER_STEP
+            or STEP_ERROR_PER_SITE * sites_per_step > acc.V_bound)
+
+
+def single_run_sites_per_step(acc) -> float | None:
+    """The tip advance per step at which one run, without a Richardson pair (a
+    live session), meets the preset's bound."""
+    if acc.sites_per_step is None:
+        return None
+    return min(acc.sites_per_step, acc.V_bound / STEP_ERROR_PER_SITE)
+
+
 def judge_single_run(r, acc, *, at_floor: bool = False) -> None:
     """Set the step's share of the error of one run (in place)."""
     if not (math.isfinite(r.V) and r.V > 0):
@@ -45,8 +59,7 @@ def judge_single_run(r, acc, *, at_floor: bool = False) -> None:
     d = r.params["d"]
     r.sites_per_step = r.V * r.dt / d
     r.step_bound = STEP_ERROR_PER_SITE * r.sites_per_step
-    r.step_limited = (r.sites_per_step > LIMITED_SITES_PER_STEP or at_floor
-                      or r.step_bound > acc.V_bound)
+    r.step_limited = at_floor or is_step_limited(r.sites_per_step, acc)
     r.V_err = math.hypot(r.stat_err, r.step_bound * r.V)
 
 
@@ -84,13 +97,11 @@ class OffLineBreaks:
         self.d = p.d
         self.limit = max(16, int(SHATTER_COLUMNS * p.n))
         self.count = 0
-        self._seen = 0
         self._cols = [math.inf, -math.inf]
         self._rows = [math.inf, -math.inf]
 
-    def add(self, events: np.ndarray) -> None:
-        new = events[self._seen:]
-        self._seen = len(events)
+    def add(self, new: np.ndarray) -> None:
+        """Count the off-line breaks among new break events."""
         off = new[(new[:, EV_KIND] != 0) | (new[:, EV_ROW] != self.row)]
         if len(off):
             self.count += len(off)

@@ -14,6 +14,8 @@ from ..lattice import rescale_strain
 from ..observers.frames import Viewport
 from ..params import RunParams
 from ..scene import load_preset, scene_to_run
+from ..stepcontrol import StepController, prior_speed
+from ..steperror import OffLineBreaks, is_step_limited, single_run_sites_per_step
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
 from .segment import Segment
@@ -71,6 +73,8 @@ class Controls:
         self.p = self.p.with_(eps0=msg.eps0)
         rescale_strain(self.sim.state, msg.eps0)
         self.sim.p = self.p
+        if self.ctl is not None:  # the bonds pushed over threshold break at the new speed's step
+            self.ctl.expect(prior_speed(self.p))
         if self.state == "arrested":
             self.state = "running"
         self._new_segment()
@@ -110,6 +114,9 @@ class Controls:
         window = self.acc.window or Window()  # live runs are always windowed
         self.sim = Simulation(p, dt_frac=self.acc.dt_frac, dtype=self.acc.np_dtype,
                               window=window, effects=self.effects)
+        c = single_run_sites_per_step(self.acc)
+        self.ctl = None if c is None else StepController(
+            self.sim, c, dt_frac=self.acc.dt_frac, prior_V=prior_speed(p))
         self.p = p
         self.state = "paused" if paused else "running"
         self.step_left = 0
@@ -135,6 +142,7 @@ class Controls:
         self.segments += 1
         self.segment = Segment(self.segments, self.p, self.sim.t, self.sim.x_tip,
                                self.acc.steady_tol)
+        self.off_line = OffLineBreaks(self.p)
         self._last_fit = 0.0
 
     def _end_segment(self) -> None:
@@ -145,5 +153,8 @@ class Controls:
     def _point(self, *, final: bool) -> None:
         point = self.segment.point(arrested=self.state == "arrested", final=final)
         if point is not None:
+            s = point.V * self.sim.dt / self.p.d
+            point = point.model_copy(update={"sites_per_step": s,
+                                             "step_limited": is_step_limited(s, self.acc)})
             self._send(point)
             self.points += 1

@@ -138,6 +138,8 @@ class Point(Msg):
     arrested: bool = False
     final: bool = False
     params: dict[str, float]
+    sites_per_step: float | None = None  # V dt/d: the tip advance per step
+    step_limited: bool = False            # the step may set V beyond the preset's bound
 
 
 class Profile(Msg):
@@ -156,7 +158,7 @@ class Profile(Msg):
 
 class Stopped(Msg):
     type: Literal["stopped"] = "stopped"
-    reason: Literal["arrested", "non_finite", "instant"]
+    reason: Literal["arrested", "shattered", "non_finite", "instant"]
     message: str
 
 

@@ -42,6 +42,11 @@ class Segment:
         if self._n > 2 * HISTORY_MAX:
             self.refit()
 
+    def restart(self, t: float, x_tip: float) -> None:
+        """The step changed: V is fitted from here on, at one step."""
+        self._t, self._x, self._n = [np.array([t])], [np.array([x_tip])], 1
+        self.fit, self.steady = NO_FIT, False
+
     def refit(self) -> None:
         """Fit V on the path so far, then keep only its last ``HISTORY_MAX`` moves."""
         t, x = np.concatenate(self._t), np.concatenate(self._x)

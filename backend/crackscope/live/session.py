@@ -25,6 +25,8 @@ from ..observers.shape import live_profile
 from ..observers.tip import tip_moves
 from ..params import RunParams
 from ..run import ARREST_RELAXATION_TIMES
+from ..steperror import OffLineBreaks
+from ..stepcontrol import StepController
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
 from .controls import Controls
@@ -76,6 +78,8 @@ class LiveSession(Controls):
         self.acc: Accuracy | None = None
         self.scene: str | None = None
         self.effects = Effects()
+        self.ctl: StepController | None = None   # the step follows the crack
+        self.off_line: OffLineBreaks | None = None  # breaks off the crack line, this segment
         self.state = "idle"       # idle | running | paused | arrested | stopped
         self.vp = Viewport()
         self.speed = 1.0
@@ -168,6 +172,8 @@ class LiveSession(Controls):
         if el > 0:
             self._chunk = int(min(max(self._chunk * min(CHUNK_TARGET / el, 4.0), 1), 1 << 20))
         self._events()
+        if self.ctl is not None and self.ctl.look():
+            self.segment.restart(sim.t, sim.x_tip)
         if code == K.STOP_NONFINITE:
             self.state = "stopped"
             self._send(M.Stopped(reason="non_finite",
@@ -177,8 +183,14 @@ class LiveSession(Controls):
             self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
             self._force_frame = self._force_frame or self.step_left == 0
         idle = sim.t - self.segment.t_last_tip
+        if self.off_line.count >= self.off_line.limit:
+            self._shatter()
+            return
         if idle > ARREST_RELAXATION_TIMES * self.p.relaxation_time:
-            self._arrest(idle)
+            if self.off_line.count:  # the tip stopped after bonds broke off its line
+                self._shatter()
+            else:
+                self._arrest(idle)
             return
         now = time.perf_counter()
         if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
@@ -199,6 +211,15 @@ class LiveSession(Controls):
             f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))
 
+    def _shatter(self) -> None:
+        """Bonds broke off the crack line: no V-G point, the stop says what and where."""
+        self.state = "stopped"
+        self.step_left = 0
+        self.segment.steady = False
+        self._send(M.Stopped(reason="shattered", message=(
+            f"the lattice broke off the crack line at G/G0={self.p.G_over_G0:.4g}: "
+            f"{self.off_line.describe(self.sim.x_tip)}")))
+
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
         try:
@@ -211,6 +232,7 @@ class LiveSession(Controls):
         ev = take_events(self.sim)
         if not len(ev):
             return
+        self.off_line.add(ev)
         t, tips = tip_moves(ev, self._prev_tip)
         if len(t):
             self.segment.add(t.copy(), tips * self.p.d)
