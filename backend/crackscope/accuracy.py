@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
@@ -47,6 +48,10 @@ PRESETS: dict[str, Accuracy] = {
                         steady_tol=0.001, extrapolate=True, sites_per_step=0.05,
                         V_bound=0.001),
 }
+
+
+#: The preset names as a type (pydantic fields of scenes, sweep specs, live messages).
+AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
 
 
 def get_accuracy(name: str) -> Accuracy:
