@@ -134,10 +134,17 @@ def test_cli_limits_with_a_finite_lattice(capsys):
 
 
 def test_grid_memory_estimate_bounds_the_limit(monkeypatch):
+    from crackscope.settings import get_settings
+
     monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_BYTES", str(2**24))   # 16 MiB
-    with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
-        steady_point(21, 0.3, method="grid")
-    assert steady_point(21, 0.3, method="wh").G_over_G0 > 0       # wh needs far less
+    get_settings.cache_clear()
+    try:
+        with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
+            steady_point(21, 0.3, method="grid")
+        assert steady_point(21, 0.3, method="wh").G_over_G0 > 0       # wh needs far less
+    finally:
+        monkeypatch.undo()
+        get_settings.cache_clear()
 
 
 @pytest.mark.slow

@@ -69,9 +69,16 @@ def test_cost_limits_name_field_and_rule(monkeypatch):
     assert cost["kernel_evaluations"] < 2e6 and cost["bytes"] < 2**27
     with pytest.raises(SteadyInputError, match=r"^L/d: the grid method .* GiB"):
         steady_point(10**5, 0.5, method="grid")
+    from crackscope.settings import get_settings
+
     monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_EVALUATIONS", "1000")
-    with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
-        steady_point(10**5, 1e-9, method="wh")
+    get_settings.cache_clear()
+    try:
+        with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
+            steady_point(10**5, 1e-9, method="wh")
+    finally:
+        monkeypatch.undo()
+        get_settings.cache_clear()
 
 
 def test_wide_strip_curve_is_linear_at_small_V():

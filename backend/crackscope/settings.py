@@ -42,6 +42,10 @@ class Settings(BaseSettings):
     workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
     point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
     max_beads: int = Field(DEFAULT_MAX_BEADS, ge=1, description="largest lattice a run may ask for")
+    steady_max_bytes: float = Field(2 * 1024**3, gt=0,
+                                    description="memory one steady point may use (steady.check_cost)")
+    steady_max_evaluations: float = Field(2e7, gt=0, description="kernel evaluations one exact "
+                                          "steady point may cost (about 1.4 us each)")
 
     @field_validator("live_accuracy")
     @classmethod

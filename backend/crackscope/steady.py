@@ -22,13 +22,13 @@ of a RunParams: :func:`check_cost` bounds what each really needs.
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import asdict, dataclass, field
 
 from scipy import optimize
 
 from .params import RunParams
+from .settings import get_settings
 from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
 from .wiener_hopf import (DEFAULT, K1_LIMIT, K2_LIMIT, Quadrature, kernel_evaluations,
                           largest_array, panel_evaluations, static_tip_strain,
@@ -39,10 +39,6 @@ GRID_MAX_UNKNOWNS = 200_000
 #: Default truncation, in units of L: measured in docs/steady.md.
 BEHIND_L = 2.0
 AHEAD_L = 2.0
-#: What one steady point may cost (environment overrides): memory in bytes, and
-#: kernel evaluations of the exact solver (about 1.4 us each on 2 loaded cores).
-DEFAULT_MAX_BYTES = 2 * 1024**3
-DEFAULT_MAX_EVALUATIONS = 20_000_000
 #: L/d the exact solver accepts (its meshes grow like log L/d; float64 resolves 1/n).
 WH_MAX_N = 10**12
 
@@ -56,11 +52,13 @@ class SteadyInputError(ValueError):
 
 
 def max_bytes() -> float:
-    return float(os.environ.get("CRACKSCOPE_STEADY_MAX_BYTES", DEFAULT_MAX_BYTES))
+    """Memory one steady point may use: ``Settings.steady_max_bytes`` (2 GiB)."""
+    return get_settings().steady_max_bytes
 
 
 def max_evaluations() -> float:
-    return float(os.environ.get("CRACKSCOPE_STEADY_MAX_EVALUATIONS", DEFAULT_MAX_EVALUATIONS))
+    """Kernel evaluations of one exact point: ``Settings.steady_max_evaluations`` (2e7)."""
+    return get_settings().steady_max_evaluations
 
 
 def tip_strain_wh(c: float, n: int, q: Quadrature = DEFAULT) -> float:
