@@ -42,11 +42,13 @@ def machine_memory() -> int:
 
 
 def default_memory_budget(concurrent_runs: int = 1) -> int:
-    """Bytes one run may allocate: ``CRACKSCOPE_MEMORY_BUDGET`` where it is set, else
+    """Bytes one run may allocate: the ``memory_budget`` setting where it is set, else
     MEMORY_SHARE of the machine's memory split among ``concurrent_runs`` side by side."""
-    given = os.environ.get("CRACKSCOPE_MEMORY_BUDGET")
-    if given:
-        return int(float(given))
+    from .settings import get_settings
+
+    given = get_settings().memory_budget
+    if given is not None:
+        return given
     total = machine_memory() or 8 << 30
     return int(MEMORY_SHARE * total / max(1, concurrent_runs))
 

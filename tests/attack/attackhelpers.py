@@ -10,11 +10,11 @@ from pathlib import Path
 
 import psutil
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sweeps"))
-from sweephelpers import (REPO, TINY, free_port, start_group, stop_group,  # noqa: E402
-                          tiny_spec, wait_http, wait_job)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from jobhelpers import (REPO, TINY, VENV_BIN, free_port, start_group,  # noqa: E402
+                        stop_group, tiny_spec, wait_http, wait_job)
 
-__all__ = ["REPO", "TINY", "Server", "free_port", "running", "rss_mb", "start_group",
+__all__ = ["REPO", "TINY", "VENV_BIN", "Server", "free_port", "running", "rss_mb", "start_group",
            "stop_group", "tiny_spec", "wait_http", "wait_job", "tree"]
 
 PYTHON = sys.executable

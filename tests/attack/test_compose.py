@@ -11,9 +11,8 @@ import time
 import httpx
 import pytest
 import yaml
-from attackhelpers import PYTHON, REPO, free_port, start_group, stop_group, tiny_spec, wait_http, wait_job
-
-from sweephelpers import VENV_BIN
+from attackhelpers import (PYTHON, REPO, VENV_BIN, free_port, start_group, stop_group,
+                           tiny_spec, wait_http, wait_job)
 
 COMPOSE = REPO / "docker" / "compose.yaml"
 

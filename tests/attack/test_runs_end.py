@@ -2,7 +2,7 @@
 
 ``eta = 1e-20`` used to run to the point timeout (the steady fit lost the time axis to
 lstsq's cut-off); ``E = 1e308`` overflowed G and crashed the kernel.  Now every run has a
-default step budget, and numbers the dtype cannot hold are refused naming the field."""
+default budget of simulated time, and numbers the dtype cannot hold are refused naming the field."""
 
 from __future__ import annotations
 
@@ -15,10 +15,9 @@ import httpx
 import pytest
 from attackhelpers import PYTHON, REPO, TINY, running
 
-from crackscope.accuracy import get_accuracy
 from crackscope.footprint import RunRefused
 from crackscope.params import RunParams
-from crackscope.run import default_step_budget, run_point
+from crackscope.run import default_time_budget, run_point
 
 
 def cli(*args, timeout=120):
@@ -37,22 +36,24 @@ def test_eta_1e_minus_20_ends_with_the_same_reduced_speed():
 
 
 def test_a_run_that_cannot_settle_stops_at_the_default_budget():
-    p = RunParams(**TINY, eps0=0.2, eta=1e-20)
+    # a slow crack (just above the lower bound), so time runs out before the tip path does
+    p = RunParams(**TINY, eps0=0.122, eta=1e-20)
     t0 = time.monotonic()
     r = run_point(p, "preview", until_steady=1e-12)  # a tolerance no fit reaches
     wall = time.monotonic() - t0
     assert r.stop_reason == "limit"
-    assert r.steps == default_step_budget(p, get_accuracy("preview"))
-    assert "step budget" in r.message
+    budget = default_time_budget(p, windowed=True)
+    assert budget <= r.sim_time < 1.01 * budget
+    assert "default budget of simulated time" in r.message
     assert wall < 60
 
 
 def test_cli_run_that_cannot_settle_ends_with_limit():
-    r = cli("run", "--L", "20", "--W", "80", "--a0", "20", "--eta", "1e-20",
+    r = cli("run", "--L", "20", "--W", "80", "--a0", "20", "--eta", "1e-20", "--eps0", "0.122",
             "--accuracy", "preview", "--until-steady", "1e-12", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert out["stop_reason"] == "limit" and "step budget" in out["message"]
+    assert out["stop_reason"] == "limit" and "default budget" in out["message"]
 
 
 @pytest.mark.parametrize("values,field", [

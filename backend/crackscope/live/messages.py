@@ -13,13 +13,10 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
-from ..accuracy import PRESETS
+from ..accuracy import AccuracyName
 from ..observers.frames import Viewport
 
 PROTOCOL_VERSION = 1
-
-AccuracyName = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
-
 
 class Msg(BaseModel):
     model_config = ConfigDict(extra="forbid")
@@ -138,6 +135,8 @@ class Point(Msg):
     arrested: bool = False
     final: bool = False
     params: dict[str, float]
+    sites_per_step: float | None = None  # V dt/d: the tip advance per step
+    step_limited: bool = False            # the step may set V beyond the preset's bound
 
 
 class Profile(Msg):
@@ -156,7 +155,7 @@ class Profile(Msg):
 
 class Stopped(Msg):
     type: Literal["stopped"] = "stopped"
-    reason: Literal["arrested", "non_finite", "instant"]
+    reason: Literal["arrested", "shattered", "non_finite", "instant"]
     message: str
 
 

@@ -13,8 +13,8 @@
   ``max_attempts`` times is recorded as failed for that job; the job goes on with the
   rest and ends ``failed`` (its other results kept), else ``done``.
 
-The runner knows nothing of HTTP; :class:`crackscope.api.routes.jobs.JobService` and
-the CLI wrap it.
+The runner knows nothing of HTTP; :class:`crackscope.sweeps.service.JobService` (the
+server's) and the CLI wrap it.
 """
 
 from __future__ import annotations
@@ -36,23 +36,7 @@ from .store import ACTIVE, NewPoint, QueueFull, Store
 
 log = logging.getLogger("crackscope.jobs")
 
-__all__ = ["JobRunner", "QueueFull", "setting", "job_view"]
-
-
-def setting(settings, name: str, default, cast=None):
-    """``settings.<name>``, else the ``CRACKSCOPE_<NAME>`` environment variable, else default.
-
-    (Fields the app's Settings does not have yet are read from the environment.)
-    """
-    v = getattr(settings, name, None) if settings is not None else None
-    if v is None:
-        env = os.environ.get(f"CRACKSCOPE_{name.upper()}")
-        if env not in (None, ""):
-            v = env
-    if v is None:
-        return default
-    cast = cast or (type(default) if default is not None else None)
-    return cast(v) if cast is not None else v
+__all__ = ["JobRunner", "QueueFull", "job_view"]
 
 
 @dataclass
@@ -323,7 +307,8 @@ class Lease:
 
 # -- the JSON view of a job (REST and CLI) -----------------------------------------------
 RESULT_KEYS = ("V", "V_err", "G_over_G0", "V_over_V0", "stop_reason", "wall_s", "steps",
-               "sim_time", "breaks_stretch", "breaks_shear", "message")
+               "sim_time", "breaks_stretch", "breaks_shear", "message", "step_limited",
+               "step_bound", "sites_per_step", "breaks_off_line")
 
 
 def point_view(p: dict, running: dict) -> dict:
@@ -370,7 +355,7 @@ def job_view(store: Store, runner: JobRunner | None, job: dict, *, points: bool 
 
 CSV_COLUMNS = ("index", "param", "value", "status", "E", "eta", "eps_c", "d", "L", "W", "a0",
                "eps0", "accuracy", "G_over_G0", "V", "V_err", "V_over_V0", "stop_reason",
-               "wall_s", "steps", "message", "error", "key")
+               "wall_s", "steps", "step_limited", "message", "error", "key")
 
 
 def results_rows(view: dict) -> list[dict]:
@@ -384,7 +369,7 @@ def results_rows(view: dict) -> list[dict]:
                "G_over_G0": r.get("G_over_G0"), "V": r.get("V"), "V_err": r.get("V_err"),
                "V_over_V0": r.get("V_over_V0"), "stop_reason": r.get("stop_reason"),
                "wall_s": r.get("wall_s"), "steps": r.get("steps"),
-               "message": r.get("message") or "", "error": p.get("error") or "",
+               "step_limited": r.get("step_limited"), "message": r.get("message") or "", "error": p.get("error") or "",
                "key": p["key"]}
         rows.append(row)
     return rows
