@@ -13,7 +13,8 @@ import pytest
 from crackscope.accuracy import get_accuracy
 from crackscope.observers.shape import tip_shape_run
 from crackscope.params import RunParams
-from crackscope.reproduce import reproduce_main, run_reproduction
+from crackscope.cli import main
+from crackscope.reproduce import run_reproduction
 from crackscope.reproduce.cache import ResultCache, task_key
 from crackscope.reproduce.plan import TINY, eps0_for, regime_G
 from crackscope.reproduce.report import TOL
@@ -49,13 +50,13 @@ def test_cache_counts_once(tmp_path):
 
 
 def test_cli_bad_input(capsys, tmp_path):
-    assert reproduce_main(["--bogus"]) == 2
+    assert main(["reproduce", "--bogus"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("crackscope reproduce: error:")
-    assert reproduce_main(["--workers", "0", "--out", str(tmp_path / "o")]) == 2
+    assert main(["reproduce", "--workers", "0", "--out", str(tmp_path / "o")]) == 2
     f = tmp_path / "file"
     f.write_text("x")
-    assert reproduce_main(["--out", str(f)]) == 2
+    assert main(["reproduce", "--out", str(f)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 2
 
 
@@ -87,7 +88,7 @@ def test_rerun_reuses_every_stored_point(tmp_path):
 @pytest.mark.slow
 def test_quick_report_end_to_end(tmp_path):
     out = tmp_path / "quick"
-    assert reproduce_main(["--quick", "--out", str(out), "--quiet"]) == 0
+    assert main(["reproduce", "--quick", "--out", str(out), "--quiet"]) == 0
     doc = json.loads((out / "numbers.json").read_text())
     assert TOL["k2"][0] <= doc["fig5"]["k2"] <= TOL["k2"][1]
     assert TOL["k1"][0] <= doc["k1"]["k1"] <= TOL["k1"][1]

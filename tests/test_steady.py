@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from crackscope.cli import main
 from crackscope.params import RunParams
 from crackscope.static import semi_infinite_tip_strain, static_threshold
-from crackscope.steady import (limits, richardson, solve_grid, steady_cli_main, steady_for_G,
+from crackscope.steady import (limits, richardson, solve_grid, steady_for_G,
                                steady_point, tip_strain_wh)
 from crackscope.stepper import Simulation, Window
 
@@ -82,7 +83,7 @@ def test_units_follow_params():
 
 # -- CLI ---------------------------------------------------------------------------
 def test_cli_json(capsys):
-    assert steady_cli_main(["--V", "0.5", "--L", "11", "--json"]) == 0
+    assert main(["steady", "--V", "0.5", "--L", "11", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("V", "G_over_G0", "eps0_over_epsc", "admissible"):
         assert key in out
@@ -92,7 +93,7 @@ def test_cli_json(capsys):
 @pytest.mark.parametrize("argv", [["--V", "-1", "--json"], ["--V", "abc"], ["--L", "3", "--V", "1"],
                                   [], ["--V", "1", "--bogus"]])
 def test_cli_bad_input(argv, capsys):
-    assert steady_cli_main(argv) == 2
+    assert main(["steady", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
 

@@ -7,11 +7,7 @@ so V* = 2 V(dt/2) - V(dt) from the two finest float64 runs).
 
 from __future__ import annotations
 
-import argparse
-import csv
-import json
 import math
-import os
 from dataclasses import dataclass
 
 from .accuracy import PRESETS, Accuracy
@@ -41,13 +37,17 @@ def ladder() -> list[Accuracy]:
     return rungs
 
 
-def measure(p: RunParams, progress=print) -> tuple[list[Row], float, float]:
-    """Rows for one crack, the extrapolated V* and the observed order in dt."""
+def measure(p: RunParams, progress=print, on_row=None) -> tuple[list[Row], float, float]:
+    """Rows for one crack, the extrapolated V* and the observed order in dt.
+
+    ``on_row(row)`` is called as each run finishes (its rel_error still NaN)."""
+    on_row = on_row or (lambda row: None)
     runs = {}
     end = p.crack_cols + int(LADDER_PATH_L * p.n)
     for acc in ladder():
         r = run_point(p, acc, max_tip=end)
         runs[acc.name] = Row(p.eps0, acc.name, r.V, r.V_err, r.wall_s)
+        on_row(runs[acc.name])
         progress(f"  eps0={p.eps0:g} {acc.name:<12} V={r.V:.6g} ({r.wall_s:.1f} s, {r.stop_reason})")
     v1, v2, v3 = (runs[f"dt={f:g} f64"].V for f in (0.5, 0.25, 0.125))
     v_star = 2.0 * v3 - v2
@@ -56,6 +56,7 @@ def measure(p: RunParams, progress=print) -> tuple[list[Row], float, float]:
     for preset in PRESETS.values():
         r = run_point(p, preset)
         rows.append(Row(p.eps0, f"preset {preset.name}", r.V, r.V_err, r.wall_s))
+        on_row(rows[-1])
         progress(f"  eps0={p.eps0:g} preset {preset.name:<9} V={r.V:.6g} ({r.wall_s:.1f} s)")
     rows.append(Row(p.eps0, "Richardson 0.5/0.25", 2 * runs["dt=0.25 f64"].V - runs["dt=0.5 f64"].V,
                     math.nan, runs["dt=0.25 f64"].wall_s + runs["dt=0.5 f64"].wall_s))
@@ -86,37 +87,3 @@ def write_figure(rows: list[Row], path: str) -> None:
     fig.update_layout(title="Error in V against wall time", xaxis_title="wall time (s)",
                       yaxis_title="|V/V* − 1|", xaxis_type="log", yaxis_type="log")
     fig.write_html(path, include_plotlyjs=True)
-
-
-def accuracy_main(argv) -> int:
-    ap = argparse.ArgumentParser(prog="crackscope accuracy")
-    ap.add_argument("--out", default="accuracy-out")
-    ap.add_argument("--eps0", default=",".join(map(str, EPS0)))
-    ap.add_argument("--L", type=float, default=200.0, help="strip height (paper: 200)")
-    args = ap.parse_args(argv)
-    try:
-        eps = [float(x) for x in args.eps0.split(",")]
-        points = [RunParams(eps0=e, L=args.L, a0=2 * args.L, W=8 * args.L) for e in eps]
-    except ValueError as exc:
-        print(f"crackscope accuracy: error: {exc}".splitlines()[0])
-        return 2
-    os.makedirs(args.out, exist_ok=True)
-    rows, extrap = [], {}
-    for p in points:
-        r, v, order = measure(p)
-        rows += r
-        extrap[p.eps0] = (v, order)
-    md = table_markdown(rows, extrap)
-    print(md)
-    with open(os.path.join(args.out, "accuracy.md"), "w") as fh:
-        fh.write(md + "\n")
-    with open(os.path.join(args.out, "accuracy.csv"), "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["eps0", "setting", "V", "V_err", "rel_error", "wall_s"])
-        w.writerows([r.eps0, r.setting, r.V, r.V_err, r.rel_error, r.wall_s] for r in rows)
-    with open(os.path.join(args.out, "accuracy.json"), "w") as fh:
-        json.dump({"rows": [r.__dict__ for r in rows],
-                   "extrapolated": {str(k): {"V": v, "order": o} for k, (v, o) in extrap.items()}},
-                  fh, indent=1, default=lambda x: None)
-    write_figure(rows, os.path.join(args.out, "accuracy.html"))
-    return 0

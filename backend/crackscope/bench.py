@@ -5,8 +5,6 @@ Figures are measured, never asserted: run it on a quiet machine.
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 
 import numpy as np
@@ -63,33 +61,28 @@ def warm_up_seconds() -> float:
     return time.perf_counter() - t0
 
 
-def bench_main(argv) -> int:
-    ap = argparse.ArgumentParser(prog="crackscope bench")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--presets", default="preview,standard,precise")
-    args = ap.parse_args(argv)
-    from .accuracy import get_accuracy
-
-    presets = [x for x in args.presets.split(",") if x]
-    for name in presets:
-        get_accuracy(name)
+def measure_all(presets: list[str]) -> dict:
+    """Every figure of ``crackscope bench``: kernel throughputs and a V point per preset."""
     out = {"warm_up_s": warm_up_seconds()}
     out["numba_float64"] = kernel_throughput("float64")
     out["numba_float32"] = kernel_throughput("float32")
     out["numpy_float64"] = numpy_throughput()
     out["numba_over_numpy"] = out["numba_float64"] / out["numpy_float64"]
     out["points"] = [time_to_point(name) for name in presets]
-    if args.json:
-        print(json.dumps(out))
-        return 0
-    print(f"kernel load/compile       {out['warm_up_s']:.2f} s (first call in this process)")
-    print(f"paper size {PAPER.columns} x {PAPER.n + 1} beads, bead-updates per second:")
-    print(f"  numba float64           {out['numba_float64']:.3g}")
-    print(f"  numba float32           {out['numba_float32']:.3g}")
-    print(f"  numpy float64           {out['numpy_float64']:.3g}")
-    print(f"  numba / numpy           {out['numba_over_numpy']:.1f}x")
-    print("one V point at eps0 = 0.2, paper defaults:")
+    return out
+
+
+def text_report(out: dict) -> str:
+    lines = [
+        f"kernel load/compile       {out['warm_up_s']:.2f} s (first call in this process)",
+        f"paper size {PAPER.columns} x {PAPER.n + 1} beads, bead-updates per second:",
+        f"  numba float64           {out['numba_float64']:.3g}",
+        f"  numba float32           {out['numba_float32']:.3g}",
+        f"  numpy float64           {out['numpy_float64']:.3g}",
+        f"  numba / numpy           {out['numba_over_numpy']:.1f}x",
+        "one V point at eps0 = 0.2, paper defaults:",
+    ]
     for pt in out["points"]:
-        print(f"  {pt['preset']:<10} V = {pt['V']:.5g} ± {pt['V_err']:.2g}  "
-              f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['stop_reason']})")
-    return 0
+        lines.append(f"  {pt['preset']:<10} V = {pt['V']:.5g} ± {pt['V_err']:.2g}  "
+                     f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['stop_reason']})")
+    return "\n".join(lines)

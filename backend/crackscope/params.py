@@ -6,9 +6,10 @@ Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
 
 from __future__ import annotations
 
+import math
 import os
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 #: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
 #: paper's L = 200 and W = 1600 (6401 x 801 beads); override with the
@@ -20,6 +21,33 @@ def max_beads() -> int:
     return int(os.environ.get("CRACKSCOPE_MAX_BEADS", DEFAULT_MAX_BEADS))
 
 
+#: Every parameter and every derived scale lies within this range, so that a run's sums
+#: and products (and a float32 state) stay finite and normal; the model itself is
+#: scale-free, so nothing physical is lost.
+SCALE_RANGE = (1e-30, 1e30)
+#: derived scale -> (its formula, the parameters it is made of)
+DERIVED_SCALES = {
+    "k": ("E·d", ("E", "d")),
+    "tau": ("eta/E", ("eta", "E")),
+    "V0": ("d·E/eta", ("d", "E", "eta")),
+    "G": ("E·eps0²·L/2", ("E", "eps0", "L")),
+    "G0": ("E·eps_c²·L/2", ("E", "eps_c", "L")),
+    "relaxation_time": ("(L/d)²·eta/(E·d)", ("L", "d", "eta", "E")),
+    "grip_displacement": ("eps0·L", ("eps0", "L")),
+    "threshold": ("eps_c·d", ("eps_c", "d")),
+}
+
+
+def _check_scales(p: "RunParams") -> None:
+    lo, hi = SCALE_RANGE
+    for name, (formula, fields) in DERIVED_SCALES.items():
+        v = getattr(p, name)
+        if not lo <= v <= hi:
+            worst = max(fields, key=lambda f: abs(math.log10(getattr(p, f))))
+            raise ValueError(f"{worst}: makes {name} = {formula} = {v:.3g}, outside "
+                             f"{lo:g}..{hi:g}")
+
+
 def _whole(value: float, name: str) -> int:
     q = round(value)
     if q < 1 or abs(value - q) > 1e-9 * max(1.0, abs(value)):
@@ -27,22 +55,36 @@ def _whole(value: float, name: str) -> int:
     return int(q)
 
 
+def _param(default: float, description: str):
+    """A positive, finite parameter (within SCALE_RANGE: see ``_in_range``)."""
+    return Field(default, gt=0, description=description)
+
+
 class RunParams(BaseModel):
     """One lattice run.  Immutable; derived quantities are properties."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    E: float = Field(100.0, gt=0, description="elastic modulus E = k/d")
-    eta: float = Field(80.0, gt=0, description="bead viscosity")
-    eps_c: float = Field(0.35, gt=0, description="critical bond strain")
-    d: float = Field(1.0, gt=0, description="lattice constant")
-    L: float = Field(200.0, gt=0, description="strip height")
-    W: float = Field(1600.0, gt=0, description="strip width")
-    a0: float = Field(400.0, gt=0, description="initial crack length")
-    eps0: float = Field(0.2, gt=0, description="applied homogeneous strain")
+    E: float = _param(100.0, "elastic modulus E = k/d")
+    eta: float = _param(80.0, "bead viscosity")
+    eps_c: float = _param(0.35, "critical bond strain")
+    d: float = _param(1.0, "lattice constant")
+    L: float = _param(200.0, "strip height")
+    W: float = _param(1600.0, "strip width")
+    a0: float = _param(400.0, "initial crack length")
+    eps0: float = _param(0.2, "applied homogeneous strain")
+
+    @field_validator("*")
+    @classmethod
+    def _in_range(cls, v: float) -> float:
+        lo, hi = SCALE_RANGE
+        if not lo <= v <= hi:
+            raise ValueError(f"must be within {lo:g}..{hi:g}, got {v:g}")
+        return v
 
     @model_validator(mode="after")
     def _check_lattice(self) -> "RunParams":
+        _check_scales(self)
         n = _whole(self.L / self.d, "L/d")
         w = _whole(self.W / self.d, "W/d")
         _whole(self.a0 / self.d, "a0/d")
@@ -120,6 +162,16 @@ class RunParams(BaseModel):
     def euler_dt_max(self) -> float:
         """Forward-Euler stability limit eta/(4k)."""
         return self.eta / (4.0 * self.k)
+
+    @property
+    def grip_displacement(self) -> float:
+        """eps0·L: the largest displacement of a run."""
+        return self.eps0 * self.L
+
+    @property
+    def threshold(self) -> float:
+        """eps_c·d: the bond stretch at which a bond breaks."""
+        return self.eps_c * self.d
 
     @property
     def beads(self) -> int:

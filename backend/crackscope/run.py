@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import jsonsafe
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
 from .observers.tip import NO_FIT, SpeedFit, fallback_speed, fit_speed, tip_history
@@ -63,14 +64,7 @@ class RunResult:
     def to_dict(self) -> dict:
         out = asdict(self)
         out.pop("history")
-        return {k: _json_number(v) for k, v in out.items()}
-
-
-def _json_number(v):
-    """Strict-JSON form: NaN becomes null, an infinite speed the string "inf"."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
-    return v
+        return jsonsafe.encode(out)
 
 
 def _block(p: RunParams) -> float:

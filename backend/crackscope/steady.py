@@ -28,10 +28,7 @@ Two independent solvers of the same equation (see docs/steady.md):
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -40,6 +37,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy import optimize
 
+from . import jsonsafe
 from .params import RunParams
 from .static import chain_compliance, crack_halves, semi_infinite_tip_strain
 
@@ -301,11 +299,7 @@ class SteadyResult:
     message: str = ""
 
     def to_dict(self) -> dict:
-        out = asdict(self)
-        for k, v in out.items():
-            if isinstance(v, float) and not math.isfinite(v):
-                out[k] = None if math.isnan(v) else "inf"
-        return out
+        return jsonsafe.encode(asdict(self))
 
 
 def _grid_unknowns(n: int, M: int, behind: float, ahead: float) -> int:
@@ -413,61 +407,3 @@ def steady_curve(p, *, V: list[float] | None = None, G_over_G0: list[float] | No
     if V is not None:
         return [steady_point(p, v, M=M, method=method) for v in V]
     return [steady_for_G(p, x, method=method, M=M) for x in G_over_G0]
-
-
-# -- command line -------------------------------------------------------------------
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, no usage dump, exit code 2
-        raise ValueError(message)
-
-
-def steady_cli_main(argv) -> int:
-    """``crackscope steady --V 0.5 [--E --eta --eps-c --d --L] [--G-over-G0 X] [--curve] --json``."""
-    ap = _Parser(prog="crackscope steady", add_help=True)
-    ap.add_argument("--V", type=float)
-    ap.add_argument("--G-over-G0", dest="G_over_G0", type=float)
-    ap.add_argument("--E", type=float, default=100.0)
-    ap.add_argument("--eta", type=float, default=80.0)
-    ap.add_argument("--eps-c", dest="eps_c", type=float, default=0.35)
-    ap.add_argument("--d", type=float, default=1.0)
-    ap.add_argument("--L", type=float, default=200.0)
-    ap.add_argument("--method", default="auto", choices=["auto", "grid", "wh"])
-    ap.add_argument("--M", type=int, default=4)
-    ap.add_argument("--curve", action="store_true",
-                    help="the V-G curve at 12 G/G0 values between the bounds")
-    ap.add_argument("--json", action="store_true")
-    try:
-        a = ap.parse_args(list(argv))
-        if a.M < 1:
-            raise ValueError("--M must be at least 1")
-        p = RunParams(E=a.E, eta=a.eta, eps_c=a.eps_c, d=a.d, L=a.L,
-                      W=max(1600.0, 2 * a.L), a0=a.L, eps0=0.5 * a.eps_c)
-        if a.curve:
-            lower = limits(p)["V_to_0"]["G_over_G0"]
-            Gs = np.geomspace(lower * 1.02, 0.95, 12)
-            out = [r.to_dict() for r in steady_curve(p, G_over_G0=list(Gs))]
-        elif a.G_over_G0 is not None:
-            m = "wh" if a.method == "auto" else a.method
-            out = steady_for_G(p, a.G_over_G0, method=m, M=a.M).to_dict()
-        elif a.V is not None:
-            out = steady_point(p, a.V, M=a.M, method=a.method).to_dict()
-        else:
-            raise ValueError("give --V, --G-over-G0 or --curve")
-    except SystemExit as e:       # --help
-        return int(e.code or 0)
-    except (ValueError, TypeError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"crackscope steady: error: {msg}", file=sys.stderr)
-        return 2
-    if a.json:
-        print(json.dumps(out))
-    else:
-        rows = out if isinstance(out, list) else [out]
-        for r in rows:
-            print(f"V={r['V']} V/V0={r['V_over_V0']} G/G0={r['G_over_G0']:.6g} "
-                  f"eps0/eps_c={r['eps0_over_epsc']:.6g} admissible={r['admissible']}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(steady_cli_main(sys.argv[1:]))

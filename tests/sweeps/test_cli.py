@@ -11,11 +11,14 @@ import pytest
 from crackscope.api.settings import Settings
 from crackscope.api.testing import running_server
 from crackscope.cli import main
-from crackscope.sweeps.cli import sweep_main
 
 pytestmark = pytest.mark.timeout(120)
 
 ARGS = ["--L", "20", "--W", "80", "--a0", "20", "--accuracy", "preview"]
+
+
+def sweep_main(argv):
+    return main(["sweep", *argv])
 
 
 def test_local_sweep_writes_csv_json_html(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""``crackscope reproduce [--quick] [--out DIR] [--dask ADDRESS]``: the paper, figure by figure.
+"""The paper, figure by figure (``crackscope reproduce``).
 
 One module per figure (``fig1`` … ``fig5``), the lower bound by bisection (``k1``),
 the exponents and the cross-check (``beyond``), inertia (``inertia``) and the upper
@@ -10,14 +10,10 @@ reproduction again computes nothing.  See docs/reproduction.md.
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
 from pathlib import Path
 
-from .plan import PLANS
-
-__all__ = ["reproduce_main", "run_reproduction"]
+__all__ = ["run_reproduction"]
 
 #: longest first, so that the pool stays busy to the end
 ORDER = ("point", "shape", "trace", "exponent", "static", "steady_curve", "steady_G",
@@ -66,61 +62,3 @@ def run_reproduction(plan, out: Path, store: Path, *, dask: str | None = None,
         return doc
     finally:
         ctx.close()
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise ValueError(message)
-
-
-def reproduce_main(argv) -> int:
-    ap = _Parser(prog="crackscope reproduce",
-                 description="regenerate the paper's figures and numbers beside ours")
-    ap.add_argument("--quick", action="store_true", help="reduced sweeps, smaller strips")
-    ap.add_argument("--out", default=None, metavar="DIR")
-    ap.add_argument("--dask", default=None, metavar="ADDRESS", help="run on a Dask scheduler")
-    ap.add_argument("--store", default=None, metavar="PATH",
-                    help="SQLite store (default DIR/store.db); shared stores reuse points")
-    ap.add_argument("--workers", type=int, default=None, help="local worker processes (2)")
-    ap.add_argument("--quiet", action="store_true")
-    try:
-        a = ap.parse_args(list(argv))
-        plan = PLANS["quick" if a.quick else "full"]
-        out = Path(a.out or ("reproduction-quick" if a.quick else "reproduction"))
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out: {out} exists and is not a directory")
-        if a.workers is not None and not 1 <= a.workers <= 256:
-            raise ValueError(f"--workers: must be in 1..256, got {a.workers}")
-        if a.dask is not None and not a.dask.strip():
-            raise ValueError("--dask: give a scheduler address, e.g. tcp://host:8786")
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"--out: cannot create {out}: {exc.strerror}") from None
-        store = Path(a.store) if a.store else out / "store.db"
-    except SystemExit as e:  # --help
-        return int(e.code or 0)
-    except ValueError as e:
-        print(f"crackscope reproduce: error: {str(e).splitlines()[0]}", file=sys.stderr)
-        return 2
-    if a.dask:
-        try:
-            import distributed  # noqa: F401
-        except ImportError:
-            print("crackscope reproduce: error: --dask needs the 'distributed' package",
-                  file=sys.stderr)
-            return 2
-    try:
-        doc = run_reproduction(plan, out, store, dask=a.dask, workers=a.workers, quiet=a.quiet)
-    except OSError as exc:
-        if a.dask:
-            print(f"crackscope reproduce: error: cannot reach the Dask scheduler {a.dask}: "
-                  f"{exc}", file=sys.stderr)
-            return 2
-        raise
-    from .report import markdown_table
-
-    print(markdown_table(doc["table"]))
-    print(f"checks: {doc['checks']}")
-    print(f"report: {out / 'index.html'}")
-    return 0

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import html
 import json
-import math
 from pathlib import Path
 
+from .. import jsonsafe
 from .common import rel
 from .plots import to_plotly, to_png
 
@@ -99,22 +99,12 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _json_safe(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(x, dict):
-        return {str(k): _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
-
-
 def write(out: Path, figs: list[dict], nums: dict, meta: dict) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     rows = table(nums)
     chk = checks(nums)
     doc = {"meta": meta, "table": rows, "checks": chk, "tolerances": TOL, **nums}
-    (out / "numbers.json").write_text(json.dumps(_json_safe(doc), indent=1))
+    (out / "numbers.json").write_text(jsonsafe.dumps(doc, indent=1))
     md = markdown_table(rows)
     (out / "table.md").write_text(md + "\n")
     for f in figs:

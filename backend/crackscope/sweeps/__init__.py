@@ -1,2 +1,2 @@
 """Sweeps as jobs: spec (SweepSpec), store (SQLite), executors (local pool, Dask), jobs
-(the runner), cli (``crackscope sweep``).  See docs/jobs.md."""
+(the runner); ``crackscope sweep`` is ``crackscope.cli.sweep``.  See docs/jobs.md."""

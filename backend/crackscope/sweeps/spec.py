@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from .. import __version__
 from ..accuracy import PRESETS
 from ..params import RunParams
+from ..validation import error_line
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -69,12 +70,7 @@ def make_params(values: dict) -> RunParams:
     try:
         return RunParams(**values)
     except ValidationError as exc:
-        msgs = []
-        for e in exc.errors():
-            where = ".".join(str(x) for x in e.get("loc", ()))
-            m = e["msg"].removeprefix("Value error, ")
-            msgs.append(f"{where}: {m}" if where else m)
-        raise ValueError("; ".join(msgs)) from None
+        raise ValueError(error_line(exc)) from None
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise ValueError(f"invalid parameters: {exc}") from None
 

@@ -29,6 +29,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import jsonsafe
+
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE = ("queued", "running")
 
@@ -265,7 +267,7 @@ class Store:
         with self.tx() as db:
             cur = db.execute("UPDATE points SET result=?, computed_at=?, executor=?, "
                              "computations = computations + 1 WHERE key=? AND result IS NULL",
-                             (json.dumps(result), time.time(), executor, key))
+                             (jsonsafe.dumps(result), time.time(), executor, key))
             return cur.rowcount == 1
 
     def fail_point(self, job_id: str, key: str, error: str) -> None:

@@ -1,0 +1,113 @@
+"""``crackscope run`` (one V point) and ``crackscope static`` (the static tip stress)."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+from .. import jsonsafe
+from ..accuracy import PRESETS
+from . import toolkit as T
+
+
+def parser(name: str) -> T.Parser:
+    return run_parser() if name == "run" else static_parser()
+
+
+def main(args) -> int:
+    return args.command(args)
+
+
+# -- run --------------------------------------------------------------------------------
+def run_parser() -> T.Parser:
+    ap = T.Parser("run", "Run one crack to a stop reason and report its speed V and G/G0.")
+    T.add_param_flags(ap)
+    ap.add_argument("--accuracy", default="standard", choices=list(PRESETS),
+                    help="accuracy preset (docs/accuracy.md)")
+    ap.add_argument("--dt-frac", type=T.finite, default=None, metavar="F",
+                    help="time step as a fraction in (0, 1] of the Euler limit eta/(4k) "
+                         "(default: the preset's)")
+    ap.add_argument("--until-steady", type=T.finite, default=None, metavar="TOL",
+                    help="stop once V is stable to this relative tolerance in (0, 1) "
+                         "(default: the preset's)")
+    ap.add_argument("--full-strip", action="store_true",
+                    help="simulate the whole strip (no moving window)")
+    ap.add_argument("--crack-layer-only", action="store_true",
+                    help="only bonds of the crack layer may break")
+    ap.add_argument("--history", default=None, metavar="FILE",
+                    help="write the tip history x_tip(t) to FILE as CSV")
+    ap.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    T.add_progress_flag(ap)
+    ap.set_defaults(command=cmd_run)
+    return ap
+
+
+def cmd_run(args) -> int:
+    p = T.params_from(args)
+    if args.dt_frac is not None:
+        T.in_range(args.dt_frac, 0, 1, "--dt-frac")
+    if args.until_steady is not None:
+        T.in_range(args.until_steady, 0, 1, "--until-steady", hi_open=True)
+    T.check_out_file(args.history, "--history")
+
+    from ..run import run_point
+    from ..stepper import Effects
+
+    bar = T.Bar(f"eps0={p.eps0:g}", enabled=T.progress_on(args))
+    try:
+        r = run_point(p, args.accuracy, dt_frac=args.dt_frac, until_steady=args.until_steady,
+                      full_strip=args.full_strip,
+                      effects=Effects(all_bonds=not args.crack_layer_only), progress=bar,
+                      keep_history=args.history is not None)
+    finally:
+        bar.close()
+    if args.history:
+        T.write_atomic(args.history, history_csv(*r.history))
+    out = r.to_dict()
+    print(jsonsafe.dumps(out) if args.json else summary(out))
+    return 1 if r.stop_reason == "non_finite" else 0
+
+
+def history_csv(t, x) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["t", "x_tip"])
+    w.writerows(zip(t.tolist(), x.tolist()))
+    return buf.getvalue()
+
+
+def summary(r: dict) -> str:
+    def g(key, fmt=".5g"):
+        v = r.get(key)
+        return "—" if v is None else format(v, fmt) if isinstance(v, (int, float)) else str(v)
+
+    return "\n".join([
+        f"stop reason   {r['stop_reason']}" + (f"  ({r['message']})" if r.get("message") else ""),
+        f"V             {g('V')} ± {g('V_err', '.2g')}   (V/V0 = {g('V_over_V0')})",
+        f"G/G0          {g('G_over_G0')}   (G = {g('G')}, G0 = {g('G0')})",
+        f"breaks        {r['breaks_stretch']} stretch, {r['breaks_shear']} shear",
+        f"steps         {r['steps']}  (dt = {g('dt')}, simulated time {g('sim_time')})",
+        f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}",
+    ])
+
+
+# -- static -----------------------------------------------------------------------------
+def static_parser() -> T.Parser:
+    ap = T.Parser("static", "The static maximum tip stress sigma_M/sigma0 of the initial "
+                            "crack and k2 (no time stepping).")
+    T.add_param_flags(ap)
+    ap.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    ap.set_defaults(command=cmd_static)
+    return ap
+
+
+def cmd_static(args) -> int:
+    p = T.params_from(args)
+    from ..static import static_tip_stress
+
+    r = static_tip_stress(p)
+    out = {"sigma_M_over_sigma0": r.sigma_M_over_sigma0, "k2": r.k2, "L_over_d": p.n,
+           "wall_s": r.wall_s}
+    print(jsonsafe.dumps(out) if args.json else
+          f"sigma_M/sigma0 = {r.sigma_M_over_sigma0:.5g}   k2 = {r.k2:.4f}   (L/d = {p.n})")
+    return 0
