@@ -47,8 +47,9 @@ def main(args) -> int:
     done, extrap = [], {}
 
     def keep(rows):
-        T.write_atomic(os.path.join(args.out, "accuracy.csv"), rows_csv(rows))
-        T.write_atomic(os.path.join(args.out, "accuracy.json"), rows_json(rows, extrap))
+        with T.uninterrupted():
+            T.write_atomic(os.path.join(args.out, "accuracy.csv"), rows_csv(rows))
+            T.write_atomic(os.path.join(args.out, "accuracy.json"), rows_json(rows, extrap))
 
     for p in points:
         running = []

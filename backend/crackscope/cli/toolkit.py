@@ -11,9 +11,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sqlite3
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..params import RunParams
@@ -216,6 +218,18 @@ class Bar:
         if self.last:
             sys.stderr.write("\n")
             sys.stderr.flush()
+
+
+@contextmanager
+def uninterrupted():
+    """Hold Ctrl-C (SIGINT) back until the block is done: files written together stay
+    consistent; the interrupt arrives right after."""
+    blocked = {signal.SIGINT}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def write_atomic(path: str | Path, text: str) -> None:
