@@ -7,18 +7,15 @@ Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
 from __future__ import annotations
 
 import math
-import os
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-#: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
-#: paper's L = 200 and W = 1600 (6401 x 801 beads); override with the
-#: ``CRACKSCOPE_MAX_BEADS`` environment variable.
-DEFAULT_MAX_BEADS = 6_000_000
+from .settings import get_settings
 
 
 def max_beads() -> int:
-    return int(os.environ.get("CRACKSCOPE_MAX_BEADS", DEFAULT_MAX_BEADS))
+    """Largest lattice a run may ask for: ``Settings.max_beads`` (``CRACKSCOPE_MAX_BEADS``)."""
+    return get_settings().max_beads
 
 
 #: Every parameter and every derived scale lies within this range, so that a run's sums

@@ -35,6 +35,19 @@ def usage() -> str:
     return f"usage: crackscope COMMAND [options]   (crackscope COMMAND --help)\n\n{rows}"
 
 
+def check_settings() -> None:
+    """The CRACKSCOPE_* environment, read once: a bad variable is bad input too."""
+    from pydantic import ValidationError
+
+    from ..settings import get_settings
+    from ..validation import error_line
+
+    try:
+        get_settings()
+    except ValidationError as exc:
+        raise UsageError(error_line(exc, lambda field: f"CRACKSCOPE_{field.upper()}")) from None
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv:
@@ -49,6 +62,7 @@ def main(argv=None) -> int:
             raise UsageError(f"unknown command {name!r}; choose from {', '.join(COMMANDS)}")
         mod = command(name)
         args = mod.parser(name).parse_args(rest)
+        check_settings()
         return mod.main(args)
     except UsageError as exc:
         print(f"crackscope {name}: error: {exc}", file=sys.stderr)

@@ -36,16 +36,9 @@ def check_free(host: str, port: int) -> None:
 def main(args) -> int:
     if args.port is not None and args.port > 65535:
         raise T.UsageError(f"--port: must be in 1..65535, got {args.port}")
-    from pydantic import ValidationError
+    from ..settings import get_settings
 
-    from ..api.settings import get_settings
-
-    try:
-        settings = get_settings()
-    except ValidationError as exc:
-        from ..validation import error_line
-
-        raise T.UsageError(f"settings (CRACKSCOPE_*): {error_line(exc)}") from None
+    settings = get_settings()
     host = args.host or settings.host
     port = args.port or settings.port
     check_free(host, port)

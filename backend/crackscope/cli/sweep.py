@@ -93,7 +93,9 @@ def main(args) -> int:
         raise T.UsageError("give --server or --dask, not both")
     T.check_out_dir(args.out, "--out")
     if not args.server:
-        args.db = args.db or _setting("db_path", ".crackscope/crackscope.db")
+        from ..settings import get_settings
+
+        args.db = args.db or str(get_settings().db_path)
         T.check_store(args.db, "--db")
     bar = T.Bar("sweep", enabled=T.progress_on(args) and not args.quiet, delay=0.0)
     t0 = time.perf_counter()
@@ -123,12 +125,6 @@ def done_line(view: dict, wall: float) -> str:
     return line
 
 
-def _setting(name: str, default):
-    from ..sweeps.jobs import setting
-
-    return setting(None, name, default, str if default is not None else None)
-
-
 def show(bar: T.Bar, view: dict) -> None:
     p = view["progress"]
     failed = f", {p['failed']} failed" if p["failed"] else ""
@@ -137,18 +133,21 @@ def show(bar: T.Bar, view: dict) -> None:
 
 # -- running --------------------------------------------------------------------------
 def run_local(spec, args, bar: T.Bar) -> dict:
+    from ..settings import get_settings
     from ..sweeps.executors import make_executor
-    from ..sweeps.jobs import JobRunner, job_view, setting
+    from ..sweeps.jobs import JobRunner, job_view
     from ..sweeps.store import Store
 
-    dask = args.dask or _setting("dask_address", None)
+    settings = get_settings()
+    dask = args.dask or settings.dask_address
     try:
         executor = make_executor(dask, args.workers)
     except Exception as exc:
         raise T.UsageError(f"--dask: cannot reach {dask}: {exc}") from None
     store = Store(args.db)
-    runner = JobRunner(store, executor,
-                       point_timeout_s=setting(None, "point_timeout_s", None, float))
+    # no time limit on a point here unless CRACKSCOPE_POINT_TIMEOUT_S sets one
+    timeout = settings.point_timeout_s if "point_timeout_s" in settings.model_fields_set else None
+    runner = JobRunner(store, executor, point_timeout_s=timeout)
     runner.start()
     try:
         job, _ = runner.submit(spec)
