@@ -35,6 +35,16 @@ DERIVED_SCALES = {
 }
 
 
+def check_scale(v: float) -> float:
+    """``v`` if it lies within SCALE_RANGE, else a ValueError saying so."""
+    lo, hi = SCALE_RANGE
+    if not math.isfinite(v):
+        raise ValueError(f"Input should be a finite number, got {v:g}")
+    if not lo <= v <= hi:
+        raise ValueError(f"must be within {lo:g}..{hi:g}, got {v:g}")
+    return v
+
+
 def _check_scales(p: "RunParams") -> None:
     lo, hi = SCALE_RANGE
     for name, (formula, fields) in DERIVED_SCALES.items():
@@ -74,10 +84,7 @@ class RunParams(BaseModel):
     @field_validator("*")
     @classmethod
     def _in_range(cls, v: float) -> float:
-        lo, hi = SCALE_RANGE
-        if not lo <= v <= hi:
-            raise ValueError(f"must be within {lo:g}..{hi:g}, got {v:g}")
-        return v
+        return check_scale(v)
 
     @model_validator(mode="after")
     def _check_lattice(self) -> "RunParams":

@@ -22,7 +22,7 @@ BACKEND = Path(__file__).resolve().parents[2] / "backend"
 # (argv, what the one stderr line must contain)
 CASES = [
     (["bench", "--presets", "foo"], "--presets: unknown preset 'foo'"),
-    (["accuracy", "--eps0", "x", "--out", "acc"], "--eps0: not a number: 'x'"),
+    (["accuracy", "--eps0", "x", "--out", "acc"], "unrecognized arguments: --eps0 x"),
     (["run", "--L", "inf"], "--L: Input should be a finite number"),
     (["run", "--a0", "inf"], "--a0: Input should be a finite number"),
     (["run", "--W", "1e400"], "--W: Input should be a finite number"),
@@ -33,8 +33,7 @@ CASES = [
     (["run", "--history", "missing/h.csv"], "--history: folder"),
     (["static", "--L", "inf"], "--L: Input should be a finite number"),
     (["steady", "--V", "0.5", "--L", "inf"], "--L: Input should be a finite number"),
-    # the hook for the steady solver's own limits: today the strip is checked as a lattice
-    (["steady", "--V", "0.5", "--L", "5000"], "beads exceeds the limit"),
+    (["steady", "--V", "0.5", "--L", "100000", "--method", "grid"], "L/d: the grid method at"),
     (["steady", "--G-over-G0", "2"], "--G-over-G0: must be in (0, 1)"),
     (["sweep", "--eps0", "0.1,0.2", "--out", "a-file"], "--out: a-file exists and is not a"),
     (["sweep", "--eps0", "0.1,0.2", "--db", "garbage.db"], "--db: garbage.db is not an SQLite"),
@@ -44,8 +43,7 @@ CASES = [
 ]
 
 MORE = [
-    (["accuracy", "--eps0", "0.2,nan", "--out", "acc"], "--eps0: must be a finite number"),
-    (["accuracy", "--L", "inf", "--out", "acc"], "--L: Input should be a finite number"),
+    (["accuracy", "--ladder", "huge"], "--ladder: invalid choice: 'huge'"),
     (["accuracy", "--out", "a-file"], "--out: a-file exists and is not a folder"),
     (["run", "--eps0", "nan"], "--eps0: Input should be a finite number"),
     (["run", "--eps0", "1e308"], "--eps0: must be within 1e-30..1e+30"),
@@ -65,7 +63,13 @@ MORE = [
     (["steady", "--V", "inf"], "--V: must be a finite number"),
     (["steady", "--V", "-1"], "--V: must be positive"),
     (["steady", "--M", "0", "--V", "1"], "--M: must be at least 1"),
-    (["steady"], "give exactly one of --V, --G-over-G0 and --curve"),
+    (["steady"], "give exactly one of --V, --G-over-G0, --curve and --limits"),
+    (["steady", "--V", "1", "--curve"], "give exactly one of"),
+    (["steady", "--V", "0.5", "--W", "800"], "--W/--a0: only with --limits"),
+    (["steady", "--limits", "--L", "100000", "--W", "800000", "--a0", "200000"],
+     "beads exceeds the limit"),
+    (["steady", "--V", "0.5", "--E", "1e-320"], "--E: must be within 1e-30..1e+30"),
+    (["steady", "--V", "0.5", "--L", "20.5"], "L/d: must be a whole number"),
     (["sweep", "--eps0", "0.1,0.2", "--db", "a-folder"], "--db: a-folder is a folder"),
     (["sweep", "--eps0", "0.1,inf"], "--eps0: Input should be a finite number"),
     (["sweep", "--eps0", "1e-320,0.2"], "(point 0): eps0: must be within 1e-30..1e+30"),

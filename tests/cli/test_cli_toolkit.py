@@ -97,23 +97,28 @@ def test_run_writes_no_progress_into_a_log(tmp_path):
 
 @pytest.mark.timeout(300)
 def test_interrupted_accuracy_keeps_the_rows_it_finished(tmp_path):
-    p = _cli("accuracy", "--eps0", "0.2", "--L", "100", "--out", "acc", cwd=tmp_path)
+    p = _cli("accuracy", "--ladder", "quick", "--out", "acc", cwd=tmp_path)
     table = tmp_path / "acc" / "accuracy.csv"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and p.poll() is None:
         if table.exists() and len(table.read_text().splitlines()) >= 3:
             break
         time.sleep(0.05)
-    assert p.poll() is None, "the table finished before it could be interrupted"
+    assert p.poll() is None, "the ladder finished before it could be interrupted"
     p.send_signal(signal.SIGINT)
     out, err = _communicate(p)
     assert p.returncode == 130, err
-    assert err.splitlines()[-1] == "crackscope accuracy: interrupted" and "Traceback" not in err
+    last = err.splitlines()[-1]
+    assert last.startswith("crackscope accuracy: interrupted (") and "Traceback" not in err
     rows = list(csv.DictReader(table.open()))
-    assert len(rows) >= 2 and all(float(r["V"]) > 0 and r["eps0"] == "0.2" for r in rows)
+    assert len(rows) >= 2 and f"({len(rows)} of " in last
+    assert all(float(r["V"]) > 0 and r["stop_reason"] for r in rows)
     doc = json.loads((tmp_path / "acc" / "accuracy.json").read_text())
+    assert doc["complete"] is False
     assert [r["setting"] for r in doc["rows"]] == [r["setting"] for r in rows]
-    assert sorted(os.listdir(tmp_path / "acc")) == ["accuracy.csv", "accuracy.json"]
+    assert "(interrupted: partial)" in (tmp_path / "acc" / "accuracy.md").read_text()
+    assert sorted(os.listdir(tmp_path / "acc")) == ["accuracy.csv", "accuracy.json",
+                                                    "accuracy.md"]
 
 
 def test_one_json_rule_for_non_finite_numbers():

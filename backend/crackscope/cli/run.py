@@ -25,8 +25,10 @@ def run_parser() -> T.Parser:
     ap.add_argument("--accuracy", default="standard", choices=list(PRESETS),
                     help="accuracy preset (docs/accuracy.md)")
     ap.add_argument("--dt-frac", type=T.finite, default=None, metavar="F",
-                    help="time step as a fraction in (0, 1] of the Euler limit eta/(4k) "
+                    help="the largest step, as a fraction in (0, 1] of the stable step "
                          "(default: the preset's)")
+    ap.add_argument("--fixed-step", action="store_true",
+                    help="keep the step at --dt-frac instead of following the crack")
     ap.add_argument("--until-steady", type=T.finite, default=None, metavar="TOL",
                     help="stop once V is stable to this relative tolerance in (0, 1) "
                          "(default: the preset's)")
@@ -50,22 +52,34 @@ def cmd_run(args) -> int:
         T.in_range(args.until_steady, 0, 1, "--until-steady", hi_open=True)
     T.check_out_file(args.history, "--history")
 
+    from ..accuracy import get_accuracy
     from ..run import run_point
     from ..stepper import Effects
 
+    acc = get_accuracy(args.accuracy)
+    if args.fixed_step:
+        acc = acc.with_(sites_per_step=None)
     bar = T.Bar(f"eps0={p.eps0:g}", enabled=T.progress_on(args))
     try:
-        r = run_point(p, args.accuracy, dt_frac=args.dt_frac, until_steady=args.until_steady,
+        r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
                       full_strip=args.full_strip,
                       effects=Effects(all_bonds=not args.crack_layer_only), progress=bar,
                       keep_history=args.history is not None)
     finally:
         bar.close()
+    if r.step_limited:
+        T.say(f"crackscope run: warning: {step_warning(r.to_dict())}")
     if args.history:
         T.write_atomic(args.history, history_csv(*r.history))
     out = r.to_dict()
     print(jsonsafe.dumps(out) if args.json else summary(out))
     return 1 if r.stop_reason == "non_finite" else 0
+
+
+def step_warning(r: dict) -> str:
+    return (f"V is limited by the time step: the tip moves {r['sites_per_step']:.3g} sites per "
+            f"step, estimated step error {100 * r['step_bound']:.3g} % of V"
+            + (f" ({r['message']})" if r.get("message") else ""))
 
 
 def history_csv(t, x) -> str:
@@ -87,6 +101,8 @@ def summary(r: dict) -> str:
         f"G/G0          {g('G_over_G0')}   (G = {g('G')}, G0 = {g('G0')})",
         f"breaks        {r['breaks_stretch']} stretch, {r['breaks_shear']} shear",
         f"steps         {r['steps']}  (dt = {g('dt')}, simulated time {g('sim_time')})",
+        f"step          {g('sites_per_step', '.3g')} sites per step, step error ≤ "
+        f"{g('step_bound', '.2%')}" + ("  STEP-LIMITED" if r.get("step_limited") else ""),
         f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}",
     ])
 
