@@ -15,7 +15,7 @@ import json
 import sys
 import time
 
-from crackscope.scaling import exponent, fit_nu_minus_1
+from crackscope.scaling import exponent, fit_nu_minus_1, wide_strip_nu
 
 DEFAULT_N = [100, 200, 400, 800, 1600, 3200, 10**4, 31623, 10**5, 10**6, 10**7, 10**8]
 
@@ -25,14 +25,14 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, nargs="+", default=DEFAULT_N)
     a = ap.parse_args(argv)
     rows = []
-    print("| d/L | k1 = G_lb L/d | nu (central 3) | nu (all 7) | wall s |")
-    print("|---|---|---|---|---|")
+    print("| d/L | k1 = G_lb L/d | nu (central 3) | nu (all 7) | wide-strip law (central 3) | wall s |")
+    print("|---|---|---|---|---|---|")
     for n in a.n:
         t0 = time.perf_counter()
         r = exponent(n)
         rows.append(r)
         print(f"| 1/{n} | {r['k1']:.6f} | {r['nu']:.5f} | {r['nu_all']:.5f} |"
-              f" {time.perf_counter() - t0:.1f} |", flush=True)
+              f" {wide_strip_nu(n):.5f} | {time.perf_counter() - t0:.1f} |", flush=True)
     ns = [r["L_over_d"] for r in rows]
     for rule, key in (("central 3", "nu"), ("all 7", "nu_all")):
         if len(ns) >= 4:

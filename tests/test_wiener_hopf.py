@@ -100,6 +100,10 @@ def test_nu_falls_towards_1():
         nus = [r[key] for r in rows]
         assert nus[0] > nus[1] > nus[2] > 1.0
     assert rows[-1]["nu"] < 1.01
-    # the paper's rule: nu - 1 ~ (d/L)^(1/4) asymptotically (local power 0.22 here, rising)
+    # the paper's rule: nu - 1 ~ (d/L)^(1/6) / ln(L/d) asymptotically (local power 0.23 here)
     a = math.log((rows[1]["nu"] - 1) / (rows[2]["nu"] - 1)) / math.log(100)
     assert 0.2 < a < 0.26
+    # ... which the wide strip's two-term law G/G0 = A0 c - B c^1.5 accounts for (3 % at 1e8)
+    from crackscope.scaling import wide_strip_nu
+
+    assert wide_strip_nu(10**8) - 1 == pytest.approx(rows[-1]["nu"] - 1, rel=0.05)

@@ -62,3 +62,17 @@ def fit_nu_minus_1(n, nu) -> dict:
     local = [{"from": int(n0), "to": int(n1), "a": float(-math.log(y1 / y0) / math.log(n1 / n0))}
              for n0, n1, y0, y1 in zip(n, n[1:], y, y[1:])]
     return {"power": power, "log": log, "offset": offset, "local": local}
+
+
+#: The wide strip's V -> 0 law G/G0 = A0 c - B c^(3/2) (c = V eta/(k d); docs/steady.md):
+#: A0 = (1 + sqrt 2)/2 and B measured at L/d = 1e12 (reproduce task slope_at_0).
+WIDE_STRIP_A0 = (1.0 + math.sqrt(2.0)) / 2
+WIDE_STRIP_B = 0.99455
+
+
+def wide_strip_nu(n: int, points: int = 7) -> float:
+    """nu by the paper's rule if the curve were the two-term wide-strip law (no lower bound)."""
+    G = regime(n, points)[points // 2 - 1:points // 2 + 2]
+    law = lambda c, g: WIDE_STRIP_A0 * c - WIDE_STRIP_B * c**1.5 - g  # noqa: E731
+    c = [optimize.brentq(law, 1e-300, 0.3, args=(float(g),), xtol=1e-300, rtol=1e-14) for g in G]
+    return float(np.polyfit(np.log(G), np.log(c), 1)[0])
