@@ -72,6 +72,12 @@ def test_monotone_and_root_finding():
     assert steady_for_G(50, 0.01).V == 0.0          # below the static bound
 
 
+def test_an_L_over_d_alone_means_V_in_units_of_d_k_over_eta():
+    r = steady_point(50, 0.3, method="wh")
+    assert r.c == 0.3 and r.V_over_V0 == 0.3
+    assert r.G_over_G0 == pytest.approx(tip_strain_wh(0.3, 50) ** -2, rel=1e-14)
+
+
 def test_units_follow_params():
     p = RunParams(E=100, eta=80, d=1.0, L=11, W=88, a0=33)
     a = steady_point(p, 0.5, method="wh")

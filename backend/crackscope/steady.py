@@ -22,6 +22,7 @@ of a RunParams: :func:`check_cost` bounds what each really needs.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -81,8 +82,8 @@ class Geometry:
             return p
         if isinstance(p, RunParams):
             return cls(p.n, p.d, p.k / p.eta)
-        if isinstance(p, (int, float)) and not isinstance(p, bool):
-            return cls.physical(L=float(p))
+        if isinstance(p, numbers.Real) and not isinstance(p, bool):
+            return cls.physical(E=1.0, eta=1.0, d=1.0, L=float(p))   # V in units of d k/eta
         raise TypeError(f"expected RunParams, Geometry or L/d, got {type(p).__name__}")
 
     @classmethod
