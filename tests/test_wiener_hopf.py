@@ -69,9 +69,16 @@ def test_cost_limits_name_field_and_rule(monkeypatch):
     assert cost["kernel_evaluations"] < 2e6 and cost["bytes"] < 2**27
     with pytest.raises(SteadyInputError, match=r"^L/d: the grid method .* GiB"):
         steady_point(10**5, 0.5, method="grid")
+    from crackscope.settings import get_settings
+
     monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_EVALUATIONS", "1000")
-    with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
-        steady_point(10**5, 1e-9, method="wh")
+    get_settings.cache_clear()
+    try:
+        with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
+            steady_point(10**5, 1e-9, method="wh")
+    finally:
+        monkeypatch.undo()
+        get_settings.cache_clear()
 
 
 def test_wide_strip_curve_is_linear_at_small_V():
@@ -93,6 +100,10 @@ def test_nu_falls_towards_1():
         nus = [r[key] for r in rows]
         assert nus[0] > nus[1] > nus[2] > 1.0
     assert rows[-1]["nu"] < 1.01
-    # the paper's rule: nu - 1 ~ (d/L)^(1/4) asymptotically (local power 0.22 here, rising)
+    # the paper's rule: nu - 1 ~ (d/L)^(1/6) / ln(L/d) asymptotically (local power 0.23 here)
     a = math.log((rows[1]["nu"] - 1) / (rows[2]["nu"] - 1)) / math.log(100)
     assert 0.2 < a < 0.26
+    # ... which the wide strip's two-term law G/G0 = A0 c - B c^1.5 accounts for (3 % at 1e8)
+    from crackscope.scaling import wide_strip_nu
+
+    assert wide_strip_nu(10**8) - 1 == pytest.approx(rows[-1]["nu"] - 1, rel=0.05)
