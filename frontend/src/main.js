@@ -21,7 +21,7 @@ const view = new NetworkView(canvas);
 const tipPlot = new TipPlot(document.getElementById('tip-plot'));
 const vgPlot = new VGPlot(document.getElementById('vg-plot'));
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
-const controls = new Controls(SCENES);
+const controls = new Controls(SCENES, catalog.accuracy);
 const socket = new LiveSocket();
 document.getElementById('legend-bar').style.background = gradientCss();
 

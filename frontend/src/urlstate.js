@@ -1,13 +1,14 @@
 // The whole setup in the URL query, so that a link reproduces it.
-// `catalog` is the server's GET /api/scenes: {defaults: the paper's RunParams, scenes}.
+// `catalog` is the server's GET /api/scenes: the paper's RunParams (`defaults`), the
+// presets (`scenes`) and the accuracy of a live run when the URL names none.
 
 const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span'];
-const VIEW_DEFAULTS = { acc: 'preview', view: 'tip', x: 1, speed: 1, span: 240, scene: '' };
+const VIEW_DEFAULTS = { view: 'tip', x: 1, speed: 1, span: 240, scene: '' };
 
 export function readSetup(catalog, search = location.search) {
   const q = new URLSearchParams(search);
   const sc = catalog.scenes[q.get('scene')];
-  const defaults = { ...catalog.defaults, ...VIEW_DEFAULTS };
+  const defaults = { ...catalog.defaults, acc: catalog.live_accuracy, ...VIEW_DEFAULTS };
   const s = { ...defaults, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
     if (!(k in defaults)) continue;

@@ -224,18 +224,22 @@ def test_client_that_stops_reading_does_not_grow_server_memory():
 
 def test_scenes_come_from_the_preset_files_once(client):
     """The page, hello and the sweep jobs see one set of presets: crackscope/scenes/*.json."""
+    from crackscope.accuracy import PRESETS
     from crackscope.params import RunParams
     from crackscope.scene import load_preset, preset_names
+    from crackscope.sweeps.spec import SWEEPABLE
 
     body = client.get("/api/scenes").json()
     assert sorted(body["scenes"]) == preset_names()
     assert body["defaults"] == RunParams().model_dump()
+    assert body["accuracy"] == list(PRESETS) and body["live_accuracy"] == "preview"
     for name, sc in body["scenes"].items():
         assert sc["params"] == load_preset(name).params.model_dump()
         assert sc["label"] == load_preset(name).title
     with client.websocket_connect("/ws/live") as ws:
         hello = ws.receive_json()
-        assert hello["scenes"] == body["scenes"]
+        assert hello["scenes"] == body["scenes"] and hello["accuracy"] == list(PRESETS)
+        assert hello["sweepable"] == list(SWEEPABLE)
         ws.send_json({"type": "start", "scene": "nope"})
         err = recv(ws, lambda k, p: k == "error")["error"][-1]["message"]
     assert "'nope'" in err and all(err.count(n) == 1 for n in preset_names()), err

@@ -113,16 +113,23 @@ def test_controls_are_labelled_and_keyboard_reachable(live_server, chromium):
 
 
 def test_presets_come_from_the_server(live_server, chromium):
-    """The preset list is the server's (scenes/*.json); choosing one starts its parameters."""
+    """The preset and accuracy lists are the server's; choosing a preset starts its parameters."""
     import httpx
 
-    catalog = httpx.get(f"{live_server}/api/scenes").json()["scenes"]
+    body = httpx.get(f"{live_server}/api/scenes").json()
+    catalog = body["scenes"]
     page = chromium.new_page(viewport={"width": 1280, "height": 800})
     problems = _watch(page)
     page.goto(f"{live_server}/?{SETUP}")
     page.wait_for_function("window.crackscope && window.crackscope.frames > 0", timeout=30_000)
     offered = page.evaluate("[...document.querySelectorAll('#scene option')].map(o => o.value)")
     assert offered == [""] + [n for n, sc in catalog.items() if not sc["effects"]]
+    accuracies = page.evaluate("[...document.querySelectorAll('#accuracy option')].map(o => o.value)")
+    assert accuracies == body["accuracy"]
+    page.wait_for_selector("#jobs-panel form.jobs-form", timeout=10_000)
+    sweep = page.evaluate("[...document.querySelectorAll('#jobs-panel select[name=param] option')]"
+                          ".map(o => o.value)")
+    assert sweep == page.evaluate("window.crackscope.hello.sweepable") and "eps0" in sweep
     page.select_option("#scene", "arrest")
     page.wait_for_function("window.crackscope.started() && "
                            "window.crackscope.started().params.L === 100", timeout=30_000)

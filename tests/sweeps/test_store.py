@@ -8,7 +8,8 @@ import pytest
 
 from crackscope import __version__
 from crackscope.sweeps.executors import LocalPoolExecutor
-from crackscope.sweeps.jobs import JobRunner, job_view, results_csv
+from crackscope.sweeps.jobs import JobRunner
+from crackscope.sweeps.views import job_view, results_csv
 from crackscope.sweeps.spec import SweepSpec
 from crackscope.sweeps.store import NewPoint, QueueFull, Store
 

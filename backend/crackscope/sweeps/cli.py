@@ -134,7 +134,8 @@ class Bar:
 def run_local(spec, args, bar: Bar) -> dict:
     from .executors import make_executor
     from ..settings import get_settings
-    from .jobs import JobRunner, job_view
+    from .jobs import JobRunner
+    from .views import job_view
     from .store import Store
 
     settings = get_settings()
@@ -213,7 +214,7 @@ def _detail(r) -> str:
 
 # -- outputs ----------------------------------------------------------------------------
 def write_outputs(view: dict, out: Path) -> list[Path]:
-    from .jobs import results_csv, results_rows
+    from .views import results_csv, results_rows
 
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "sweep.csv", out / "sweep.json", out / "sweep.html"]

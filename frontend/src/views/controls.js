@@ -1,12 +1,12 @@
 // The control panel: reads and writes the form, exposes bindX(handler) hooks,
 // and never touches the simulation or the socket itself.  `scenes` are the presets
-// the page offers (from the server's GET /api/scenes).
+// the page offers and `accuracies` the accuracy presets (from GET /api/scenes).
 
 const $ = (id) => document.getElementById(id);
 const PARAMS = ['E', 'eta', 'eps_c', 'd', 'L'];
 
 export class Controls {
-  constructor(scenes) {
+  constructor(scenes, accuracies) {
     this.scenes = scenes;
     this.el = {
       scene: $('scene'), eps0: $('eps0'), eps0Num: $('eps0-value'), gRead: $('g-readout'),
@@ -15,11 +15,9 @@ export class Controls {
       span: $('span'), x: $('exaggeration'), xOut: $('exaggeration-value'),
       png: $('export-png'), csv: $('export-csv'), link: $('copy-link'), note: $('scene-note'),
     };
-    for (const [name, sc] of Object.entries(scenes)) {
-      const o = document.createElement('option');
-      o.value = name; o.textContent = sc.label;
-      this.el.scene.appendChild(o);
-    }
+    const option = (value, text) => Object.assign(document.createElement('option'), { value, textContent: text });
+    for (const [name, sc] of Object.entries(scenes)) this.el.scene.appendChild(option(name, sc.label));
+    for (const name of accuracies) this.el.acc.appendChild(option(name, name));
     this.el.eps0.addEventListener('input', () => { this.el.eps0Num.value = this.el.eps0.value; this.readout(); });
     this.el.eps0Num.addEventListener('input', () => { this.el.eps0.value = this.el.eps0Num.value; this.readout(); });
     $('eps_c').addEventListener('input', () => this.syncEpsRange());

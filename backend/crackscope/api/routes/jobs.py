@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Depends, HTTPException, Path, Query, Response
 from fastapi.responses import JSONResponse, PlainTextResponse
 
-from ...sweeps.jobs import job_view, results_csv
+from ...sweeps.views import job_view, results_csv
 from ...sweeps.service import JobService
 from ...sweeps.spec import SpecError, SweepSpec
 from ...sweeps.store import STATUSES, QueueFull
