@@ -135,8 +135,9 @@ def show(bar: T.Bar, view: dict) -> None:
 def run_local(spec, args, bar: T.Bar) -> dict:
     from ..settings import get_settings
     from ..sweeps.executors import make_executor
-    from ..sweeps.jobs import JobRunner, job_view
+    from ..sweeps.jobs import JobRunner
     from ..sweeps.store import Store
+    from ..sweeps.views import job_view
 
     settings = get_settings()
     dask = args.dask or settings.dask_address

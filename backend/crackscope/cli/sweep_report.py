@@ -10,7 +10,7 @@ from .toolkit import write_atomic
 
 
 def write_outputs(view: dict, out: Path) -> list[Path]:
-    from ..sweeps.jobs import results_csv, results_rows
+    from ..sweeps.views import results_csv, results_rows
 
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "sweep.csv", out / "sweep.json", out / "sweep.html"]
