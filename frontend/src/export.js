@@ -1,4 +1,6 @@
-// Downloads: the canvas as PNG, the session's V–G points as CSV.
+// Downloads: the canvas as PNG (with its colour bar and read-outs), the V–G points as CSV.
+import { cssColor } from './render/colormap.js';
+
 export function download(name, blob) {
   const a = document.createElement('a');
   a.href = URL.createObjectURL(blob);
@@ -8,8 +10,34 @@ export function download(name, blob) {
   setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
 }
 
-export function exportCanvasPNG(canvas, name = 'crackscope.png') {
-  canvas.toBlob((blob) => download(name, blob), 'image/png');
+// the network picture over a strip: colour bar 0..1 of eps_c, then the lines of `caption`
+export function composeFigure(canvas, lines) {
+  const W = canvas.width;
+  const fs = Math.max(14, Math.round(W / 90));
+  const strip = Math.round(fs * (3.2 + 1.4 * lines.length));
+  const out = document.createElement('canvas');
+  out.width = W; out.height = canvas.height + strip;
+  const ctx = out.getContext('2d');
+  ctx.fillStyle = '#ffffff';
+  ctx.fillRect(0, 0, out.width, out.height);
+  ctx.drawImage(canvas, 0, 0);
+  const y0 = canvas.height + fs * 0.8;
+  const barX = fs * 12;
+  const barW = Math.min(W * 0.4, fs * 24);
+  for (let i = 0; i < barW; i++) { ctx.fillStyle = cssColor(i / barW); ctx.fillRect(barX + i, y0, 1, fs); }
+  ctx.fillStyle = '#1b1f24';
+  ctx.font = `${fs}px system-ui, sans-serif`;
+  ctx.textBaseline = 'top';
+  ctx.fillText('bond strain / εc', fs * 0.6, y0);
+  ctx.fillText('0', barX - fs * 0.9, y0);
+  ctx.fillText('1 (breaks)', barX + barW + fs * 0.4, y0);
+  ctx.fillText('black gap = crack', barX + barW + fs * 6.5, y0);
+  lines.forEach((text, i) => ctx.fillText(text, fs * 0.6, y0 + fs * (1.8 + 1.4 * i)));
+  return out;
+}
+
+export function exportFigurePNG(canvas, lines, name = 'crackscope.png') {
+  composeFigure(canvas, lines).toBlob((blob) => download(name, blob), 'image/png');
 }
 
 export function exportCSV(text, name = 'crackscope-points.csv') {

@@ -6,10 +6,12 @@ import { gradientCss } from './render/colormap.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
-import { Controls, showStats, showMessage } from './views/controls.js';
+import { Controls, showStats, clearStats, showMessage } from './views/controls.js';
 import { readSetup, writeSetup, runParams } from './urlstate.js';
-import { exportCanvasPNG, exportCSV } from './export.js';
+import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
+import { PlayState } from './views/playstate.js';
+import { captionFor, headerLine, figureLines } from './views/captions.js';
 
 const canvas = document.getElementById('network');
 const view = new NetworkView(canvas);
@@ -18,54 +20,108 @@ const vgPlot = new VGPlot(document.getElementById('vg-plot'));
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
 const controls = new Controls();
 const socket = new LiveSocket();
+const cue = document.getElementById('cue');
+const presenterBtn = document.getElementById('presenter');
 document.getElementById('legend-bar').style.background = gradientCss();
 
 let setup = readSetup();
 let started = null;
-let playing = false;
 let lastStats = null;
-const app = { frames: 0, setup: () => setup, started: () => started, points: () => vgPlot.list(), view, socket };
+let everPlayed = false;
+const play = new PlayState((state, pending) => {
+  controls.setPlaying(state === 'running', pending);
+  cue.hidden = !(state === 'paused' && !everPlayed && !pending);
+});
+const app = {
+  frames: 0, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
+  points: () => vgPlot.list(), view, socket, vgPlot, play,
+};
 window.crackscope = app; // for the browser tests and the curious
 
+controls.setEnabled(false);
 controls.set(setup);
 view.setExaggeration(setup.x);
+applyPresenter(setup.present);
+syncView();
 
-function persist() { setup = controls.get(); writeSetup(setup); }
+function persist() { setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
 
+function syncView() {
+  view.setView({ mode: setup.view, span: setup.span, zoom: setup.zoom });
+  document.getElementById('caption').textContent = captionFor(setup.view, setup.zoom);
+}
+
+// what the server should send: 'lab' is drawn from the whole window; zoom asks for more samples
 function viewport() {
   const vp = view.resize();
-  return { width: vp.width, height: vp.height, mode: setup.view, span: setup.span };
+  const dpr = window.devicePixelRatio || 1;
+  const tip = setup.view === 'tip';
+  const z = setup.zoom || 1;
+  const cap = (x) => Math.max(8, Math.min(8192, Math.round(x)));
+  return {
+    width: cap(vp.width * dpr * (tip ? 1 : z)), height: cap(vp.height * dpr * z),
+    mode: tip ? 'tip' : 'window', span: tip ? Math.max(8, Math.round(setup.span / z)) : setup.span,
+  };
+}
+
+function clearPanels() {
+  tipPlot.clear();
+  profilePlot.clear();
+  vgPlot.setLive(0, 0);
+  view.clear();
+  clearStats();
+  lastStats = null;
 }
 
 function start() {
-  playing = false;
-  controls.setPlaying(false);
-  socket.send({ type: 'start', params: runParams(setup), accuracy: setup.acc, paused: true, viewport: viewport() });
+  clearPanels();
+  const paused = !!setup.paused && !everPlayed;
+  play.expect(paused ? 'paused' : 'running');
+  socket.send({ type: 'start', params: runParams(setup), accuracy: setup.acc, paused, viewport: viewport() });
   socket.send({ type: 'speed', factor: setup.speed });
 }
 
-socket.on('hello', () => start());
-socket.on('busy', (m) => showMessage(m.message, 'error'));
-socket.on('error', (m) => showMessage(m.message, 'error'));
-socket.on('close', () => showMessage(socket.busy ? 'Server busy.' : 'Disconnected; reconnecting…', 'error'));
+socket.on('hello', () => { showMessage('Connected; starting a simulation…'); start(); });
+socket.on('busy', (m) => {
+  controls.setEnabled(false);
+  play.reset('idle');
+  const wait = Math.round(socket.retryMs / 1000);
+  showMessage(`Every live simulation on this server is in use (${m.message}). `
+    + `This page joins by itself when one frees: asking again every ${wait} s (try ${socket.attempts}).`, 'warn');
+});
+socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });
+socket.on('close', () => {
+  if (socket.busy) return;
+  controls.setEnabled(false);
+  play.reset('idle');
+  showMessage('Disconnected; reconnecting…', 'error');
+});
 socket.on('started', (m) => {
   started = m;
+  clearPanels();
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
-  tipPlot.clear();
+  tipPlot.setLattice(m.params);
+  controls.setEnabled(true);
+  play.confirm();
   const sc = SCENES[setup.scene];
-  showMessage(sc ? sc.note : `G/G0 = ${m.derived.G_over_G0.toFixed(4)}, lower bound 2.4 d/L = ${m.derived.lower_bound.toFixed(4)}`);
+  showMessage(headerLine(setup, sc));
 });
-socket.on('stopped', (m) => showMessage(m.message, m.reason === 'arrested' ? 'warn' : 'error'));
-socket.on('point', (p) => vgPlot.upsert(p));
+socket.on('ack', (m) => play.ack(m.of, m.state));
+socket.on('stopped', (m) => { play.reset(m.reason === 'arrested' ? 'arrested' : 'stopped');
+  showMessage(m.message, m.reason === 'arrested' ? 'warn' : 'error'); });
+socket.on('point', (p) => {
+  if (!started) return;
+  vgPlot.upsert({ ...p, source: 'live', accuracy: started.accuracy, dt: started.derived.dt, segment: `live:${p.segment}` });
+});
 socket.on('profile', (p) => profilePlot.set(p));
 socket.on('stats', (s) => {
   lastStats = s;
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started);
-  playing = s.state === 'running';
-  controls.setPlaying(playing);
+  document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
+  play.observe(s.state);
 });
 socket.on('frame', (f) => { app.frames++; view.setFrame(f); });
 
@@ -74,6 +130,7 @@ let eps0Timer = null;
 controls.bindEps0((eps0) => {
   if (!(eps0 > 0) || eps0 >= setup.eps_c) return;
   persist();
+  showMessage(headerLine(setup, null));
   clearTimeout(eps0Timer);
   eps0Timer = setTimeout(() => socket.send({ type: 'set_eps0', eps0 }), 30);
 });
@@ -85,18 +142,24 @@ controls.bindScene((name) => {
   writeSetup(setup);
   start();
 });
-controls.bindApply((s) => { setup = { ...s, scene: '' }; controls.set(setup); writeSetup(setup); start(); });
-controls.bindPlay(() => {
-  playing = !playing;
-  controls.setPlaying(playing);
-  socket.send({ type: playing ? 'resume' : 'pause' });
-});
-controls.bindStep(() => { playing = false; controls.setPlaying(false); socket.send({ type: 'step', breaks: 1 }); });
-controls.bindReset(() => { tipPlot.clear(); socket.send({ type: 'reset' }); });
+controls.bindApply((s) => { setup = { ...setup, ...s, scene: '' }; controls.set(setup); writeSetup(setup); start(); });
+function togglePlay() {
+  if (play.pending) return;
+  everPlayed = true;
+  const want = play.state === 'running' ? 'paused' : 'running';
+  play.request(want);
+  socket.send({ type: want === 'running' ? 'resume' : 'pause' });
+}
+controls.bindPlay(togglePlay);
+cue.addEventListener('click', togglePlay);
+controls.bindStep(() => { everPlayed = true; play.request('paused'); socket.send({ type: 'step', breaks: 1 }); });
+controls.bindReset(() => { clearPanels(); socket.send({ type: 'reset' }); });
 controls.bindSpeed((v) => { persist(); socket.send({ type: 'speed', factor: v }); });
-controls.bindView(() => { persist(); socket.send({ type: 'view', ...viewport() }); });
+controls.bindView(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
+controls.bindZoom(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
 controls.bindExaggeration((x) => { persist(); view.setExaggeration(x); });
-controls.bindExportPNG(() => exportCanvasPNG(canvas, `crackscope-eps0-${setup.eps0}.png`));
+controls.bindExportPNG(() => exportFigurePNG(canvas, figureLines(setup, started, lastStats),
+  `crackscope-eps0-${setup.eps0}.png`));
 controls.bindExportCSV(() => exportCSV(vgPlot.csv()));
 controls.bindCopyLink(async () => {
   const href = writeSetup(setup);
@@ -104,25 +167,64 @@ controls.bindCopyLink(async () => {
   catch { showMessage(href); }
 });
 
-// keyboard: space plays/pauses, s steps, r resets (not while typing in a field)
+// presenter mode: large type in page and plots, plots sized to the screen
+function applyPresenter(on) {
+  document.documentElement.classList.toggle('presenter', on);
+  document.body.classList.toggle('presenter', on);
+  presenterBtn.setAttribute('aria-pressed', String(on));
+  presenterBtn.textContent = on ? 'Leave presenter mode' : 'Presenter mode';
+}
+function togglePresenter() {
+  setup = { ...setup, present: !setup.present };
+  writeSetup(setup);
+  applyPresenter(setup.present);
+  relayoutPlots();
+  socket.send({ type: 'view', ...viewport() });
+}
+presenterBtn.addEventListener('click', togglePresenter);
+
+function relayoutPlots() {
+  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.dirty = true;
+  for (const id of ['tip-plot', 'vg-plot', 'profile-plot']) window.Plotly.Plots.resize(document.getElementById(id));
+}
+
+// keyboard: space plays/pauses, s steps, r resets, p presenter (not while typing in a field)
 document.addEventListener('keydown', (e) => {
   const tag = (e.target.tagName || '').toLowerCase();
   if (['input', 'select', 'textarea', 'button'].includes(tag) || e.ctrlKey || e.metaKey || e.altKey) return;
   if (e.key === ' ') { e.preventDefault(); document.getElementById('play').click(); }
   else if (e.key === 's') document.getElementById('step').click();
   else if (e.key === 'r') document.getElementById('reset').click();
+  else if (e.key === 'p') togglePresenter();
 });
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {
   clearTimeout(resizeTimer);
-  resizeTimer = setTimeout(() => socket.send({ type: 'view', ...viewport() }), 150);
+  resizeTimer = setTimeout(() => { relayoutPlots(); socket.send({ type: 'view', ...viewport() }); }, 150);
+});
+
+// a hidden tab pauses its run and picks it up again when shown
+let resumeOnShow = false;
+document.addEventListener('visibilitychange', () => {
+  if (document.hidden && play.state === 'running') {
+    resumeOnShow = true;
+    socket.send({ type: 'pause' });
+    play.request('paused');
+  } else if (!document.hidden && resumeOnShow) {
+    resumeOnShow = false;
+    socket.send({ type: 'resume' });
+    play.request('running');
+  }
 });
 
 // drawing decoupled from the stream: one requestAnimationFrame loop
 let lastPlots = 0;
+let fpsT = performance.now();
+let fpsN = 0;
 function frameLoop(now) {
-  view.draw();
+  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) { app.lastSeq = view.lastDrawnSeq; app.drawn++; }
+  if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
   if (now - lastPlots > 250) {
     lastPlots = now;
     tipPlot.draw();

@@ -1,5 +1,9 @@
 // The WebSocket to /ws/live: JSON control messages out, JSON events and binary frames in.
+// A server that is busy (all live simulations in use) is asked again every few seconds;
+// a dropped connection is reopened.
 import { decodeFrame } from './protocol.js';
+
+export const BUSY_RETRY_MS = 3000;
 
 export class LiveSocket {
   constructor(url = defaultUrl()) {
@@ -8,7 +12,8 @@ export class LiveSocket {
     this.ws = null;
     this.closedByUs = false;
     this.busy = false;
-    this.queue = [];
+    this.attempts = 0;
+    this.retryMs = BUSY_RETRY_MS;
   }
 
   on(type, fn) {
@@ -22,17 +27,17 @@ export class LiveSocket {
   }
 
   connect() {
+    this.busy = false;
+    this.attempts++;
     const ws = new WebSocket(this.url);
     ws.binaryType = 'arraybuffer';
     this.ws = ws;
-    ws.onopen = () => {
-      this.emit('open');
-      for (const m of this.queue.splice(0)) ws.send(JSON.stringify(m));
-    };
+    ws.onopen = () => this.emit('open');
     ws.onmessage = (ev) => {
       if (typeof ev.data === 'string') {
         const msg = JSON.parse(ev.data);
         if (msg.type === 'busy') this.busy = true;
+        if (msg.type === 'hello') this.attempts = 0;
         this.emit(msg.type, msg);
         this.emit('message', msg);
       } else {
@@ -41,13 +46,16 @@ export class LiveSocket {
     };
     ws.onclose = (ev) => {
       this.emit('close', ev);
-      if (!this.closedByUs && !this.busy) setTimeout(() => this.connect(), 2000);
+      if (this.closedByUs) return;
+      setTimeout(() => this.connect(), this.busy ? this.retryMs : 2000);
     };
   }
 
+  get ready() { return !!this.ws && this.ws.readyState === WebSocket.OPEN && !this.busy; }
+
+  // dropped while not connected: the page sends its whole setup again on 'hello'
   send(msg) {
-    if (this.ws && this.ws.readyState === WebSocket.OPEN) this.ws.send(JSON.stringify(msg));
-    else this.queue.push(msg);
+    if (this.ready) this.ws.send(JSON.stringify(msg));
   }
 
   close() {

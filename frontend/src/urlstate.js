@@ -1,9 +1,11 @@
 // The whole setup in the URL query, so that a link reproduces it.
 import { PAPER, SCENES } from './scenes.js';
 
-const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span'];
+const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span', 'zoom'];
+const FLAGS = ['paused', 'present'];
 export const DEFAULTS = {
-  ...PAPER, acc: 'preview', view: 'tip', x: 1, speed: 1, span: 240, scene: '',
+  ...PAPER, acc: 'preview', view: 'lab', x: 1, speed: 1, span: 240, zoom: 1, scene: '',
+  paused: false, present: false,
 };
 
 export function readSetup(search = location.search) {
@@ -12,7 +14,8 @@ export function readSetup(search = location.search) {
   const s = { ...DEFAULTS, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
     if (!(k in DEFAULTS)) continue;
-    if (NUM.includes(k)) {
+    if (FLAGS.includes(k)) s[k] = v === '1' || v === 'true';
+    else if (NUM.includes(k)) {
       const x = Number(v);
       if (Number.isFinite(x) && x > 0) s[k] = x;
     } else s[k] = v;
@@ -22,9 +25,10 @@ export function readSetup(search = location.search) {
 
 export function setupQuery(s) {
   const q = new URLSearchParams();
-  for (const k of ['scene', 'E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'acc', 'view', 'x', 'speed', 'span']) {
+  for (const k of ['scene', 'E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'acc', 'view', 'x', 'speed', 'span', 'zoom']) {
     if (s[k] !== undefined && s[k] !== '') q.set(k, String(s[k]));
   }
+  if (s.present) q.set('present', '1'); // 'paused' is read, never written: a link plays
   return q.toString();
 }
 

@@ -1,50 +1,47 @@
-"""The explorer page in real headless Chromium: load, play, slider, V–G point, URL."""
+"""The explorer page in real headless Chromium: load, play, slider, V–G point, URL, exports."""
 
 from __future__ import annotations
 
-import time
+import io
 from urllib.parse import parse_qs, urlparse
 
 import pytest
+from PIL import Image
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(120)]
+from pagehelpers import READY, open_page, watch
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(150)]
 
 SETUP = "L=40&eps0=0.2&view=window&x=1.5&speed=1&acc=preview"
 
 
-def _watch(page):
-    problems = []
-    page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}")
-            if m.type in ("error", "warning") else None)
-    page.on("pageerror", lambda e: problems.append(f"pageerror: {e}"))
-    return problems
-
-
 def test_explorer_plays_reads_out_plots_and_round_trips_the_url(live_server, chromium, artifacts):
-    page = chromium.new_page(viewport={"width": 1400, "height": 900})
-    problems = _watch(page)
-    page.goto(f"{live_server}/?{SETUP}")
-    page.wait_for_function("window.crackscope && window.crackscope.frames > 0", timeout=30_000)
+    page, problems = open_page(chromium, f"{live_server}/?{SETUP}&paused=1", 1400, 900)
     # the URL's setup is in the controls
     assert page.input_value("#L") == "40"
     assert page.input_value("#eps0") == "0.2"
     assert page.is_checked("input[name=view][value=window]")
     assert page.input_value("#exaggeration") == "1.5"
 
-    # loaded paused; pressing play makes the canvas change
+    # asked to open paused: an unmistakable cue on the canvas starts the crack
+    page.wait_for_selector("#cue", state="visible", timeout=10_000)
+    assert page.text_content("#play") == "Play"
     before = page.evaluate("document.getElementById('network').toDataURL()")
     draws = page.evaluate("window.crackscope.view.draws")
-    page.click("#play")
+    page.click("#cue")
     page.wait_for_function(f"window.crackscope.view.draws > {draws + 5}", timeout=20_000)
+    assert page.is_hidden("#cue")
     after = page.evaluate("document.getElementById('network').toDataURL()")
     assert after != before
-    assert page.text_content("#stat-state") == "running"
+    page.wait_for_function("document.getElementById('stat-state').textContent === 'running'")
+    assert page.text_content("#play") == "Pause"
 
-    # a steady point appears on the V-G plot
+    # a steady point appears on the V-G plot, labelled by its source, L/d and accuracy
+    page.wait_for_function("window.crackscope.points().length > 0", timeout=40_000)
     page.wait_for_function(
-        "document.getElementById('vg-plot').data[0].x.length > 0", timeout=40_000)
+        "document.getElementById('vg-plot').data.some(t => t.name === 'this run · L/d 40 · preview' && t.x.length)")
 
-    # moving the slider (by keyboard) changes the read-out and the URL
+    # moving the slider (by keyboard) changes the read-out, the header and the URL
     read0 = page.text_content("#g-readout")
     page.focus("#eps0")
     for _ in range(20):
@@ -53,47 +50,59 @@ def test_explorer_plays_reads_out_plots_and_round_trips_the_url(live_server, chr
     assert read1 != read0 and read1.startswith("G/G0 = ")
     eps0 = float(page.input_value("#eps0"))
     assert eps0 == pytest.approx(0.21)
+    assert f"G/G0 = {(eps0 / 0.35) ** 2:.4f}" in page.text_content("#message")
     page.wait_for_function(f"Math.abs(window.crackscope.setup().eps0 - {eps0}) < 1e-9")
     page.wait_for_function(  # the server's G/G0 read-out follows
         "document.getElementById('stat-g').textContent === "
         f"(({eps0} / 0.35) ** 2).toPrecision(3)", timeout=10_000)
     q = parse_qs(urlparse(page.url).query)
     assert q["eps0"] == [str(eps0)] and q["L"] == ["40"] and q["view"] == ["window"]
-
-    time.sleep(1.0)
+    assert "paused" not in q  # a copied link plays
     page.screenshot(path=str(artifacts / "explorer.png"), full_page=True)
 
     # the URL reproduces the setup in a fresh page
     url = page.url
     page2 = chromium.new_page(viewport={"width": 390, "height": 844})  # phone-sized
-    problems += _watch(page2)
+    problems += watch(page2)
     page2.goto(url)
-    page2.wait_for_function("window.crackscope && window.crackscope.frames > 0", timeout=30_000)
+    page2.wait_for_function(READY, timeout=30_000)
     assert page2.input_value("#eps0") == str(eps0)
     assert page2.input_value("#L") == "40"
     assert page2.is_checked("input[name=view][value=window]")
     assert page2.evaluate("window.crackscope.started().params.eps0") == pytest.approx(eps0)
-    # nothing wider than the phone's screen
     assert page2.evaluate("document.documentElement.scrollWidth") <= 390
-    page2.screenshot(path=str(artifacts / "explorer-phone.png"), full_page=True)
     page2.close()
 
-    # exports: PNG of the canvas and CSV of the points
+    # exports: PNG with its colour bar and read-outs under the picture; CSV with provenance
     with page.expect_download() as dl:
         page.click("#export-png")
     assert dl.value.suggested_filename.endswith(".png")
+    png = Image.open(dl.value.path())
+    cw, ch = page.evaluate("[document.getElementById('network').width, document.getElementById('network').height]")
+    assert png.size[0] == cw and png.size[1] > ch + 40
+    lines = page.evaluate("""async () => {
+        const { figureLines } = await import('/src/views/captions.js');
+        const c = window.crackscope;
+        return figureLines(c.setup(), c.started(), c.lastStats());
+    }""")
+    text = " ".join(lines)
+    for needle in ("ε0 = 0.21", f"G/G0 = {(0.21 / 0.35) ** 2:.4g}", "V/V0 = 0.", "t/τ = ", "L/d = 40"):
+        assert needle in text, (needle, text)
     with page.expect_download() as dl:
         page.click("#export-csv")
     csv = open(dl.value.path()).read().splitlines()
-    assert csv[0].startswith("segment,eps0,G_over_G0,V,V_err,V_over_V0") and len(csv) >= 2
+    assert csv[0].startswith("source,job,segment,eps0,G_over_G0,V,V_err,V_over_V0,arrested,step_limited,"
+                             "accuracy,dt,L_over_d") and len(csv) >= 2
+    row = dict(zip(csv[0].split(","), csv[1].split(",")))
+    assert row["source"] == "live" and row["accuracy"] == "preview" and row["L_over_d"] == "40"
+    assert float(row["dt"]) > 0
     page.close()
     assert not problems, problems
 
 
 def test_controls_are_labelled_and_keyboard_reachable(live_server, chromium):
-    page = chromium.new_page(viewport={"width": 1280, "height": 800})
-    page.goto(f"{live_server}/?{SETUP}")
-    page.wait_for_function("window.crackscope && window.crackscope.frames > 0", timeout=30_000)
+    page, problems = open_page(chromium, f"{live_server}/?{SETUP}&paused=1", 1280, 800)
+    page.wait_for_function("!document.getElementById('play').disabled")
     unlabelled = page.evaluate("""() => [...document.querySelectorAll('input, select, button')]
         .filter(e => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')
                      && !(e.tagName === 'BUTTON' && e.textContent.trim()))
@@ -103,10 +112,11 @@ def test_controls_are_labelled_and_keyboard_reachable(live_server, chromium):
     for _ in range(40):
         page.keyboard.press("Tab")
         reached.add(page.evaluate("document.activeElement.id"))
-    assert {"play", "step", "reset", "scene", "eps0", "apply", "export-png"} <= reached
+    assert {"play", "step", "reset", "scene", "eps0", "apply", "export-png", "zoom", "presenter"} <= reached
     # space on the page toggles play
     page.evaluate("document.activeElement.blur()")
     page.keyboard.press(" ")
     page.wait_for_function("document.getElementById('stat-state').textContent === 'running'",
                            timeout=10_000)
     page.close()
+    assert not problems, problems

@@ -1,5 +1,7 @@
 """The explorer's jobs panel in headless Chromium against a real server: submit a sweep
-from the current parameters, watch it finish, CSV link, cancel button."""
+from the current parameters, watch it finish, CSV link, cancel button; each browser sees
+its own jobs apart from others' and cancels only its own; ranges past eps_c and bad
+fields are refused naming what the user typed; labels line up on a phone."""
 
 from __future__ import annotations
 
@@ -15,13 +17,18 @@ pytestmark = [pytest.mark.browser, pytest.mark.timeout(150)]
 
 
 @pytest.fixture
-def page(tmp_path, chromium):
+def server(tmp_path):
     settings = Settings(db_path=tmp_path / "jobs.db", warmup=False, workers=1)
     with running_server(settings) as (url, app):
-        pg = chromium.new_page()
-        pg.base = url
-        yield pg
-        pg.close()
+        yield url
+
+
+@pytest.fixture
+def page(server, chromium):
+    pg = chromium.new_page()  # a page of its own browser context: its own cookies
+    pg.base = server
+    yield pg
+    pg.close()
 
 
 def open_sweep_form(page, query: str, start: str, stop: str, num: str, accuracy: str):
@@ -64,7 +71,7 @@ def test_submit_watch_and_download(page):
     page.fill("#jobs-panel input[name=start]", "-1")
     page.click("#jobs-panel button[type=submit]")
     page.wait_for_function(
-        "document.querySelector('#jobs-panel .jobs-message').textContent.includes('range.start')")
+        "document.querySelector('#jobs-panel .jobs-message').textContent.includes('from: ')")
     assert httpx.get(page.base + "/api/jobs").json()["total"] == 1
 
 
@@ -76,3 +83,67 @@ def test_cancel_button(page):
     page.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
     jobs = httpx.get(page.base + "/api/jobs").json()["items"]
     assert [j["status"] for j in jobs] == ["cancelled"]
+
+
+def message(page) -> str:
+    return page.text_content("#jobs-panel .jobs-message")
+
+
+def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
+    mine = chromium.new_page()
+    theirs = chromium.new_page(viewport={"width": 390, "height": 844})
+    try:
+        mine.base = theirs.base = server
+        open_sweep_form(mine, "L=40&eps0=0.15&acc=precise", "0.15", "0.16", "2", "precise")
+        mine.click("#jobs-panel button[type=submit]")
+        mine.wait_for_selector("#jobs-panel ul.jobs-list:not(.jobs-others) li.job-mine button.job-cancel",
+                               timeout=30_000)
+        jid = mine.get_attribute("#jobs-panel li.job-mine", "data-job")
+
+        theirs.goto(f"{server}/?L=40")
+        theirs.wait_for_selector(f"#jobs-panel ul.jobs-others li[data-job='{jid}']", timeout=30_000)
+        assert theirs.is_visible("text=Jobs from other browsers")
+        assert theirs.locator("#jobs-panel ul.jobs-others button.job-cancel").count() == 0
+        assert "No jobs from this browser yet." in theirs.text_content("#jobs-panel ul.jobs-list")
+        # the server refuses another browser's cancel (its cookie is not the submitter's)
+        status = theirs.evaluate(f"fetch('/api/jobs/{jid}', {{method: 'DELETE'}}).then(r => r.status)")
+        assert status == 403
+        assert httpx.get(f"{server}/api/jobs/{jid}").json()["status"] in ("queued", "running")
+
+        # labels line up on a phone: each field's name sits on its control's row
+        rows = theirs.evaluate("""() => [...document.querySelectorAll('#jobs-panel .jobs-field')].map(f => {
+            const range = document.createRange(); range.selectNodeContents(f.firstChild);
+            const t = range.getBoundingClientRect(), c = f.querySelector('input, select').getBoundingClientRect();
+            return [f.firstChild.textContent.trim(), t.top < c.bottom && c.top < t.bottom, t.right <= c.left + 1];
+        })""")
+        assert rows and all(same_row and left_of for _, same_row, left_of in rows), rows
+
+        mine.click("#jobs-panel li.job-mine button.job-cancel")
+        mine.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
+    finally:
+        mine.close()
+        theirs.close()
+
+
+def test_range_past_eps_c_and_bad_fields_are_refused_by_name(page):
+    open_sweep_form(page, "L=20&eps0=0.2&acc=preview", "0.3", "0.4", "3", "preview")
+    page.click("#jobs-panel button[type=submit]")
+    page.wait_for_function("document.querySelector('#jobs-panel .jobs-message').textContent.includes('εc')")
+    assert message(page).startswith("Not submitted: to: ε0 = 0.4 is at or past εc = 0.35")
+    # the server refuses it too (422 naming the range's end), and nothing is queued
+    spec = {"base": {"L": 20, "W": 160, "a0": 40}, "param": "eps0", "accuracy": "preview",
+            "range": {"start": 0.3, "stop": 0.4, "num": 3}}
+    r = httpx.post(page.base + "/api/jobs", json=spec)
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "range", "stop"] and "eps_c" in r.json()["detail"][0]["msg"]
+    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0
+
+    # an L the user typed as -5 is reported as L (not the W and a0 the explorer derives)
+    page.fill("#L", "-5")
+    page.fill("#jobs-panel input[name=stop]", "0.32")
+    page.click("#apply")  # the explorer refuses it; the sweep form takes the typed value
+    page.click("#jobs-panel button[type=submit]")
+    page.wait_for_function("document.querySelector('#jobs-panel .jobs-message').textContent.includes('L (')")
+    text = message(page)
+    assert "W" not in text and "a0" not in text, text
+    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0

@@ -7,11 +7,12 @@ import logging
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
+from . import client
 from .routes import health, jobs, live
 from .settings import Settings, get_settings
 
@@ -58,6 +59,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(health.router)
     app.include_router(live.router)
     app.include_router(jobs.router)
+
+    @app.middleware("http")
+    async def client_cookie(request: Request, call_next):
+        """The page gives each browser a client id (its jobs are its own)."""
+        response = await call_next(request)
+        if request.url.path in ("/", "/index.html") and client.client_id(request) is None:
+            response.set_cookie(client.COOKIE, client.new_client_id(), max_age=client.COOKIE_MAX_AGE,
+                                samesite="strict", httponly=True, path="/")
+        return response
 
     plotly_js = plotly_js_path()
 

@@ -80,7 +80,7 @@ class JobRunner:
         self.computed = 0  # points computed by this runner (not served from the store)
 
     # -- the public side (any thread) ---------------------------------------------
-    def submit(self, spec: SweepSpec) -> tuple[dict, bool]:
+    def submit(self, spec: SweepSpec, client: str | None = None) -> tuple[dict, bool]:
         """(job, created); raises SpecError for a point that cannot run, QueueFull."""
         pts = spec.check(self.max_points_per_job)
         values = spec.swept_values()
@@ -89,7 +89,7 @@ class JobRunner:
         jid = make_job_id(keys)
         job, created = self.store.create_job(jid, spec.model_dump(mode="json"), spec.name,
                                              spec.accuracy, __version__, new,
-                                             max_active=self.max_queued_jobs)
+                                             max_active=self.max_queued_jobs, client=client)
         with self._lock:
             self._cancelled.discard(jid)
         self._wake.set()

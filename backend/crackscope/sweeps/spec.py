@@ -174,6 +174,17 @@ class SweepSpec(BaseModel):
                 out.append(make_params({**base, self.param: v}))
             except ValueError as exc:
                 errors.append((i, v, str(exc)))
+        if not errors and self.range is not None:
+            past = [i for i, p in enumerate(out) if p.eps0 >= p.eps_c]
+            if past:
+                p = out[past[0]]
+                end = "stop" if past[-1] == len(out) - 1 else "start"
+                raise SpecError(("range", end), (
+                    f"{self.param}={self.swept_values()[past[0]]:g} (point {past[0]}) puts eps0="
+                    f"{p.eps0:g} at or past eps_c={p.eps_c:g}: G/G0 >= 1 has no steady crack (every "
+                    "crack-layer bond breaks at once); end the range below eps_c (explicit "
+                    "'values' may include such points: they stop as 'instant')"),
+                    self.swept_values()[past[0]])
         if not errors:
             return out
         i, v, msg = errors[0]

@@ -12,6 +12,8 @@ Three tables:
 ``job_points``
     the job's ordered points (job id, index, point key) and a per-job error for a
     point that failed.
+``job_clients``
+    which clients (browsers, by their client id) submitted the job: they may cancel it.
 
 Every change is one transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``): a job is
 written with all its points or not at all, and a result is written at most once
@@ -64,6 +66,11 @@ CREATE TABLE IF NOT EXISTS job_points (
     value      REAL NOT NULL,
     error      TEXT,
     PRIMARY KEY (job_id, idx)
+);
+CREATE TABLE IF NOT EXISTS job_clients (
+    job_id     TEXT NOT NULL REFERENCES jobs(id),
+    client     TEXT NOT NULL,
+    PRIMARY KEY (job_id, client)
 );
 CREATE INDEX IF NOT EXISTS job_points_key ON job_points(point_key);
 CREATE INDEX IF NOT EXISTS jobs_status ON jobs(status);
@@ -118,18 +125,19 @@ class Store:
     # -- jobs ----------------------------------------------------------------
     def create_job(self, job_id: str, spec: dict, name: str | None, accuracy: str,
                    code_version: str, points: list[NewPoint], *,
-                   max_active: int | None = None) -> tuple[dict, bool]:
+                   max_active: int | None = None, client: str | None = None) -> tuple[dict, bool]:
         """Insert a job and its points in one transaction; (job, created).
 
         An identical job that exists already is returned as is (``created`` False),
         except a cancelled or failed one, which is queued again (its finished points
         stay finished).  ``max_active``: raise QueueFull when that many jobs are
-        queued or running already.
+        queued or running already.  ``client`` joins the job's submitters.
         """
         now = time.time()
         with self.tx() as db:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             if row is not None and row["status"] not in ("cancelled", "failed"):
+                self._own(db, job_id, client)
                 return self._job_dict(row), False
             if max_active is not None:
                 (active,) = db.execute(
@@ -151,8 +159,19 @@ class Store:
                 db.executemany("INSERT INTO job_points (job_id, idx, point_key, value) "
                                "VALUES (?,?,?,?)",
                                [(job_id, i, p.key, p.value) for i, p in enumerate(points)])
+            self._own(db, job_id, client)
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             return self._job_dict(row), True
+
+    @staticmethod
+    def _own(db, job_id: str, client: str | None) -> None:
+        if client is not None:
+            db.execute("INSERT OR IGNORE INTO job_clients (job_id, client) VALUES (?,?)",
+                       (job_id, client))
+
+    def owners(self, job_id: str) -> set[str]:
+        """Client ids that submitted the job (empty: submitted without one)."""
+        return {r[0] for r in self._q("SELECT client FROM job_clients WHERE job_id=?", (job_id,))}
 
     @staticmethod
     def _job_dict(row) -> dict:

@@ -1,14 +1,24 @@
 // Shared plotly layout bits (plotly.min.js is loaded as a classic script: window.Plotly).
 export const Plotly = () => window.Plotly;
 
+// plot type follows the page: larger in presenter mode and on wide screens
+export function fontScale() {
+  const root = parseFloat(getComputedStyle(document.documentElement).fontSize) || 16;
+  return root / 16;
+}
+
 export function baseLayout(extra = {}) {
+  const s = fontScale();
   return {
-    margin: { l: 58, r: 12, t: 30, b: 40 },
-    font: { family: 'system-ui, sans-serif', size: 14, color: '#1b1f24' },
+    margin: { l: Math.round(56 * s), r: Math.round(12 * s), t: Math.round(30 * s), b: Math.round(44 * s) },
+    font: { family: 'system-ui, sans-serif', size: 13 * s, color: '#1b1f24' },
     paper_bgcolor: '#ffffff', plot_bgcolor: '#ffffff',
     showlegend: true,
-    legend: { orientation: 'h', y: -0.34, x: 0, font: { size: 12 } },
+    legend: { x: 0.01, y: 0.99, xanchor: 'left', yanchor: 'top', bgcolor: 'rgba(255,255,255,0.8)',
+      borderwidth: 0, font: { size: 11 * s }, tracegroupgap: 0, itemsizing: 'constant' },
     ...extra,
+    xaxis: { automargin: true, nticks: 6, ...(extra.xaxis || {}) },
+    yaxis: { automargin: true, nticks: 8, ...(extra.yaxis || {}) },
   };
 }
 

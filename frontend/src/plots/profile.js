@@ -2,7 +2,7 @@
 // break, in units of eps_c d, with the paper's two references: a parabola
 // (slow cracks; opening^2 linear in the distance behind the tip) and two
 // parallel faces eps_c d apart (fast cracks).
-import { Plotly, baseLayout, CONFIG } from './common.js';
+import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
 
 export class ProfilePlot {
   constructor(el) {
@@ -13,6 +13,7 @@ export class ProfilePlot {
   }
 
   set(p) { this.profile = p; this.dirty = true; }
+  clear() { this.profile = null; this.dirty = true; }
 
   parabola(x, y) {
     // least squares of opening^2 = a + b * s, s = -x >= 0 behind the tip
@@ -43,9 +44,11 @@ export class ProfilePlot {
 
   layout() {
     return baseLayout({
-      title: { text: 'Crack-tip opening', font: { size: 15 } },
+      title: { text: 'Crack-tip opening', font: { size: 15 * fontScale() } },
       xaxis: { title: { text: 'column − tip (d)' } },
       yaxis: { title: { text: 'opening / (εc d)' }, rangemode: 'tozero' },
+      legend: { x: 0.99, xanchor: 'right', y: 0.99, yanchor: 'top', bgcolor: 'rgba(255,255,255,0.8)',
+        font: { size: 11 * fontScale() } },
     });
   }
 

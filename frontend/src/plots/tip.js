@@ -1,25 +1,25 @@
-// x_tip(t): the tip position of this run, appended from the stats messages.
-import { Plotly, baseLayout, CONFIG } from './common.js';
+// x_tip(t): the tip position of this run in x_tip/d against t/τ (slope = V/V0).
+import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
 
 const MAX_POINTS = 6000;
 
 export class TipPlot {
   constructor(el) {
     this.el = el;
-    this.t = [];
-    this.x = [];
-    this.dirty = false;
-    Plotly().newPlot(el, [{ x: [], y: [], mode: 'lines', name: 'x_tip(t)', line: { color: '#0b63ce', width: 2 } }],
-      baseLayout({ title: { text: 'Tip position x_tip(t)', font: { size: 15 } }, showlegend: false,
-        xaxis: { title: { text: 't' } }, yaxis: { title: { text: 'x_tip' } } }), CONFIG);
+    this.tau = 0.8;
+    this.d = 1;
+    this.clear();
+    Plotly().newPlot(el, this.traces(), this.layout(), CONFIG);
   }
 
-  clear() { this.t = []; this.x = []; this.dirty = true; }
+  setLattice({ E, eta, d }) { this.tau = eta / E; this.d = d; this.clear(); }
+  clear() { this.t = []; this.x = []; this.dirty = true; this.relayout = true; }
 
   add(t, x) {
     const n = this.t.length;
-    if (n && this.t[n - 1] === t) return;
-    this.t.push(t); this.x.push(x);
+    const tt = t / this.tau;
+    if (n && this.t[n - 1] === tt) return;
+    this.t.push(tt); this.x.push(x / this.d);
     if (this.t.length > MAX_POINTS) { // keep every other old point: bounded, shape kept
       const keep = (a) => a.filter((_, i) => i % 2 === 0 || i > a.length - 500);
       this.t = keep(this.t); this.x = keep(this.x);
@@ -27,9 +27,20 @@ export class TipPlot {
     this.dirty = true;
   }
 
+  traces() {
+    return [{ x: this.t, y: this.x, mode: 'lines', name: 'x_tip(t)', line: { color: '#0b63ce', width: 2 } }];
+  }
+
+  layout() {
+    return baseLayout({ title: { text: 'Tip position x_tip(t)', font: { size: 15 * fontScale() } }, showlegend: false,
+      xaxis: { title: { text: 't / τ   (τ = η/E)' }, exponentformat: 'power' },
+      yaxis: { title: { text: 'x_tip / d' }, exponentformat: 'power' } });
+  }
+
   draw() {
     if (!this.dirty) return;
     this.dirty = false;
-    Plotly().restyle(this.el, { x: [this.t], y: [this.x] }, [0]);
+    if (this.relayout) { this.relayout = false; Plotly().react(this.el, this.traces(), this.layout(), CONFIG); }
+    else Plotly().restyle(this.el, { x: [this.t], y: [this.x] }, [0]);
   }
 }

@@ -1,13 +1,18 @@
-// log-log V/V0 against G/G0: this session's steady points, slope 1, the bounds.
-import { Plotly, baseLayout, CONFIG } from './common.js';
+// log-log V/V0 against G/G0: every point with its source (this run or a job), L/d,
+// accuracy and step; one lower bound per L/d on the plot, slope 1, the upper bound.
+import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
+import { pointKey, isStepLimited, groupOf, SOURCE_COLOURS, LIVE_COLOUR } from './points.js';
 
 const K1 = 2.4;
 const FLOOR = 1e-4; // where arrested (V = 0) points sit on the log axis
+const SYMBOLS = ['circle', 'square', 'diamond', 'triangle-up', 'pentagon', 'star', 'hexagon', 'cross'];
+const SIZES = { preview: 8, standard: 10, precise: 12 };
 
 export class VGPlot {
   constructor(el) {
     this.el = el;
-    this.points = new Map(); // segment -> point
+    this.points = new Map();   // merge key -> point (repeated points merged)
+    this.segments = new Map(); // live segment -> merge key
     this.live = null;
     this.dOverL = 1 / 200;
     this.dirty = true;
@@ -15,51 +20,117 @@ export class VGPlot {
   }
 
   setLattice({ d, L }) { this.dOverL = d / L; this.dirty = true; }
-  upsert(p) { this.points.set(p.segment, p); this.dirty = true; }
+
+  // p: {segment, source: 'live'|'job', job?, G_over_G0, V, V_err, V_over_V0, arrested,
+  //     params, accuracy, dt, step_limited?}
+  upsert(p) {
+    const key = pointKey(p);
+    const old = this.segments.get(p.segment);
+    if (old && old !== key) this.points.delete(old); // a live segment's eps0 cannot change, but be safe
+    const prev = this.points.get(key);
+    const merged = prev && prev.segment !== p.segment ? (prev.merged || 1) + 1 : (prev?.merged || 1);
+    this.points.set(key, { ...p, merged });
+    this.segments.set(p.segment, key);
+    this.dirty = true;
+  }
+
+  clearLive() {
+    for (const [k, p] of this.points) if (p.source === 'live') this.points.delete(k);
+    for (const [s, k] of this.segments) if (!this.points.has(k)) this.segments.delete(s);
+    this.live = null;
+    this.dirty = true;
+  }
+
   setLive(g, v) { this.live = v > 0 ? { g, v } : null; this.dirty = true; }
   list() { return [...this.points.values()].sort((a, b) => a.G_over_G0 - b.G_over_G0); }
 
   traces() {
     const pts = this.list();
-    const run = pts.filter((p) => !p.arrested);
-    const stop = pts.filter((p) => p.arrested);
-    const lb = K1 * this.dOverL;
-    return [
-      { x: run.map((p) => p.G_over_G0), y: run.map((p) => p.V_over_V0), mode: 'markers', name: 'steady points',
-        marker: { size: 10, color: '#0b63ce' },
-        error_y: { type: 'data', array: run.map((p) => p.V_err / (p.V / p.V_over_V0 || 1)), visible: true } },
-      { x: stop.map((p) => p.G_over_G0), y: stop.map(() => FLOOR), mode: 'markers', name: 'arrested (V = 0)',
-        marker: { size: 11, symbol: 'x', color: '#b3261e' } },
-      { x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now',
-        marker: { size: 12, symbol: 'circle-open', color: '#e67700', line: { width: 2 } } },
-      { x: [1e-3, 1], y: [1e-3, 1], mode: 'lines', name: 'slope 1', line: { color: '#6e7781', dash: 'dash' } },
-      { x: [lb, lb], y: [FLOOR / 2, 1e3], mode: 'lines', name: `lower bound 2.4 d/L = ${lb.toPrecision(2)}`,
-        line: { color: '#b3261e', dash: 'dot' } },
-      { x: [1, 1], y: [FLOOR / 2, 1e3], mode: 'lines', name: 'upper bound G/G0 = 1', line: { color: '#8250df', dash: 'dot' } },
-    ];
+    const ratios = [...new Set([...pts.map((p) => p.params.L / p.params.d), 1 / this.dOverL])].sort((a, b) => a - b);
+    const symbol = (r) => SYMBOLS[ratios.indexOf(r) % SYMBOLS.length];
+    const jobs = [...new Set(pts.filter((p) => p.source === 'job').map((p) => p.job))];
+    const colour = (p) => (p.source === 'live' ? LIVE_COLOUR : SOURCE_COLOURS[jobs.indexOf(p.job) % SOURCE_COLOURS.length]);
+    const groups = new Map();
+    for (const p of pts) {
+      const g = groupOf(p);
+      if (!groups.has(g.key)) groups.set(g.key, { ...g, pts: [] });
+      groups.get(g.key).pts.push(p);
+    }
+    const out = [];
+    for (const g of groups.values()) {
+      const p0 = g.pts[0];
+      const sym = symbol(g.ratio);
+      const hollow = g.limited ? '-open' : '';
+      const ys = g.pts.map((p) => (p.arrested ? FLOOR : p.V_over_V0));
+      out.push({
+        x: g.pts.map((p) => p.G_over_G0), y: ys, mode: 'markers', name: g.name,
+        marker: {
+          size: (SIZES[p0.accuracy] || 10) * fontScale(), color: colour(p0),
+          symbol: g.pts.map((p) => (p.arrested ? 'x' : sym + hollow)),
+          line: { width: g.limited ? 2 : 0.5, color: g.limited ? colour(p0) : '#1b1f24' },
+        },
+        error_y: { type: 'data', array: g.pts.map((p) => (p.arrested ? 0 : p.V_err / (p.V / p.V_over_V0 || 1))), visible: true },
+        text: g.pts.map((p) => hover(p)), hoverinfo: 'text',
+      });
+    }
+    out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (not yet steady)',
+      marker: { size: 12 * fontScale(), symbol: 'circle-open', color: '#e67700', line: { width: 2 } }, hoverinfo: 'x+y' });
+    out.push({ x: [1e-3, 1], y: [1e-3, 1], mode: 'lines', name: 'slope 1', showlegend: false, hoverinfo: 'skip',
+      line: { color: '#6e7781', dash: 'dash', width: 1 } });
+    for (const r of ratios) {
+      const lb = K1 / r;
+      out.push({ x: [lb, lb], y: [FLOOR / 2, 1e3], mode: 'lines', showlegend: false, hoverinfo: 'text',
+        text: `lower bound 2.4 d/L = ${lb.toPrecision(2)} (L/d = ${r})`, line: { color: '#b3261e', dash: 'dot', width: 1.5 } });
+    }
+    out.push({ x: [1, 1], y: [FLOOR / 2, 1e3], mode: 'lines', showlegend: false, hoverinfo: 'text',
+      text: 'upper bound G/G0 = 1', line: { color: '#8250df', dash: 'dot', width: 1.5 } });
+    this.ratios = ratios;
+    return out;
   }
 
   layout() {
+    const s = fontScale();
+    const notes = (this.ratios || [1 / this.dOverL]).map((r) => ({
+      x: Math.log10(K1 / r), y: 1, yref: 'paper', yanchor: 'top', xanchor: 'left', showarrow: false,
+      text: `2.4 d/L<br>(L/d ${r})`, font: { size: 10 * s, color: '#b3261e' }, align: 'left',
+    }));
+    notes.push({ x: 0, y: 1, yref: 'paper', yanchor: 'top', xanchor: 'right', showarrow: false,
+      text: 'G = G0', font: { size: 10 * s, color: '#8250df' } });
+    notes.push({ x: Math.log10(0.002), y: Math.log10(0.002), yanchor: 'bottom', showarrow: false, textangle: -28,
+      text: 'slope 1', font: { size: 10 * s, color: '#6e7781' } });
     return baseLayout({
-      title: { text: 'V/V0 against G/G0', font: { size: 15 } },
-      xaxis: { type: 'log', title: { text: 'G/G0' }, range: [-3, 0.15] },
-      yaxis: { type: 'log', title: { text: 'V/V0' }, range: [-4.3, 2] },
+      title: { text: 'V/V0 against G/G0', font: { size: 15 * s } },
+      xaxis: { type: 'log', title: { text: 'G/G0 = (ε0/εc)²' }, range: [-3, 0.15], exponentformat: 'power', dtick: 1 },
+      yaxis: { type: 'log', title: { text: 'V/V0  (V0 = dE/η)' }, range: [-4.3, 2], exponentformat: 'power', dtick: 1 },
+      annotations: notes,
+      legend: { x: 0.99, xanchor: 'right', y: 0.02, yanchor: 'bottom', bgcolor: 'rgba(255,255,255,0.85)',
+        font: { size: 11 * s }, itemsizing: 'constant' },
     });
   }
 
   draw() {
     if (!this.dirty) return;
     this.dirty = false;
-    Plotly().react(this.el, this.traces(), this.layout(), CONFIG);
+    const traces = this.traces();
+    Plotly().react(this.el, traces, this.layout(), CONFIG);
   }
 
   csv() {
-    const cols = ['segment', 'eps0', 'G_over_G0', 'V', 'V_err', 'V_over_V0', 'arrested', 'E', 'eta', 'eps_c', 'd', 'L'];
+    const cols = ['source', 'job', 'segment', 'eps0', 'G_over_G0', 'V', 'V_err', 'V_over_V0', 'arrested',
+      'step_limited', 'accuracy', 'dt', 'L_over_d', 'merged', 'E', 'eta', 'eps_c', 'd', 'L'];
     const lines = [cols.join(',')];
     for (const p of this.list()) {
-      const row = { ...p, ...p.params };
-      lines.push(cols.map((c) => row[c]).join(','));
+      const row = { ...p, ...p.params, L_over_d: p.params.L / p.params.d, step_limited: isStepLimited(p), job: p.job ?? '' };
+      lines.push(cols.map((c) => (row[c] === undefined || row[c] === null ? '' : row[c])).join(','));
     }
     return lines.join('\n') + '\n';
   }
+}
+
+function hover(p) {
+  const src = p.source === 'live' ? 'this run' : `job ${p.job}`;
+  const v = p.arrested ? 'arrested (V = 0)' : `V/V0 = ${Number(p.V_over_V0).toPrecision(4)} ± ${(p.V_err / (p.V / p.V_over_V0 || 1)).toPrecision(2)}`;
+  return `${src}<br>G/G0 = ${Number(p.G_over_G0).toPrecision(4)} (ε0 = ${p.eps0})<br>${v}` +
+    `<br>L/d = ${p.params.L / p.params.d}, ${p.accuracy || '?'}${p.dt ? `, dt = ${Number(p.dt).toPrecision(3)}` : ''}` +
+    (isStepLimited(p) ? '<br>speed limited by the time step' : '') + (p.merged > 1 ? `<br>seen ${p.merged}×` : '');
 }

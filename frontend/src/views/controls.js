@@ -12,6 +12,7 @@ export class Controls {
       acc: $('accuracy'), apply: $('apply'), play: $('play'), step: $('step'), reset: $('reset'),
       speed: $('speed'), speedOut: $('speed-value'), view: document.querySelectorAll('input[name=view]'),
       span: $('span'), x: $('exaggeration'), xOut: $('exaggeration-value'),
+      zoom: $('zoom'), zoomOut: $('zoom-value'),
       png: $('export-png'), csv: $('export-csv'), link: $('copy-link'), note: $('scene-note'),
     };
     for (const [name, sc] of Object.entries(SCENES)) {
@@ -35,6 +36,7 @@ export class Controls {
     s.x = Number(this.el.x.value);
     s.speed = Number(this.el.speed.value);
     s.span = Number(this.el.span.value);
+    s.zoom = Number(this.el.zoom.value);
     s.scene = this.el.scene.value;
     return s;
   }
@@ -49,6 +51,7 @@ export class Controls {
     this.el.x.value = s.x; this.el.xOut.textContent = `×${Number(s.x).toFixed(1)}`;
     this.el.speed.value = s.speed; this.el.speedOut.textContent = `${Math.round(100 * s.speed)} %`;
     this.el.span.value = s.span;
+    this.el.zoom.value = s.zoom; this.el.zoomOut.textContent = `×${s.zoom}`;
     this.el.scene.value = s.scene in SCENES ? s.scene : '';
     this.el.note.textContent = SCENES[s.scene]?.note || '';
     this.readout();
@@ -67,9 +70,23 @@ export class Controls {
     this.el.gRead.textContent = `G/G0 = ${g.toFixed(4)}` + (g < lb ? ' (below 2.4 d/L)' : '');
   }
 
-  setPlaying(playing) {
-    this.el.play.textContent = playing ? 'Pause' : 'Play';
-    this.el.play.setAttribute('aria-pressed', String(playing));
+  // the server's state; `pending` while a play/pause is on its way (button disabled)
+  setPlaying(playing, pending = null) {
+    const b = this.el.play;
+    b.textContent = pending === 'running' ? 'Starting…' : pending === 'paused' ? 'Pausing…'
+      : playing ? 'Pause' : 'Play';
+    b.setAttribute('aria-pressed', String(playing));
+    b.setAttribute('aria-busy', String(!!pending));
+    b.disabled = !!pending || !this.enabled;
+  }
+
+  // everything that drives the simulation: off until the page has one
+  setEnabled(on) {
+    this.enabled = on;
+    const ids = ['play', 'step', 'reset', 'scene', 'eps0', 'eps0-value', 'apply', 'speed', 'E', 'eta',
+      'eps_c', 'd', 'L', 'accuracy'];
+    for (const id of ids) $(id).disabled = !on;
+    $('controls').classList.toggle('inactive', !on);
   }
 
   bindEps0(fn) {
@@ -97,6 +114,12 @@ export class Controls {
     for (const r of this.el.view) r.addEventListener('change', () => fn(this.get()));
     this.el.span.addEventListener('change', () => fn(this.get()));
   }
+  bindZoom(fn) {
+    this.el.zoom.addEventListener('input', () => {
+      this.el.zoomOut.textContent = `×${this.el.zoom.value}`;
+      fn(Number(this.el.zoom.value));
+    });
+  }
   bindExaggeration(fn) {
     this.el.x.addEventListener('input', () => {
       const v = Number(this.el.x.value);
@@ -113,13 +136,22 @@ export class Controls {
 export function showStats(s, started) {
   const fmt = (v, p = 4) => (v === null || v === undefined ? '–' : Number(v).toPrecision(p));
   $('stat-state').textContent = s.state;
-  $('stat-t').textContent = fmt(s.t, 5);
-  $('stat-x').textContent = fmt(s.x_tip, 5);
-  $('stat-v').textContent = s.V_over_V0 === null ? '–' : `${fmt(s.V_over_V0, 3)}${s.steady ? ' (steady)' : ''}`;
+  const p = started ? started.params : { d: 1, E: 1, eta: 1 };
+  $('stat-t').textContent = fmt(s.t / (p.eta / p.E), 5);
+  $('stat-x').textContent = fmt(s.x_tip / p.d, 5);
+  $('stat-v').textContent = s.V_over_V0 === null ? '–' : fmt(s.V_over_V0, 3);
+  $('stat-v-note').textContent = s.V_over_V0 === null ? '' : s.steady ? '· steady' : '· not yet steady';
   $('stat-g').textContent = fmt(s.G_over_G0, 3);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
   if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
+}
+
+export function clearStats() {
+  for (const id of ['stat-state', 'stat-t', 'stat-x', 'stat-v', 'stat-g', 'stat-breaks', 'stat-fps']) {
+    $(id).textContent = '–';
+  }
+  $('stat-v-note').textContent = '';
 }
 
 export function showMessage(text, kind = 'info') {

@@ -33,12 +33,49 @@ function field(label, input) {
   return el('label', { class: 'jobs-field' }, label + ' ', input);
 }
 
-function describeError(status, body) {
+// the field names of this form (and of the explorer's lattice box) for a server 'loc'
+const FIELD_NAMES = {
+  'range.start': 'from', 'range.stop': 'to', 'range.num': 'points', range: 'from/to',
+  values: 'values', accuracy: 'accuracy', name: 'label', param: 'sweep',
+};
+// the explorer sends W = 8L and a0 = 2L: their errors are the L the user typed
+const FOLLOWS_L = { 'base.W': 'base.L', 'base.a0': 'base.L' };
+
+export function fieldName(loc) {
+  let key = (loc || []).filter((p) => p !== 'body').join('.');
+  key = FOLLOWS_L[key] || key;
+  if (FIELD_NAMES[key]) return FIELD_NAMES[key];
+  if (key.startsWith('base.')) return `${key.slice(5)} (explorer's lattice)`;
+  if (key.startsWith('values.')) return `value ${Number(key.slice(7)) + 1}`;
+  return key || 'sweep';
+}
+
+export function describeError(status, body) {
   const d = body && body.detail;
   if (Array.isArray(d)) {
-    return d.map((x) => `${(x.loc || []).filter((p) => p !== 'body').join('.') || 'spec'}: ${x.msg}`).join('; ');
+    const seen = new Set();
+    const parts = [];
+    for (const x of d) {
+      const name = fieldName(x.loc);
+      if (seen.has(name)) continue;
+      seen.add(name);
+      parts.push(`${name}: ${x.msg}`);
+    }
+    return parts.join('; ');
   }
   return typeof d === 'string' ? d : `HTTP ${status}`;
+}
+
+// a range that reaches eps_c has no steady crack: refused here (and by the server)
+export function checkRange(spec) {
+  if (!spec.range) return null;
+  const { start, stop } = spec.range;
+  const epsC = spec.param === 'eps_c' ? Math.min(start, stop) : Number(spec.base.eps_c ?? 0.35);
+  const eps0 = spec.param === 'eps0' ? Math.max(start, stop) : Number(spec.base.eps0 ?? 0.2);
+  if (!(eps0 >= epsC)) return null;
+  const end = spec.param === 'eps0' ? (stop >= start ? 'to' : 'from') : (stop <= start ? 'to' : 'from');
+  return `${end}: ε0 = ${eps0} is at or past εc = ${epsC} (G/G0 ≥ 1: every crack-layer bond `
+    + 'breaks at once, there is no steady crack); end the range below εc.';
 }
 
 export function defaultParams() {
@@ -53,6 +90,8 @@ export function pointForPlot(job, p) {
     segment: `job:${job.id}:${p.index}`, source: 'job', job: job.id,
     G_over_G0: r.G_over_G0, V_over_V0: r.V_over_V0, V, V_err: r.V_err ?? 0,
     arrested: r.stop_reason === 'arrested', stop_reason: r.stop_reason,
+    step_limited: r.step_limited, limited_by: r.limited_by,
+    accuracy: (job.spec || {}).accuracy, dt: r.dt,
     params: p.params, eps0: p.params ? p.params.eps0 : undefined,
   };
 }
@@ -79,10 +118,13 @@ export async function mountJobsPanel(container, api = {}) {
   const submit = el('button', { type: 'submit' }, 'Submit sweep');
   const message = el('p', { class: 'jobs-message', role: 'status', 'aria-live': 'polite' });
   const list = el('ul', { class: 'jobs-list' });
+  const others = el('ul', { class: 'jobs-list jobs-others' });
+  const mineHead = el('h3', { class: 'jobs-group' }, 'Your jobs');
+  const othersHead = el('h3', { class: 'jobs-group' }, 'Jobs from other browsers (view only)');
   const form = el('form', { class: 'jobs-form' },
     field('sweep', param), field('from', start), field('to', stop), field('points', num),
-    field('spacing', spacing), field('accuracy', accuracy), name, submit);
-  container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, list);
+    field('spacing', spacing), field('accuracy', accuracy), field('label', name), submit);
+  container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, mineHead, list, othersHead, others);
   accuracy.value = getAccuracy();
 
   if (api.available === false) {
@@ -115,9 +157,12 @@ export async function mountJobsPanel(container, api = {}) {
 
   form.addEventListener('submit', async (ev) => {
     ev.preventDefault();
+    const sp = spec();
+    const bad = checkRange(sp);
+    if (bad) { say(`Not submitted: ${bad}`, 'error'); return; }
     submit.disabled = true;
     try {
-      const r = await call('', { method: 'POST', body: JSON.stringify(spec()) });
+      const r = await call('', { method: 'POST', body: JSON.stringify(sp) });
       if (r.status === 201 || r.status === 200) {
         say(r.status === 201 ? `Job ${r.body.id} queued (${r.body.progress.total} points).`
           : `Same sweep as job ${r.body.id}: showing it.`, 'ok');
@@ -157,13 +202,15 @@ export async function mountJobsPanel(container, api = {}) {
     const r = spec.range;
     const what = r ? `${spec.param} ${r.start}…${r.stop} (${r.num}${r.spacing === 'log' ? ', log' : ''})`
       : `${spec.param} ∈ {${(spec.values || []).join(', ')}}`;
-    const li = el('li', { class: `job job-${job.status}`, 'data-job': job.id },
+    const li = el('li', { class: `job job-${job.status}${job.mine ? ' job-mine' : ''}`, 'data-job': job.id },
       el('span', { class: 'job-name' }, job.name || job.id), ' ',
       el('span', { class: 'job-what' }, `${what}, ${spec.accuracy}`), ' ',
       bar, ' ',
       el('span', { class: 'job-status' }, `${job.status} · ${pr.done}/${pr.total}${pr.failed ? ` · ${pr.failed} failed` : ''}`), ' ',
       el('a', { href: `${base}/${encodeURIComponent(job.id)}/results.csv`, download: `crackscope-${job.id}.csv` }, 'CSV'));
-    if (ACTIVE.has(job.status)) {
+    const instant = (job.points || []).filter((p) => p.result && p.result.stop_reason === 'instant').length;
+    if (instant) li.append(' ', el('span', { class: 'job-note' }, `${instant} point(s) ε0 ≥ εc stopped at once: not on the plot`));
+    if (ACTIVE.has(job.status) && (job.mine || !job.owned)) {
       li.append(' ', el('button', {
         type: 'button', class: 'job-cancel',
         onclick: async () => {
@@ -194,7 +241,11 @@ export async function mountJobsPanel(container, api = {}) {
         return f.ok ? f.body : j;
       }));
       full.forEach(plotJob);
-      list.replaceChildren(...(full.length ? full.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs yet.')]));
+      const mine = full.filter((j) => j.mine);
+      const rest = full.filter((j) => !j.mine);
+      list.replaceChildren(...(mine.length ? mine.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs from this browser yet.')]));
+      others.replaceChildren(...rest.map(row));
+      othersHead.hidden = rest.length === 0;
       return full.some((j) => ACTIVE.has(j.status));
     } catch (e) {
       say(`Jobs unavailable (${e.message}).`, 'error');

@@ -17,6 +17,7 @@ from ...sweeps.executors import make_executor
 from ...sweeps.jobs import JobRunner, job_view, results_csv, setting
 from ...sweeps.spec import SpecError, SweepSpec
 from ...sweeps.store import STATUSES, QueueFull, Store
+from ..client import client_id
 
 log = logging.getLogger("crackscope.api.jobs")
 
@@ -100,6 +101,14 @@ def _job_or_404(svc: JobService, job_id: str) -> dict:
     return job
 
 
+def _view(svc: JobService, job: dict, request: Request, *, points: bool = True) -> dict:
+    """A job's view, with ``mine``: did this client submit it (and so may cancel it)."""
+    owners = svc.store.owners(job["id"])
+    me = client_id(request)
+    return {**job_view(svc.store, svc.runner, job, points=points),
+            "mine": me is not None and me in owners, "owned": bool(owners)}
+
+
 @router.post("", status_code=201, summary="Submit a sweep (idempotent: the same sweep is the same job)",
              responses={200: {"description": "an identical job exists: that job"},
                         201: {"description": "the new job"},
@@ -109,7 +118,7 @@ def _job_or_404(svc: JobService, job_id: str) -> dict:
 def submit_job(spec: SweepSpec, request: Request, response: Response) -> dict:
     svc = _service(request)
     try:
-        job, created = svc.runner.submit(spec)
+        job, created = svc.runner.submit(spec, client=client_id(request))
     except SpecError as exc:
         return JSONResponse({"detail": [exc.as_detail()]}, status_code=422)
     except QueueFull as exc:
@@ -117,7 +126,7 @@ def submit_job(spec: SweepSpec, request: Request, response: Response) -> dict:
                             headers={"Retry-After": "10"})
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/jobs/{job['id']}"
-    return job_view(svc.store, svc.runner, job)
+    return _view(svc, job, request)
 
 
 @router.get("", summary="Jobs, newest first (paged)")
@@ -127,7 +136,7 @@ def list_jobs(request: Request,
               status: Annotated[Literal[STATUSES] | None, Query()] = None) -> dict:  # type: ignore[valid-type]
     svc = _service(request)
     jobs = svc.store.jobs(offset, limit, status)
-    return {"items": [job_view(svc.store, svc.runner, j, points=False) for j in jobs],
+    return {"items": [_view(svc, j, request, points=False) for j in jobs],
             "total": svc.store.count_jobs(status), "offset": offset, "limit": limit}
 
 
@@ -135,19 +144,27 @@ def list_jobs(request: Request,
             responses={404: {"description": "no such job"}})
 def get_job(job_id: JobId, request: Request) -> dict:
     svc = _service(request)
-    return job_view(svc.store, svc.runner, _job_or_404(svc, job_id))
+    return _view(svc, _job_or_404(svc, job_id), request)
 
 
 @router.delete("/{job_id}", summary="Cancel a job (a running point stops promptly)",
-               responses={404: {"description": "no such job"},
+               description="Only a client that submitted the job (by its client id: header "
+                           "`X-Crackscope-Client` or cookie `crackscope_client`) may cancel it; "
+                           "a job submitted without an id may be cancelled by anyone.",
+               responses={403: {"description": "another client's job"},
+                          404: {"description": "no such job"},
                           409: {"description": "the job has finished already"}})
 def cancel_job(job_id: JobId, request: Request) -> dict:
     svc = _service(request)
     job = _job_or_404(svc, job_id)
+    owners = svc.store.owners(job_id)
+    if owners and client_id(request) not in owners:
+        raise HTTPException(403, f"job {job_id} was submitted by another browser; only it "
+                                 "can cancel the job")
     if job["status"] in ("done", "failed"):
         raise HTTPException(409, f"job {job_id} is {job['status']}; nothing to cancel")
     svc.runner.cancel(job_id)
-    return job_view(svc.store, svc.runner, _job_or_404(svc, job_id))
+    return _view(svc, _job_or_404(svc, job_id), request)
 
 
 @router.get("/{job_id}/results.csv", summary="The job's points as CSV (results so far)",

@@ -1,0 +1,34 @@
+// One-line texts: what the canvas shows, the header's G/G0 line, the PNG's read-outs.
+const VIEWS = {
+  lab: 'Lattice held still: the crack (black gap) runs right through it; the view jumps ahead near the edge.',
+  tip: 'The view follows the tip: the numbered white material columns stream past as the crack runs.',
+  window: 'The whole simulated window, which moves with the tip; the numbered white lines are material columns.',
+};
+
+export function captionFor(mode, zoom = 1) {
+  return `${VIEWS[mode] || VIEWS.lab} Colour: bond strain / εc.`
+    + (zoom > 1 ? ` Zoomed ×${zoom} on the tip.` : '');
+}
+
+export function headerLine(s, scene) {
+  const g = (s.eps0 / s.eps_c) ** 2;
+  const lb = (2.4 * s.d) / s.L;
+  const where = g < lb ? 'below the lower bound: the crack should stop'
+    : g > 0.98 ? 'near the upper bound: V grows without bound' : 'between the bounds: a steady crack';
+  return `${scene ? `${scene.label}: ` : ''}ε0 = ${s.eps0}, G/G0 = ${g.toFixed(4)} (lower bound 2.4 d/L = ${lb.toFixed(4)}; ${where})`;
+}
+
+export function figureLines(s, started, stats) {
+  const p = started ? started.params : s;
+  const tau = p.eta / p.E;
+  const v = stats && stats.V_over_V0 !== null && stats.V_over_V0 !== undefined
+    ? `${Number(stats.V_over_V0).toPrecision(4)}${stats.steady ? ' (steady)' : ''}` : '–';
+  const t = stats ? (stats.t / tau).toPrecision(5) : '–';
+  const x = stats ? (stats.x_tip / p.d).toPrecision(5) : '–';
+  const e = stats ? stats.eps0 : s.eps0;
+  const g = (e / p.eps_c) ** 2;
+  return [
+    `ε0 = ${Number(e).toPrecision(4)}   G/G0 = ${g.toPrecision(4)}   V/V0 = ${v}   t/τ = ${t}   x_tip/d = ${x}`,
+    `E = ${p.E}, η = ${p.eta}, εc = ${p.eps_c}, d = ${p.d}, L = ${p.L} (L/d = ${p.L / p.d}), accuracy ${started ? started.accuracy : s.acc}; V0 = dE/η, τ = η/E — crackscope`,
+  ];
+}
