@@ -1,6 +1,5 @@
 // Composition root: wires the socket, the views and the plots together.
 import { LiveSocket } from './socket.js';
-import { SCENES, PAPER } from './scenes.js';
 import { NetworkView } from './render/network.js';
 import { gradientCss } from './render/colormap.js';
 import { TipPlot } from './plots/tip.js';
@@ -13,18 +12,24 @@ import { mountJobsPanel } from './views/jobs.js';
 import { PlayState } from './views/playstate.js';
 import { captionFor, headerLine, figureLines } from './views/captions.js';
 
+// the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
+// the page offers the scenes it can run as plain parameters
+const catalog = await fetch('/api/scenes').then((r) => r.json());
+const SCENES = Object.fromEntries(Object.entries(catalog.scenes).filter(([, sc]) => !sc.effects));
+catalog.scenes = SCENES;
+
 const canvas = document.getElementById('network');
 const view = new NetworkView(canvas);
 const tipPlot = new TipPlot(document.getElementById('tip-plot'));
 const vgPlot = new VGPlot(document.getElementById('vg-plot'));
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
-const controls = new Controls();
+const controls = new Controls(SCENES);
 const socket = new LiveSocket();
 const cue = document.getElementById('cue');
 const presenterBtn = document.getElementById('presenter');
 document.getElementById('legend-bar').style.background = gradientCss();
 
-let setup = readSetup();
+let setup = readSetup(catalog);
 let started = null;
 let lastStats = null;
 let everPlayed = false;
@@ -33,7 +38,7 @@ const play = new PlayState((state, pending) => {
   cue.hidden = !(state === 'paused' && !everPlayed && !pending);
 });
 const app = {
-  frames: 0, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
+  frames: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
   points: () => vgPlot.list(), view, socket, vgPlot, play,
 };
 window.crackscope = app; // for the browser tests and the curious
@@ -81,7 +86,14 @@ function start() {
   socket.send({ type: 'speed', factor: setup.speed });
 }
 
-socket.on('hello', () => { showMessage('Connected; starting a simulation…'); start(); });
+let jobsMounted = false;
+socket.on('hello', (h) => {
+  app.hello = h;
+  if (!jobsMounted) mountJobs(h);
+  jobsMounted = true;
+  showMessage('Connected; starting a simulation…');
+  start();
+});
 socket.on('busy', (m) => {
   controls.setEnabled(false);
   play.reset('idle');
@@ -108,8 +120,11 @@ socket.on('started', (m) => {
   showMessage(headerLine(setup, sc));
 });
 socket.on('ack', (m) => play.ack(m.of, m.state));
-socket.on('stopped', (m) => { play.reset(m.reason === 'arrested' ? 'arrested' : 'stopped');
-  showMessage(m.message, m.reason === 'arrested' ? 'warn' : 'error'); });
+socket.on('stopped', (m) => { // arrested, shattered (bonds off the crack line broke), non-finite
+  play.reset(m.reason === 'arrested' || m.reason === 'shattered' ? m.reason : 'stopped');
+  showMessage(m.reason === 'shattered' ? `Shattered — no V–G point: ${m.message}` : m.message,
+    m.reason === 'arrested' ? 'warn' : 'error');
+});
 socket.on('point', (p) => {
   if (!started) return;
   vgPlot.upsert({ ...p, source: 'live', accuracy: started.accuracy, dt: started.derived.dt, segment: `live:${p.segment}` });
@@ -137,7 +152,7 @@ controls.bindEps0((eps0) => {
 controls.bindScene((name) => {
   const sc = SCENES[name];
   if (!sc) return;
-  setup = { ...setup, ...PAPER, ...sc.params, scene: name };
+  setup = { ...setup, ...catalog.defaults, ...sc.params, scene: name };
   controls.set(setup);
   writeSetup(setup);
   start();
@@ -235,11 +250,15 @@ function frameLoop(now) {
 }
 requestAnimationFrame(frameLoop);
 
-fetch('/api/health').then((r) => r.json()).then((h) => {
-  mountJobsPanel(document.getElementById('jobs-panel'), {
-    base: '/api/jobs', available: !!h.jobs, vgPlot, accuracy: () => setup.acc,
-  });
-}).catch(() => {});
+// the sweep form's choices (accuracy presets, sweepable parameters) come with `hello`
+function mountJobs(hello) {
+  fetch('/api/health').then((r) => r.json()).then((h) => {
+    mountJobsPanel(document.getElementById('jobs-panel'), {
+      base: '/api/jobs', available: !!h.jobs, vgPlot, accuracy: () => setup.acc,
+      accuracies: hello.accuracy, sweepable: hello.sweepable,
+    });
+  }).catch(() => {});
+}
 
 writeSetup(setup);
 socket.connect();

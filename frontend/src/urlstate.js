@@ -1,19 +1,19 @@
 // The whole setup in the URL query, so that a link reproduces it.
-import { PAPER, SCENES } from './scenes.js';
+// `catalog` is the server's GET /api/scenes: {defaults: the paper's RunParams, scenes}.
 
 const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span', 'zoom'];
 const FLAGS = ['paused', 'present'];
-export const DEFAULTS = {
-  ...PAPER, acc: 'preview', view: 'lab', x: 1, speed: 1, span: 240, zoom: 1, scene: '',
-  paused: false, present: false,
+const VIEW_DEFAULTS = {
+  acc: 'preview', view: 'lab', x: 1, speed: 1, span: 240, zoom: 1, scene: '', paused: false, present: false,
 };
 
-export function readSetup(search = location.search) {
+export function readSetup(catalog, search = location.search) {
   const q = new URLSearchParams(search);
-  const sc = SCENES[q.get('scene')];
-  const s = { ...DEFAULTS, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
+  const sc = catalog.scenes[q.get('scene')];
+  const defaults = { ...catalog.defaults, ...VIEW_DEFAULTS };
+  const s = { ...defaults, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
-    if (!(k in DEFAULTS)) continue;
+    if (!(k in defaults)) continue;
     if (FLAGS.includes(k)) s[k] = v === '1' || v === 'true';
     else if (NUM.includes(k)) {
       const x = Number(v);

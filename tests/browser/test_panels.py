@@ -32,7 +32,7 @@ def assert_cleared(page, t_old, g_new):
 def test_preset_change_and_reset_clear_every_panel(live_server, chromium):
     page, problems = open_page(chromium, f"{live_server}/?{SETUP}", 1280, 800)
     t_old = run_until_panels_full(page)
-    page.select_option("#scene", "fast")
+    page.select_option("#scene", "fast-sharp")
     assert_cleared(page, t_old, (0.345 / 0.35) ** 2)
     assert page.input_value("#eps0") == "0.345"
     page.wait_for_function("window.crackscope.started().params.eps0 === 0.345")
