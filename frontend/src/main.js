@@ -38,8 +38,8 @@ const play = new PlayState((state, pending) => {
   cue.hidden = !(state === 'paused' && !everPlayed && !pending);
 });
 const app = {
-  frames: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
-  points: () => vgPlot.list(), view, socket, vgPlot, play,
+  frames: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
+  points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, play,
 };
 window.crackscope = app; // for the browser tests and the curious
 
@@ -110,6 +110,7 @@ socket.on('close', () => {
 });
 socket.on('started', (m) => {
   started = m;
+  app.runs++;
   clearPanels();
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
@@ -129,7 +130,7 @@ socket.on('point', (p) => {
   if (!started) return;
   vgPlot.upsert({ ...p, source: 'live', accuracy: started.accuracy, dt: started.derived.dt, segment: `live:${p.segment}` });
 });
-socket.on('profile', (p) => profilePlot.set(p));
+socket.on('profile', (p) => profilePlot.set({ ...p, run: app.runs }));
 socket.on('stats', (s) => {
   lastStats = s;
   tipPlot.add(s.t, s.x_tip);

@@ -126,6 +126,7 @@ class Controls:
         self._new_segment()
         self._force_frame = True
         self._last_profile = time.perf_counter()
+        self.outbox.forget_latest()  # the old run's stats, profile and frame must not follow
         self._send(M.Started(params=p.model_dump(), accuracy=self.acc.name, scene=self.scene,
                              derived=self._derived()))
 

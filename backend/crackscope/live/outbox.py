@@ -64,6 +64,12 @@ class Outbox:
             self.frames_put += 1
             self._poke()
 
+    def forget_latest(self) -> None:
+        """Drop the unsent replaceable messages and frame (a new run makes them stale)."""
+        with self._cv:
+            self._latest.clear()
+            self._frame = None
+
     def take(self) -> list[tuple[str, str | bytes]]:
         """Everything waiting: must-arrive first (in order), then latest, then the frame."""
         with self._cv:
