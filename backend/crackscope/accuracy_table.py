@@ -38,7 +38,7 @@ LADDERS = {
     "quick": Ladder(L=20, ratios=(0.6, 0.857, 0.97, 0.99, 0.998), fixed=(0.5,),
                     expected_s=30),
     "long": Ladder(L=200, ratios=(0.571, 0.857, 0.97, 0.99, 0.998), fixed=(0.5, 0.125),
-                   expected_s=900),
+                   expected_s=300),
 }
 
 

@@ -10,7 +10,7 @@ import sqlite3
 import numpy as np
 import pytest
 
-from crackscope.accuracy import get_accuracy
+from crackscope.accuracy import PRESETS, get_accuracy
 from crackscope.observers.shape import tip_shape_run
 from crackscope.params import RunParams
 from crackscope.reproduce import reproduce_main, run_reproduction
@@ -79,6 +79,11 @@ def test_rerun_reuses_every_stored_point(tmp_path):
     assert first["table"] == second["table"]
     for name in ("index.html", "numbers.json", "fig1.png", "fig3.png", "fig5.png"):
         assert (tmp_path / "b" / name).exists()
+    # up to the upper end the time-stepped V meets the exact solver within standard's bound
+    upper = second["upper"]["time_stepped"]
+    assert [row["G_over_G0"] for row in upper] == list(TINY.upper_G)
+    for row in upper:
+        assert abs(row["rel_diff"]) <= PRESETS["standard"].V_bound and not row["step_limited"]
     # the exact symmetries: Fig. 3's series collapse exactly
     for v in second["fig3"]["collapse_spread"].values():
         assert v["rel_spread"] < 1e-9
@@ -99,7 +104,8 @@ def test_quick_report_end_to_end(tmp_path):
     page = (out / "index.html").read_text()
     # plotly.js inlined: no external script (the bundle itself names a CDN only for geo maps)
     assert "<script src=" not in page and "Plotly" in page and len(page) > 3_000_000
-    for f in ("fig1", "fig2", "fig3", "fig4", "fig5", "nu", "inertia"):
+    assert doc["upper"]["time_stepped_max_rel_diff"] <= 0.005
+    for f in ("fig1", "fig2", "fig3", "fig4", "fig5", "nu", "inertia", "upper"):
         assert (out / f"{f}.png").stat().st_size > 10_000
     # Fig. 4: the lattice unit collapses the d series, the paper's does not
     f4 = doc["fig4"]

@@ -63,6 +63,7 @@ class Plan:
     inertia_mass: tuple = (16.0, 256.0)       # wave speeds d sqrt(k/m) = 2 V0, V0/2
     inertia_G: tuple = (0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99)
     curve_n: tuple = (25, 50, 100, 200, 400, 800, 1600)
+    upper_G: tuple = (0.9, 0.95, 0.98, 0.99, 0.996)  # time stepping near the upper bound
     workers: int = 2
 
     @property
@@ -105,6 +106,6 @@ TINY = Plan(
     static_n=(8, 24, 32), exact_n=(8, 16, 32), k1_n=16, k1_rounds=2, exponent_n=(40,),
     limits_n=(10, 1000),
     ts_exponent_n=(), inertia_L=16.0, inertia_mass=(16.0,), inertia_G=(0.5, 0.9),
-    curve_n=(16,),
+    curve_n=(16,), upper_G=(0.9, 0.99),
 )
 PLANS = {"quick": QUICK, "full": FULL, "tiny": TINY}

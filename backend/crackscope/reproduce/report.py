@@ -66,6 +66,12 @@ def table(nums: dict) -> list[dict]:
     rows.append(("upper bound (G/G0 where V diverges)", up["upper_bound_G_over_G0"],
                  PAPER["upper"], f"V/V0 -> (A/(1 - G/G0))^1/2, A = {up['A']:.4f}; at eps0 = eps_c: "
                                  f"{up['eps0_eq_eps_c']}"))
+    for row in up.get("time_stepped", []):
+        rows.append((f"V/V0 at G/G0 = {row['G_over_G0']:g} (time stepping, standard)",
+                     row["V_over_V0"], None,
+                     f"exact steady solver: {row['V_over_V0_exact']:.5g} (rel. diff "
+                     f"{row['rel_diff']:+.2%}); (2/(1 - G/G0))^1/2 = {row['asymptote']:.4g}"
+                     + ("; step-limited" if row["step_limited"] else "")))
     out = []
     for q, ours, paper, note in rows:
         out.append({"quantity": q, "ours": ours, "paper": paper,
