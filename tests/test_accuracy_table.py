@@ -11,12 +11,13 @@ import time
 from pathlib import Path
 
 from crackscope.accuracy import PRESETS
-from crackscope.accuracy_table import LADDERS, accuracy_main, settings
+from crackscope.accuracy_table import LADDERS, settings
+from crackscope.cli import main
 from crackscope.run import STOP_REASONS
 
 
 def test_default_ladder_states_its_cost_and_meets_the_bounds(tmp_path, capsys):
-    assert accuracy_main(["--out", str(tmp_path)]) == 0
+    assert main(["accuracy", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err.splitlines()
     ladder = LADDERS["quick"]
     n = len(ladder.ratios) * len(settings(ladder))
@@ -47,10 +48,12 @@ def test_an_interrupted_ladder_keeps_its_finished_rows(tmp_path):
     assert proc.poll() is None, "the long ladder ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "interrupted" in err
+    assert proc.returncode == 130 and "Traceback" not in err
+    assert err.splitlines()[-1].startswith("crackscope accuracy: interrupted (")
     doc = json.loads((tmp_path / "accuracy.json").read_text())
     assert not doc["complete"] and len(doc["rows"]) >= 1
-    with open(rows_file) as fh:
+    with open(rows_file) as fh:  # the three files are written together
         assert len(list(csv.DictReader(fh))) == len(doc["rows"])
+    assert f"({len(doc['rows'])} of " in err.splitlines()[-1]
     assert "partial" in (tmp_path / "accuracy.md").read_text()
     assert not list(tmp_path.glob("*.tmp"))

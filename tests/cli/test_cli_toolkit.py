@@ -1,18 +1,15 @@
 """The toolkit's promises: --help describes every option and lists every choice, the
-parameter flags come from RunParams, progress bars only on a terminal, an interrupted
-``accuracy`` keeps its finished rows, and one JSON rule for non-finite numbers."""
+parameter flags come from RunParams, progress bars only on a terminal, and one JSON rule
+for non-finite numbers.  (An interrupted ``accuracy``: tests/test_accuracy_table.py.)"""
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -93,32 +90,6 @@ def test_run_writes_no_progress_into_a_log(tmp_path):
     assert plain.returncode == 0 and forced.returncode == 0, err + err_forced
     assert "\r" in err_forced and "%" in err_forced
     assert err == "" and "stop reason" in out
-
-
-@pytest.mark.timeout(300)
-def test_interrupted_accuracy_keeps_the_rows_it_finished(tmp_path):
-    p = _cli("accuracy", "--ladder", "quick", "--out", "acc", cwd=tmp_path)
-    table = tmp_path / "acc" / "accuracy.csv"
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and p.poll() is None:
-        if table.exists() and len(table.read_text().splitlines()) >= 3:
-            break
-        time.sleep(0.05)
-    assert p.poll() is None, "the ladder finished before it could be interrupted"
-    p.send_signal(signal.SIGINT)
-    out, err = _communicate(p)
-    assert p.returncode == 130, err
-    last = err.splitlines()[-1]
-    assert last.startswith("crackscope accuracy: interrupted (") and "Traceback" not in err
-    rows = list(csv.DictReader(table.open()))
-    assert len(rows) >= 2 and f"({len(rows)} of " in last
-    assert all(float(r["V"]) > 0 and r["stop_reason"] for r in rows)
-    doc = json.loads((tmp_path / "acc" / "accuracy.json").read_text())
-    assert doc["complete"] is False
-    assert [r["setting"] for r in doc["rows"]] == [r["setting"] for r in rows]
-    assert "(interrupted: partial)" in (tmp_path / "acc" / "accuracy.md").read_text()
-    assert sorted(os.listdir(tmp_path / "acc")) == ["accuracy.csv", "accuracy.json",
-                                                    "accuracy.md"]
 
 
 def test_one_json_rule_for_non_finite_numbers():
