@@ -22,11 +22,13 @@ of a RunParams: :func:`check_cost` bounds what each really needs.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from dataclasses import asdict, dataclass, field
 
 from scipy import optimize
 
+from . import jsonsafe
 from .params import RunParams
 from .settings import get_settings
 from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
@@ -81,8 +83,8 @@ class Geometry:
             return p
         if isinstance(p, RunParams):
             return cls(p.n, p.d, p.k / p.eta)
-        if isinstance(p, (int, float)) and not isinstance(p, bool):
-            return cls.physical(L=float(p))
+        if isinstance(p, numbers.Real) and not isinstance(p, bool):
+            return cls.physical(E=1.0, eta=1.0, d=1.0, L=float(p))   # V in units of d k/eta
         raise TypeError(f"expected RunParams, Geometry or L/d, got {type(p).__name__}")
 
     @classmethod
@@ -170,11 +172,7 @@ class SteadyResult:
     message: str = ""
 
     def to_dict(self) -> dict:
-        out = asdict(self)
-        for k, v in out.items():
-            if isinstance(v, float) and not math.isfinite(v):
-                out[k] = None if math.isnan(v) else "inf"
-        return out
+        return jsonsafe.encode(asdict(self))
 
 
 def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
@@ -301,10 +299,3 @@ def curve_G(n: int, points: int = 12) -> list[float]:
 
     lower = static_tip_strain(n) ** -2
     return [float(x) for x in np.geomspace(lower * 1.02, 0.95, points)]
-
-
-def steady_cli_main(argv) -> int:
-    """``crackscope steady`` (steady_cli.py)."""
-    from .steady_cli import main
-
-    return main(argv)

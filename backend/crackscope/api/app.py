@@ -7,7 +7,7 @@ import logging
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 from fastapi.responses import FileResponse
@@ -15,6 +15,7 @@ from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
 from ..sweeps.service import JobService
+from . import client
 from .limits import BodyLimit, validation_error
 from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
@@ -67,6 +68,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(live.router)
     app.include_router(jobs.router)
     app.include_router(scenes.router)
+
+    @app.middleware("http")
+    async def client_cookie(request: Request, call_next):
+        """The page gives each browser a client id (its jobs are its own)."""
+        response = await call_next(request)
+        if request.url.path in ("/", "/index.html") and client.client_id(request) is None:
+            response.set_cookie(client.COOKIE, client.new_client_id(), max_age=client.COOKIE_MAX_AGE,
+                                samesite="strict", httponly=True, path="/")
+        return response
 
     plotly_js = plotly_js_path()
 

@@ -26,6 +26,7 @@ from ..accuracy import AccuracyName
 from ..footprint import RunRefused
 from ..params import RunParams
 from ..run import preflight
+from ..validation import error_line
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -70,12 +71,7 @@ def make_params(values: dict) -> RunParams:
     try:
         return RunParams(**values)
     except ValidationError as exc:
-        msgs = []
-        for e in exc.errors():
-            where = ".".join(str(x) for x in e.get("loc", ()))
-            m = e["msg"].removeprefix("Value error, ")
-            msgs.append(f"{where}: {m}" if where else m)
-        raise ValueError("; ".join(msgs)) from None
+        raise ValueError(error_line(exc)) from None
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise ValueError(f"invalid parameters: {exc}") from None
 
@@ -180,6 +176,17 @@ class SweepSpec(BaseModel):
                 errors.append((i, v, str(exc), exc.field))
             except ValueError as exc:
                 errors.append((i, v, str(exc), None))
+        if not errors and self.range is not None:
+            past = [i for i, p in enumerate(out) if p.eps0 >= p.eps_c]
+            if past:
+                p = out[past[0]]
+                end = "stop" if past[-1] == len(out) - 1 else "start"
+                raise SpecError(("range", end), (
+                    f"{self.param}={self.swept_values()[past[0]]:g} (point {past[0]}) puts eps0="
+                    f"{p.eps0:g} at or past eps_c={p.eps_c:g}: G/G0 >= 1 has no steady crack (every "
+                    "crack-layer bond breaks at once); end the range below eps_c (explicit "
+                    "'values' may include such points: they stop as 'instant')"),
+                    self.swept_values()[past[0]])
         if not errors:
             return out
         i, v, msg, culprit = errors[0]

@@ -15,7 +15,7 @@ from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..settings import SettingsDep
-from ..limits import client_id
+from ..client import limit_key
 from ..slots import LiveSlots
 
 router = APIRouter(tags=["live"])
@@ -97,7 +97,7 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         await ws.close(code=POLICY_VIOLATION, reason="origin not allowed")  # before accept: 403
         return
     await ws.accept()
-    client = client_id(ws)
+    client = limit_key(ws)
     refused = slots.acquire(client)
     if refused is not None:
         message = (f"all {slots.max_live} live simulations are in use; try again when one "
