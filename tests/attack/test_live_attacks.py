@@ -249,7 +249,7 @@ def test_per_client_live_cap(tmp_path):
     env = {"CRACKSCOPE_MAX_LIVE": "4", "CRACKSCOPE_MAX_LIVE_PER_CLIENT": "2"}
     with running(tmp_path, env) as srv:
         async def scenario():
-            me = {"X-Crackscope-Client": "alice"}
+            me = {"X-Crackscope-Client": "alice-browser-1"}
             a = await connect(ws_url(srv), additional_headers=me)
             b = await connect(ws_url(srv), additional_headers=me)
             for ws in (a, b):
@@ -257,8 +257,8 @@ def test_per_client_live_cap(tmp_path):
             async with connect(ws_url(srv), additional_headers=me) as third:
                 busy = await until_type(third, "busy")
                 code = await close_code(third)
-            async with connect(ws_url(srv), additional_headers={"X-Crackscope-Client": "bob"}
-                               ) as other:
+            other_id = {"X-Crackscope-Client": "bob-browser-1"}
+            async with connect(ws_url(srv), additional_headers=other_id) as other:
                 hello = await until_type(other, "hello")
             await a.close()
             await b.close()

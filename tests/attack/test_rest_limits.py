@@ -48,13 +48,13 @@ def test_per_client_cap_on_unfinished_jobs(tmp_path):
     with running(tmp_path, env) as srv:
         c = httpx.Client(base_url=srv.url, timeout=30)
         slow = lambda i: tiny_spec([0.13 + 0.001 * i], accuracy="standard")  # noqa: E731
-        mine = {"X-Crackscope-Client": "alice"}
+        mine = {"X-Crackscope-Client": "alice-browser-1"}
         assert [c.post("/api/jobs", json=slow(i), headers=mine).status_code
                 for i in range(3)] == [201, 201, 429]
         r = c.post("/api/jobs", json=slow(3), headers=mine)
         assert r.status_code == 429 and "alice" in r.json()["detail"]
         assert r.headers["Retry-After"]
         # another client (a cookie id), and a client known only by its address, still get in
-        assert c.post("/api/jobs", json=slow(4), headers={"Cookie": "crackscope_client=bob"}
-                      ).status_code == 201
+        cookie = {"Cookie": "crackscope_client=bob-browser-1"}
+        assert c.post("/api/jobs", json=slow(4), headers=cookie).status_code == 201
         assert c.post("/api/jobs", json=slow(5)).status_code == 201
