@@ -61,13 +61,18 @@ def header(data: bytes) -> dict:
     return {"seq": h[1], "eps0": h[3], "gx": h[8], "gy": h[9]}
 
 
+async def start_run(ws, args) -> None:
+    """After ``hello``: start the paper's run at eps0 = 0.2 with the benchmark's viewport."""
+    await ws.recv()  # hello
+    await ws.send(json.dumps({
+        "type": "start", "params": {"eps0": 0.2}, "accuracy": args.accuracy,
+        "viewport": {"width": args.width, "height": args.height, "mode": args.mode}}))
+
+
 async def bench(url: str, args) -> dict:
     uri = url.replace("http", "ws") + "/ws/live"
     async with wsc.connect(uri, max_size=None) as ws:
-        await ws.recv()  # hello
-        await ws.send(json.dumps({
-            "type": "start", "params": {"eps0": 0.2}, "accuracy": args.accuracy,
-            "viewport": {"width": args.width, "height": args.height, "mode": args.mode}}))
+        await start_run(ws, args)
         # let it get going (and past the first frames)
         t_end = time.perf_counter() + 1.5
         while time.perf_counter() < t_end:
@@ -99,14 +104,19 @@ async def bench(url: str, args) -> dict:
             "steps_per_s": stats.get("steps_per_s"), "delays_ms": [1e3 * d for d in delays]}
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def stream_args(ap: argparse.ArgumentParser, *, trials: int) -> argparse.ArgumentParser:
+    """The options of a streaming benchmark: duration, eps0 trials, accuracy, viewport."""
     ap.add_argument("--seconds", type=float, default=8.0)
-    ap.add_argument("--trials", type=int, default=12)
+    ap.add_argument("--trials", type=int, default=trials)
     ap.add_argument("--accuracy", default="preview")
     ap.add_argument("--width", type=int, default=1280)
     ap.add_argument("--height", type=int, default=400)
     ap.add_argument("--mode", default="window", choices=("window", "tip"))
+    return ap
+
+
+def main() -> None:
+    ap = stream_args(argparse.ArgumentParser(description=__doc__.splitlines()[0]), trials=12)
     args = ap.parse_args()
     with server_process() as url:
         r = asyncio.run(bench(url, args))

@@ -24,7 +24,9 @@ const tipPlot = new TipPlot(document.getElementById('tip-plot'));
 const vgPlot = new VGPlot(document.getElementById('vg-plot'));
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
 const controls = new Controls(SCENES, catalog.accuracy);
-const socket = new LiveSocket();
+// ?watch=CODE: this page watches a presenter's shared session (it drives nothing)
+const watchCode = new URLSearchParams(location.search).get('watch');
+const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}` : undefined);
 const cue = document.getElementById('cue');
 const presenterBtn = document.getElementById('presenter');
 document.getElementById('legend-bar').style.background = gradientCss();
@@ -49,7 +51,7 @@ view.setExaggeration(setup.x);
 applyPresenter(setup.present);
 syncView();
 
-function persist() { setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
+function persist() { if (watchCode) return; setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
 
 function syncView() {
   view.setView({ mode: setup.view, span: setup.span, zoom: setup.zoom });
@@ -91,8 +93,25 @@ socket.on('hello', (h) => {
   app.hello = h;
   if (!jobsMounted) mountJobs(h);
   jobsMounted = true;
+  if (h.watching) {
+    app.watching = h.watching;
+    showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
+    return;
+  }
   showMessage('Connected; starting a simulation…');
   start();
+});
+socket.on('shared', (m) => {
+  const link = `${location.origin}/?watch=${m.code}`;
+  showMessage(`Shared: code ${m.code}. Viewers open ${link}`);
+  navigator.clipboard?.writeText(link).catch(() => {});
+  app.shareCode = m.code;
+});
+socket.on('ended', (m) => {
+  socket.close();
+  controls.setEnabled(false);
+  play.reset('idle');
+  showMessage(`${m.message}.`, 'warn');
 });
 socket.on('busy', (m) => {
   controls.setEnabled(false);
@@ -103,7 +122,7 @@ socket.on('busy', (m) => {
 });
 socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });
 socket.on('close', () => {
-  if (socket.busy) return;
+  if (socket.busy || socket.closedByUs) return; // busy: it asks again; closed by us: said why
   controls.setEnabled(false);
   play.reset('idle');
   showMessage('Disconnected; reconnecting…', 'error');
@@ -115,6 +134,12 @@ socket.on('started', (m) => {
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
   tipPlot.setLattice(m.params);
+  if (app.watching) { // show the presenter's parameters in the (disabled) controls
+    setup = { ...setup, ...m.params, acc: m.accuracy, scene: m.scene || '' };
+    controls.set(setup);
+    play.finish('running');
+    return;
+  }
   controls.setEnabled(true);
   play.confirm();
   const sc = SCENES[setup.scene];
@@ -136,10 +161,19 @@ socket.on('stats', (s) => {
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started);
+  if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
+    setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
+    controls.set(setup);
+    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, null)}`);
+  }
   document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
   play.observe(s.state);
 });
-socket.on('frame', (f) => { app.frames++; view.setFrame(f); });
+socket.on('frame', (f) => {
+  app.frames++;
+  view.setFrame(f);
+  if (app.watching) socket.send({ type: 'seen' }); // the server keeps two frames on their way
+});
 
 // controls -> server
 let eps0Timer = null;
@@ -177,6 +211,7 @@ controls.bindExaggeration((x) => { persist(); view.setExaggeration(x); });
 controls.bindExportPNG(() => exportFigurePNG(canvas, figureLines(setup, started, lastStats),
   `crackscope-eps0-${setup.eps0}.png`));
 controls.bindExportCSV(() => exportCSV(vgPlot.csv()));
+document.getElementById('share').addEventListener('click', () => socket.send({ type: 'share' }));
 controls.bindCopyLink(async () => {
   const href = writeSetup(setup);
   try { await navigator.clipboard.writeText(href); showMessage('Link copied.'); }
@@ -261,5 +296,5 @@ function mountJobs(hello) {
   }).catch(() => {});
 }
 
-writeSetup(setup);
+if (!watchCode) writeSetup(setup);
 socket.connect();

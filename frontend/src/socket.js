@@ -62,6 +62,8 @@ export class LiveSocket {
     this.closedByUs = true;
     if (this.ws) this.ws.close();
   }
+
+  static defaultUrl() { return defaultUrl(); }
 }
 
 function defaultUrl() {

@@ -46,6 +46,7 @@ async def lifespan(app: FastAPI):
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    from .share import ShareHub
     from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
@@ -54,6 +55,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
     app.state.live = LiveSlots(settings.max_live)
+    app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs

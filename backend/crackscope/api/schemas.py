@@ -32,21 +32,52 @@ class Hello(Msg):
     accuracy: list[str]
     sweepable: list[str]
     client_types: list[str] = list(CLIENT_TYPES)
+    watching: str | None = Field(None, description="the shared session this viewer watches")
 
 
 class Busy(Msg):
     type: Literal["busy"] = "busy"
     message: str
     max_live: int
+    shared: int = Field(0, description="shared sessions one may watch meanwhile")
+
+
+class Share(Msg):
+    """Client: share this session (viewers join with ``/ws/live?watch=CODE``)."""
+
+    type: Literal["share"]
+
+
+class Seen(Msg):
+    """Viewer: a frame arrived (lets the server keep at most two frames on their way)."""
+
+    type: Literal["seen"]
+
+
+class Shared(Msg):
+    type: Literal["shared"] = "shared"
+    code: str
+    max_viewers: int
+
+
+class Ended(Msg):
+    """To a viewer: the shared session has ended (or there is none by that code)."""
+
+    type: Literal["ended"] = "ended"
+    message: str
+
+
+#: what a connection accepts: the session's controls and ``share``
+CONNECTION_TYPES = (*CLIENT_TYPES, "share", "seen")
 
 
 ServerMessage = Annotated[
-    Union[Hello, Busy, Error, Started, Ack, Stats, Breaks, Point, Profile, Stopped],
+    Union[Hello, Busy, Shared, Ended, Error, Started, Ack, Stats, Breaks, Point, Profile, Stopped],
     Field(discriminator="type"),
 ]
 SERVER_MESSAGE = TypeAdapter(ServerMessage)
 
-__all__ = ["CLIENT_MESSAGE", "CLIENT_TYPES", "PROTOCOL_VERSION", "SERVER_MESSAGE", "Ack",
+__all__ = ["CLIENT_MESSAGE", "CLIENT_TYPES", "CONNECTION_TYPES", "Ended", "Seen", "Share", "Shared", "PROTOCOL_VERSION", "SERVER_MESSAGE", "Ack",
            "Breaks", "Busy", "ClientMessage", "Error", "FLAG_ARRESTED", "FLAG_PAUSED",
            "FRAME_HEADER", "FRAME_HEADER_SIZE", "FRAME_MAGIC", "Hello", "Pause", "Ping", "Point",
            "Profile", "QUANT_FLOAT32", "QUANT_UINT16", "Reset", "Resume", "STRAIN_BROKEN",

@@ -17,7 +17,8 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
     print(f"crackscope explorer on http://{settings.host}:{settings.port}/ "
           f"(API docs at /docs)", flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
-                ws_max_size=1 << 20)
+                ws_max_size=1 << 20, ws_per_message_deflate=False)  # frames: compressing
+    # each one per viewer cost more CPU than its bytes (measured: benchmarks/bench_share.py)
 
 
 if __name__ == "__main__":

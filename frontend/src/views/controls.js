@@ -83,7 +83,7 @@ export class Controls {
   setEnabled(on) {
     this.enabled = on;
     const ids = ['play', 'step', 'reset', 'scene', 'eps0', 'eps0-value', 'apply', 'speed', 'E', 'eta',
-      'eps_c', 'd', 'L', 'accuracy'];
+      'eps_c', 'd', 'L', 'accuracy', 'share'];
     for (const id of ids) $(id).disabled = !on;
     $('controls').classList.toggle('inactive', !on);
   }

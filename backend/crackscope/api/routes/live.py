@@ -1,4 +1,9 @@
-"""WebSocket /ws/live: one client, one live simulation (protocol in ``schemas``)."""
+"""WebSocket /ws/live: one client, one live simulation (protocol in ``schemas``).
+
+A presenter may share its session (``{"type": "share"}``: answered with a short code);
+``/ws/live?watch=CODE`` then receives the same frames and events without a simulation of
+its own, and may not drive it.  When the presenter leaves, every viewer is told.
+"""
 
 from __future__ import annotations
 
@@ -15,23 +20,28 @@ from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..settings import SettingsDep
+from ..share import Share, ShareHub, Viewer
 from ..slots import LiveSlots
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
 
 
-async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event) -> None:
-    """Move the outbox to the socket; a slow socket makes frames replace each other."""
+async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
+                  share: Share) -> None:
+    """Move the outbox to the socket and through its share (to its viewers, if it is
+    published); a slow socket makes frames replace each other."""
     while True:
         await wake.wait()
         wake.clear()
         for kind, payload in session.outbox.take():
             if kind == "bytes":
+                share.relay_frame(payload)
                 await ws.send_bytes(payload)
                 session.frames_sent += 1
                 session.bytes_sent += len(payload)
             else:
+                share.relay_text(payload)
                 await ws.send_text(payload)
 
 
@@ -42,14 +52,33 @@ async def _put(session: LiveSession, msg) -> None:
     session.outbox.put_must(msg.model_dump_json(), block=False)
 
 
+def _hello(settings, watching: str | None = None) -> str:
+    return S.Hello(frame_rate=settings.frame_rate, scenes=preset_catalog(),
+                   accuracy=list(PRESETS), sweepable=list(SWEEPABLE),
+                   watching=watching).model_dump_json()
+
+
+def _kind(text: str) -> str | None:
+    try:
+        kind = json.loads(text).get("type")
+    except (ValueError, AttributeError):
+        return None
+    return kind if isinstance(kind, str) else None
+
+
 @router.websocket("/ws/live")
 async def live(ws: WebSocket, settings: SettingsDep) -> None:
+    if "watch" in ws.query_params:
+        await _watch(ws, settings, ws.query_params["watch"])
+        return
     slots: LiveSlots = ws.app.state.live
+    hub: ShareHub = ws.app.state.shares
     await ws.accept()
     if not slots.acquire():
         await ws.send_text(S.Busy(
             message=(f"all {slots.max_live} live simulations are in use; "
-                     "try again when one is free"), max_live=slots.max_live).model_dump_json())
+                     "try again when one is free"), max_live=slots.max_live,
+            shared=len(hub.shares)).model_dump_json())
         await ws.close(code=1013, reason="busy")
         return
     loop = asyncio.get_running_loop()
@@ -59,12 +88,10 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         default_accuracy=settings.live_accuracy,
         wake=lambda: loop.call_soon_threadsafe(wake.set))
     slots.sessions.add(session)
-    sender = asyncio.create_task(_sender(ws, session, wake))
+    share = hub.new()  # published (given a code) when the presenter asks
+    sender = asyncio.create_task(_sender(ws, session, wake, share))
     try:
-        await ws.send_text(S.Hello(frame_rate=settings.frame_rate,
-                                   scenes=preset_catalog(),
-                                   accuracy=list(PRESETS),
-                                   sweepable=list(SWEEPABLE)).model_dump_json())
+        await ws.send_text(_hello(settings))
         session.start()
         while True:
             msg = await ws.receive()
@@ -75,23 +102,29 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 await _put(session, S.Error(message="binary messages are not accepted; "
                                                     "send JSON text tagged by 'type'"))
                 continue
+            if _kind(text) == "share":
+                if hub.publish(share):
+                    await _put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
+                else:
+                    await _put(session, S.Error(message=(
+                        f"all {hub.max_shares} shared sessions of this server are in use")))
+                continue
             try:
                 parsed = S.CLIENT_MESSAGE.validate_json(text)
             except ValidationError as exc:
                 message, detail = S.describe_error(exc)
-                try:
-                    kind = json.loads(text).get("type")
-                except (ValueError, AttributeError):
-                    kind = None
-                if kind is not None and kind not in S.CLIENT_TYPES:
+                kind = _kind(text)
+                if kind is not None and kind not in S.CONNECTION_TYPES:
                     message = (f"unknown message type {kind!r}; expected one of "
-                               f"{', '.join(S.CLIENT_TYPES)}")
+                               f"{', '.join(S.CONNECTION_TYPES)}")
                 await _put(session, S.Error(message=message, detail=detail))
                 continue
             session.submit(parsed)
     except WebSocketDisconnect:
         pass
     finally:
+        hub.end(share, S.Ended(message=(
+            "the presenter left: this shared session has ended")).model_dump_json())
         slots.release()
         slots.sessions.discard(session)
         session.close()
@@ -102,3 +135,54 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
             pass
         except Exception:  # a broken socket while sending: the client has gone
             log.debug("sender ended", exc_info=True)
+
+
+async def _watch(ws: WebSocket, settings, code: str) -> None:
+    """A viewer: the shared session's frames and events, no slot, no driving."""
+    hub: ShareHub = ws.app.state.shares
+    await ws.accept()
+    share = hub.get(code)
+    viewer = Viewer(ws.send_text, ws.send_bytes, limit=settings.live_queue * 4)
+    if share is None or not share.add(viewer):
+        why = (f"no shared session {code!r} (it may have ended)" if share is None else
+               f"shared session {share.code} has its {share.max_viewers} viewers already")
+        await ws.send_text(S.Ended(message=why).model_dump_json())
+        await ws.close(code=4404, reason="no such session")
+        return
+    await ws.send_text(_hello(settings, watching=share.code))
+    task = asyncio.create_task(viewer.run())
+    refusal = S.Error(message=(f"this page watches shared session {share.code}: only its "
+                               "presenter drives it")).model_dump_json()
+    try:
+        while not task.done():
+            receive = asyncio.ensure_future(ws.receive())
+            done, _ = await asyncio.wait({receive, task}, return_when=asyncio.FIRST_COMPLETED)
+            if receive not in done:
+                receive.cancel()
+                break
+            msg = receive.result()
+            if msg["type"] == "websocket.disconnect":
+                break
+            kind = _kind(msg.get("text") or "")
+            if kind == "seen":
+                viewer.ack()
+            elif kind != "ping":
+                viewer.push_text(refusal)
+    except WebSocketDisconnect:
+        pass
+    finally:
+        share.discard(viewer)
+        viewer.close()
+        if not task.done():
+            task.cancel()
+        try:
+            await task
+        except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
+            pass
+        except Exception:
+            log.debug("viewer ended", exc_info=True)
+        if viewer.overflowed or share.ended:
+            try:
+                await ws.close(code=1000 if share.ended else 1008)
+            except (RuntimeError, OSError):
+                pass

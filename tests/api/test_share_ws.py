@@ -1,0 +1,96 @@
+"""Shared sessions over real WebSocket clients against a real uvicorn server: viewers get
+the presenter's frames and events, cannot drive, hold no live slot, and are told when the
+presenter leaves."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+
+import httpx
+import pytest
+import websockets
+
+from crackscope.api.settings import Settings
+from crackscope.api.testing import running_server
+from crackscope.observers.frames import decode_frame
+
+pytestmark = pytest.mark.timeout(120)
+
+SMALL = {"L": 20, "W": 160, "a0": 40, "eps0": 0.2}
+VIEW = {"width": 200, "height": 40, "mode": "window"}
+
+
+async def until(ws, pred, limit=20.0):
+    """Messages (decoded) until ``pred(kind, msg)``; returns them in order."""
+    got = []
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        raw = await asyncio.wait_for(ws.recv(), limit)
+        kind, msg = (("frame", decode_frame(raw)) if isinstance(raw, bytes)
+                     else (json.loads(raw)["type"], json.loads(raw)))
+        got.append((kind, msg))
+        if pred(kind, msg):
+            return got
+    raise AssertionError(f"timed out after {[k for k, _ in got][-20:]}")
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    settings = Settings(max_live=1, warmup=True, db_path=tmp_path_factory.mktemp("s") / "j.db")
+    with running_server(settings) as (url, app):
+        yield url.replace("http://", "ws://") + "/ws/live", url
+
+
+def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(server):
+    ws_url, http = server
+
+    async def scenario():
+        presenter = await websockets.connect(ws_url, max_size=1 << 24)
+        await until(presenter, lambda k, m: k == "hello")
+        await presenter.send(json.dumps({"type": "start", "params": SMALL, "viewport": VIEW}))
+        await until(presenter, lambda k, m: k == "frame" and m["tip"] > 45)
+        await presenter.send(json.dumps({"type": "share"}))
+        shared = await until(presenter, lambda k, m: k == "shared")
+        code = shared[-1][1]["code"]
+        assert len(code) == 6
+
+        viewers = [await websockets.connect(f"{ws_url}?watch={code.lower()}", max_size=1 << 24)
+                   for _ in range(3)]
+        for v in viewers:
+            got = await until(v, lambda k, m: k == "frame")
+            kinds = [k for k, _ in got]
+            assert kinds[0] == "hello" and got[0][1]["watching"] == code
+            assert "started" in kinds  # a late joiner learns the run's parameters
+            assert dict(got[kinds.index("started")][1]["params"])["L"] == 20
+        # one simulation however many watch: the cap (1) is not taken by viewers
+        assert httpx.get(f"{http}/api/health").json()["live"]["active"] == 1
+
+        # the presenter's eps0 reaches every viewer
+        await presenter.send(json.dumps({"type": "set_eps0", "eps0": 0.25}))
+        for v in viewers:
+            await until(v, lambda k, m: k == "frame" and abs(m["eps0"] - 0.25) < 1e-6)
+        # a viewer cannot drive: refused, and the run keeps the presenter's eps0
+        await viewers[0].send(json.dumps({"type": "set_eps0", "eps0": 0.1}))
+        err = await until(viewers[0], lambda k, m: k == "error")
+        assert "only its presenter drives it" in err[-1][1]["message"]
+        await viewers[0].send(json.dumps({"type": "pause"}))
+        await until(viewers[0], lambda k, m: k == "error")
+        stats = await until(viewers[1], lambda k, m: k == "stats" and m["t"] > 0)
+        assert stats[-1][1]["eps0"] == pytest.approx(0.25) and stats[-1][1]["state"] == "running"
+
+        # the presenter leaves: every viewer is told, and its socket closes
+        await presenter.close()
+        for v in viewers:
+            got = await until(v, lambda k, m: k == "ended", limit=10)
+            assert "presenter left" in got[-1][1]["message"]
+            with pytest.raises(websockets.ConnectionClosed):
+                await asyncio.wait_for(v.recv(), 10)
+        # and the code is gone
+        late = await websockets.connect(f"{ws_url}?watch={code}")
+        got = await until(late, lambda k, m: k == "ended")
+        assert "no shared session" in got[-1][1]["message"]
+        await late.close()
+
+    asyncio.run(scenario())

@@ -1,0 +1,46 @@
+"""A presenter shares its run; a viewer tab follows its eps0, cannot drive, and is told
+when the presenter leaves."""
+
+from __future__ import annotations
+
+import pytest
+
+from pagehelpers import READY, open_page
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(120)]
+
+SETUP = "L=40&eps0=0.2&view=window&acc=preview"
+
+
+def test_viewer_tab_follows_the_presenter(live_server, chromium):
+    presenter, problems = open_page(chromium, f"{live_server}/?{SETUP}", 1280, 800)
+    presenter.wait_for_function("!document.getElementById('share').disabled", timeout=20_000)
+    presenter.click("#share")
+    presenter.wait_for_function("window.crackscope.shareCode", timeout=10_000)
+    code = presenter.evaluate("window.crackscope.shareCode")
+    assert f"?watch={code}" in presenter.text_content("#message")
+
+    viewer, more = open_page(chromium, f"{live_server}/?watch={code}", 390, 844)
+    problems += more
+    assert f"Watching shared session {code}" in viewer.text_content("#message")
+    for sel in ("#play", "#eps0", "#scene", "#reset", "#apply", "#share"):
+        assert viewer.is_disabled(sel), sel
+    viewer.wait_for_function("window.crackscope.started() && window.crackscope.started().params.L === 40",
+                             timeout=10_000)
+
+    presenter.focus("#eps0")
+    for _ in range(20):
+        presenter.keyboard.press("ArrowRight")
+    eps0 = float(presenter.input_value("#eps0"))
+    assert eps0 == pytest.approx(0.21)
+    viewer.wait_for_function(  # the picture and the slider of the viewer follow
+        f"Math.abs(window.crackscope.view.drawnFrame.eps0 - {eps0}) < 1e-6"
+        f" && Math.abs(Number(document.getElementById('eps0').value) - {eps0}) < 1e-6", timeout=10_000)
+    assert viewer.evaluate("window.crackscope.socket.ready")
+
+    presenter.close()
+    viewer.wait_for_function(
+        "document.getElementById('message').textContent.includes('presenter left')", timeout=10_000)
+    viewer.close()
+    problems = [p for p in problems if "WebSocket" not in p]
+    assert not problems, problems
