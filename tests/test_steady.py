@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from crackscope.cli import main
 from crackscope.params import RunParams
 from crackscope.static import semi_infinite_tip_strain, static_threshold
 from crackscope.steady import (SteadyInputError, limits, max_bytes, richardson, solve_grid,
-                               steady_cli_main, steady_for_G, steady_point, tip_strain_wh)
+                               steady_for_G, steady_point, tip_strain_wh)
 from crackscope.steady_grid import grid_bytes
 from crackscope.stepper import Simulation, Window
 
@@ -89,7 +90,7 @@ def test_units_follow_params():
 
 # -- CLI ---------------------------------------------------------------------------
 def test_cli_json(capsys):
-    assert steady_cli_main(["--V", "0.5", "--L", "11", "--json"]) == 0
+    assert main(["steady", "--V", "0.5", "--L", "11", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("V", "G_over_G0", "eps0_over_epsc", "admissible"):
         assert key in out
@@ -99,20 +100,20 @@ def test_cli_json(capsys):
 @pytest.mark.parametrize("argv", [["--V", "-1", "--json"], ["--V", "abc"], ["--L", "3", "--V", "1"],
                                   [], ["--V", "1", "--bogus"]])
 def test_cli_bad_input(argv, capsys):
-    assert steady_cli_main(argv) == 2
+    assert main(["steady", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
 
 
 def test_cli_accepts_L_100000(capsys):
-    assert steady_cli_main(["--G-over-G0", "0.01", "--L", "100000", "--json"]) == 0
+    assert main(["steady", "--G-over-G0", "0.01", "--L", "100000", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["L_over_d"] == 100000 and out["G_over_G0"] == pytest.approx(0.01, rel=1e-9)
-    assert steady_cli_main(["--limits", "--L", "100000", "--json"]) == 0
+    assert main(["steady", "--limits", "--L", "100000", "--json"]) == 0
     lim = json.loads(capsys.readouterr().out)
     assert lim["k1"] == pytest.approx(1 + 2**0.5, rel=1e-5) and lim["k2"] == pytest.approx(
         lim["k1"] ** -0.5)
-    assert steady_cli_main(["--V", "1e-12", "--L", "100000", "--json"]) == 0   # c n^2 < 0.01
+    assert main(["steady", "--V", "1e-12", "--L", "100000", "--json"]) == 0   # c n^2 < 0.01
     slow = json.loads(capsys.readouterr().out)
     assert slow["G_over_G0"] == pytest.approx(lim["V_to_0"]["G_over_G0"], rel=1e-9)
 
@@ -125,15 +126,13 @@ def test_cli_accepts_L_100000(capsys):
     (["static", "--L", "100000"], "beads exceeds the limit"),
 ])
 def test_cli_refuses_a_lattice_of_L_100000(argv, needle, capsys):
-    from crackscope.cli import main
-
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1 and "Traceback" not in err
 
 
 def test_cli_limits_with_a_finite_lattice(capsys):
-    assert steady_cli_main(["--limits", "--L", "50", "--W", "200", "--a0", "100", "--json"]) == 0
+    assert main(["steady", "--limits", "--L", "50", "--W", "200", "--a0", "100", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     # a0 = 2L, 2L ahead: the finite lattice within 1e-4 of the semi-infinite strip
     assert out["finite_lattice"]["k2"] == pytest.approx(out["k2"], rel=1e-4)

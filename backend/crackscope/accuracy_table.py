@@ -1,4 +1,4 @@
-"""``crackscope accuracy``: each preset's error in V against the exact steady
+"""The measurements of ``crackscope accuracy``: each preset's error in V against the exact steady
 solver along the V–G curve, up to the upper end, and what it costs.
 
 Every row is one run to its own stop rule, with its real stop reason; the
@@ -10,15 +10,11 @@ The default ladder is small enough to finish in a few minutes on two cores; the
 
 from __future__ import annotations
 
-import argparse
 import csv
-import json
-import math
 import os
-import sys
-import time
 from dataclasses import asdict, dataclass
 
+from . import jsonsafe
 from .accuracy import PRESETS, Accuracy
 from .params import RunParams
 from .run import run_point
@@ -110,10 +106,9 @@ def write_outputs(rows: list[Row], ladder: Ladder, out: str, complete: bool) -> 
         w.writerow(list(Row.__dataclass_fields__))
         w.writerows([list(asdict(r).values()) for r in rows])
     _replace(os.path.join(out, "accuracy.csv"), write_csv)
-    doc = {"ladder": asdict(ladder), "complete": complete,
-           "rows": [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                     for k, v in asdict(r).items()} for r in rows]}
-    _replace(os.path.join(out, "accuracy.json"), lambda fh: json.dump(doc, fh, indent=1))
+    doc = {"ladder": asdict(ladder), "complete": complete, "rows": [asdict(r) for r in rows]}
+    text = jsonsafe.dumps(doc, indent=1)
+    _replace(os.path.join(out, "accuracy.json"), lambda fh: fh.write(text))
 
 
 def _replace(path: str, write) -> None:
@@ -121,34 +116,3 @@ def _replace(path: str, write) -> None:
     with open(tmp, "w", newline="") as fh:
         write(fh)
     os.replace(tmp, path)
-
-
-def accuracy_main(argv) -> int:
-    ap = argparse.ArgumentParser(prog="crackscope accuracy")
-    ap.add_argument("--out", default="accuracy-out")
-    ap.add_argument("--ladder", choices=sorted(LADDERS), default="quick",
-                    help="quick: L = 20 (minutes); long: the paper's L = 200")
-    args = ap.parse_args(argv)
-    ladder = LADDERS[args.ladder]
-    n = len(ladder.ratios) * len(settings(ladder))
-    print(f"crackscope accuracy: {n} runs ({args.ladder} ladder, L = {ladder.L:g}), expected "
-          f"about {ladder.expected_s / 60:.0f} min on two cores; results in {args.out}/",
-          file=sys.stderr, flush=True)
-    os.makedirs(args.out, exist_ok=True)
-    rows: list[Row] = []
-    t0 = time.perf_counter()
-
-    def done(row: Row) -> None:
-        print(f"  [{len(rows)}/{n}] {line(row)}", file=sys.stderr, flush=True)
-        write_outputs(rows, ladder, args.out, complete=False)
-
-    try:
-        measure(ladder, done=lambda row: (rows.append(row), done(row)))
-    except KeyboardInterrupt:
-        write_outputs(rows, ladder, args.out, complete=False)
-        print(f"interrupted: {len(rows)} of {n} rows kept in {args.out}/", file=sys.stderr)
-        return 130
-    write_outputs(rows, ladder, args.out, complete=True)
-    print(table_markdown(rows, ladder))
-    print(f"{n} runs in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
-    return 0
