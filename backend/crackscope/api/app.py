@@ -49,6 +49,7 @@ async def lifespan(app: FastAPI):
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    from .share import ShareHub
     from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
@@ -61,6 +62,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings.trusted_hosts:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
     app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
+    app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs
