@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from ..accuracy import AccuracyName
 from ..observers.frames import Viewport
+from ..validation import error_line
 
 PROTOCOL_VERSION = 1
 
@@ -163,8 +164,7 @@ def describe_error(exc: Exception) -> tuple[str, Any]:
     """A short message and a JSON-able detail for a rejected client message."""
     if isinstance(exc, ValidationError):
         errs = exc.errors(include_url=False, include_context=False, include_input=False)
-        parts = [f"{'.'.join(str(x) for x in e['loc']) or 'message'}: {e['msg']}" for e in errs]
-        return "invalid message: " + "; ".join(parts), _jsonable(errs)
+        return "invalid message: " + error_line(exc), _jsonable(errs)
     return str(exc), None
 
 

@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from .. import __version__
 from ..accuracy import AccuracyName
 from ..params import RunParams
-from ..validation import error_line
+from ..validation import error_line, error_lines
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -108,8 +108,7 @@ def parse_range(text: str, log: bool = False) -> SweepRange:
     try:
         return SweepRange(start=start, stop=stop, num=num, spacing="log" if log else "linear")
     except ValidationError as exc:
-        e = exc.errors()[0]
-        raise ValueError(f"{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+        raise ValueError(error_lines(exc)[0]) from None
 
 
 class SweepSpec(BaseModel):
