@@ -118,7 +118,9 @@ socket.on('busy', (m) => {
   play.reset('idle');
   const wait = Math.round(socket.retryMs / 1000);
   showMessage(`Every live simulation on this server is in use (${m.message}). `
-    + `This page joins by itself when one frees: asking again every ${wait} s (try ${socket.attempts}).`, 'warn');
+    + `This page joins by itself when one frees: asking again every ${wait} s (try ${socket.attempts}).`
+    + (m.shared ? ` ${m.shared} shared session(s) running: ask the presenter for a code.` : ''), 'warn');
+  document.getElementById('watch-form').hidden = false; // a class can watch meanwhile
 });
 socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });
 socket.on('close', () => {
@@ -128,6 +130,7 @@ socket.on('close', () => {
   showMessage('Disconnected; reconnecting…', 'error');
 });
 socket.on('started', (m) => {
+  document.getElementById('watch-form').hidden = true;
   started = m;
   app.runs++;
   clearPanels();

@@ -33,6 +33,7 @@ def test_busy_page_is_disabled_then_joins_by_itself(chromium, tmp_path):
         for sel in DRIVING:
             assert second.is_disabled(sel), sel
         assert second.evaluate("window.crackscope.frames") == 0
+        assert second.is_visible("#watch-form")  # it offers to watch a shared session meanwhile
 
         first.close()  # its slot frees: the waiting page takes it without a click
         second.wait_for_function(READY + " && !document.getElementById('play').disabled", timeout=20_000)
@@ -40,6 +41,7 @@ def test_busy_page_is_disabled_then_joins_by_itself(chromium, tmp_path):
                                  timeout=10_000)
         for sel in DRIVING:
             assert second.is_enabled(sel), sel
+        assert second.is_hidden("#watch-form")
         second.close()
     # the busy server closes the socket (code 1013): Chromium logs nothing else
     problems = [p for p in problems if "WebSocket" not in p]

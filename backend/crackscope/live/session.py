@@ -142,9 +142,10 @@ class LiveSession(Controls):
             if self._running():
                 self._work()
             now = time.perf_counter()
-            if self.sim is not None and (self._force_frame or now - self._last_frame
+            running = self._running()
+            if self.sim is not None and (self._force_frame or running and now - self._last_frame
                                          >= 1.0 / self.frame_rate):
-                self._frame(now)
+                self._frame(now)  # a still run sends a frame only when asked (a control)
             if self.sim is not None and now - self._last_stats >= STATS_EVERY:
                 self._stats(now)
 

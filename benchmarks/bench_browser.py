@@ -1,0 +1,81 @@
+"""Browser benchmark (not a test): frames drawn per second in real Chromium and the delay
+from moving eps0 to the first drawn picture carrying it, with one or two live pages.
+
+Counts requestAnimationFrame draws of new frames in the page (``crackscope.drawn``), not
+messages received.  Targets at 1920x1080: one page >= 30 drawn/s and <= 150 ms; two pages
+>= 25 and <= 300 ms.
+
+    .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
+        [--width 1920 --height 1080] [--query "view=tip"]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+
+from crackscope.api.testing import running_server
+from crackscope.settings import Settings
+
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+#: in the page: set eps0 as the slider does, then time until a drawn frame carries it
+EPS0_TO_PICTURE = """async (eps0) => {
+    const el = document.getElementById('eps0');
+    const t0 = performance.now();
+    el.value = eps0; el.dispatchEvent(new Event('input'));
+    const want = Math.fround(eps0);
+    while (Math.fround(window.crackscope.view.drawnFrame.eps0) !== want) {
+        await new Promise((r) => requestAnimationFrame(r));
+        if (performance.now() - t0 > 5000) return null;
+    }
+    return performance.now() - t0;
+}"""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--pages", type=int, default=1)
+    ap.add_argument("--seconds", type=float, default=6.0)
+    ap.add_argument("--trials", type=int, default=6)
+    ap.add_argument("--width", type=int, default=1920)
+    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--query", default="", help="extra URL setup, e.g. view=tip")
+    args = ap.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    with running_server(Settings(max_live=max(2, args.pages), warmup=True,
+                                 db_path=".crackscope/bench-browser.db")) as (url, _), \
+            sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        pages = []
+        for _ in range(args.pages):
+            page = browser.new_page(viewport={"width": args.width, "height": args.height})
+            page.goto(f"{url}/?{args.query}")
+            page.wait_for_function("window.crackscope && window.crackscope.frames > 10", timeout=60_000)
+            pages.append(page)
+        pages[0].wait_for_timeout(1500)
+        n0 = [pg.evaluate("[window.crackscope.drawn, window.crackscope.frames, performance.now()]")
+              for pg in pages]
+        pages[0].wait_for_timeout(1000 * args.seconds)
+        n1 = [pg.evaluate("[window.crackscope.drawn, window.crackscope.frames, performance.now()]")
+              for pg in pages]
+        drawn = [1000 * (b[0] - a[0]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
+        received = [1000 * (b[1] - a[1]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
+        delays = []
+        for i in range(args.trials):
+            eps0 = round(0.2 + 0.005 * ((i % 2) + 1), 4)
+            d = pages[0].evaluate(EPS0_TO_PICTURE, eps0)
+            delays.append(float("inf") if d is None else d)
+            pages[0].wait_for_timeout(400)
+        browser.close()
+    print(f"{args.pages} live page(s) at {args.width}x{args.height} {args.query or '(default view)'}")
+    print("| pages | drawn frames/s per page | received frames/s | eps0 -> picture: median / max |")
+    print(f"| {args.pages} | {' / '.join(f'{x:.1f}' for x in drawn)} | "
+          f"{' / '.join(f'{x:.1f}' for x in received)} | "
+          f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms |")
+
+
+if __name__ == "__main__":
+    main()
