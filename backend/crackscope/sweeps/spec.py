@@ -26,7 +26,7 @@ from ..accuracy import AccuracyName
 from ..footprint import RunRefused
 from ..params import RunParams
 from ..run import preflight
-from ..validation import error_line
+from ..validation import error_line, error_lines
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -110,8 +110,7 @@ def parse_range(text: str, log: bool = False) -> SweepRange:
     try:
         return SweepRange(start=start, stop=stop, num=num, spacing="log" if log else "linear")
     except ValidationError as exc:
-        e = exc.errors()[0]
-        raise ValueError(f"{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+        raise ValueError(error_lines(exc)[0]) from None
 
 
 class SweepSpec(BaseModel):
