@@ -89,3 +89,19 @@ def test_no_engine_module_imports_the_web_layer(imports):
 
 def test_importing_the_web_package_builds_nothing(imports):
     assert imports["crackscope.api"]["loaded"] == ["crackscope.api"]
+
+
+def test_only_settings_reads_the_environment():
+    """CRACKSCOPE_* configuration goes through Settings; jit.py only sets the OpenMP
+    runtime's spin count before numba loads it."""
+    import ast
+
+    allowed = {"settings.py", "jit.py"}
+    readers = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Attribute) and node.attr in ("environ", "getenv")
+                    and isinstance(node.value, ast.Name) and node.value.id == "os"):
+                readers.append(f"{rel}:{node.lineno}")
+    assert {r.split(":")[0] for r in readers} <= allowed, readers
