@@ -87,6 +87,14 @@ def test_no_engine_module_imports_the_web_layer(imports):
     assert not leaks, leaks
 
 
+def test_only_the_web_layer_and_the_cli_load_a_web_framework(imports):
+    outside = {n: [m for m in r["loaded"] if m.split(".")[0] in WEB]
+               for n, r in imports.items()
+               if not (n in ("crackscope.api", "crackscope.cli") or n.startswith("crackscope.api."))}
+    assert "crackscope.reproduce" in outside
+    assert not {n: m for n, m in outside.items() if m}
+
+
 def test_importing_the_web_package_builds_nothing(imports):
     assert imports["crackscope.api"]["loaded"] == ["crackscope.api"]
 
