@@ -2,8 +2,9 @@
 // `catalog` is the server's GET /api/scenes: the paper's RunParams (`defaults`), the
 // presets (`scenes`) and the accuracy of a live run when the URL names none.
 
-const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span'];
-const VIEW_DEFAULTS = { view: 'tip', x: 1, speed: 1, span: 240, scene: '' };
+const NUM = ['E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'x', 'speed', 'span', 'zoom'];
+const FLAGS = ['paused', 'present'];
+const VIEW_DEFAULTS = { view: 'lab', x: 1, speed: 1, span: 240, zoom: 1, scene: '', paused: false, present: false };
 
 export function readSetup(catalog, search = location.search) {
   const q = new URLSearchParams(search);
@@ -12,7 +13,8 @@ export function readSetup(catalog, search = location.search) {
   const s = { ...defaults, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
     if (!(k in defaults)) continue;
-    if (NUM.includes(k)) {
+    if (FLAGS.includes(k)) s[k] = v === '1' || v === 'true';
+    else if (NUM.includes(k)) {
       const x = Number(v);
       if (Number.isFinite(x) && x > 0) s[k] = x;
     } else s[k] = v;
@@ -22,9 +24,10 @@ export function readSetup(catalog, search = location.search) {
 
 export function setupQuery(s) {
   const q = new URLSearchParams();
-  for (const k of ['scene', 'E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'acc', 'view', 'x', 'speed', 'span']) {
+  for (const k of ['scene', 'E', 'eta', 'eps_c', 'd', 'L', 'eps0', 'acc', 'view', 'x', 'speed', 'span', 'zoom']) {
     if (s[k] !== undefined && s[k] !== '') q.set(k, String(s[k]));
   }
+  if (s.present) q.set('present', '1'); // 'paused' is read, never written: a link plays
   return q.toString();
 }
 
