@@ -21,6 +21,8 @@ WEB = ("fastapi", "starlette", "uvicorn")
 #: the web layer and the modules allowed to reach it: the app, the CLI entry point
 #: (``crackscope serve``) and the reproduction (it drives whole runs from the top)
 NOT_ENGINE = ("crackscope.api", "crackscope.cli", "crackscope.reproduce")
+#: the only modules that may load a web framework: the app and the command line (``serve``)
+WEB_ALLOWED = ("crackscope.api", "crackscope.cli")
 
 FORK_SERVER = r"""
 import importlib, json, os, sys
@@ -90,7 +92,7 @@ def test_no_engine_module_imports_the_web_layer(imports):
 def test_only_the_web_layer_and_the_cli_load_a_web_framework(imports):
     outside = {n: [m for m in r["loaded"] if m.split(".")[0] in WEB]
                for n, r in imports.items()
-               if not (n in ("crackscope.api", "crackscope.cli") or n.startswith("crackscope.api."))}
+               if not any(n == p or n.startswith(p + ".") for p in WEB_ALLOWED)}
     assert "crackscope.reproduce" in outside
     assert not {n: m for n, m in outside.items() if m}
 
