@@ -6,11 +6,12 @@ import { pointKey, isStepLimited, groupOf, SOURCE_COLOURS, LIVE_COLOUR } from '.
 const K1 = 2.4;
 const FLOOR = 1e-4; // where arrested (V = 0) points sit on the log axis
 const SYMBOLS = ['circle', 'square', 'diamond', 'triangle-up', 'pentagon', 'star', 'hexagon', 'cross'];
-const SIZES = { preview: 8, standard: 10, precise: 12 };
 
 export class VGPlot {
-  constructor(el) {
+  // `accuracies`: the server's accuracy presets, coarse to fine: a finer point is drawn larger
+  constructor(el, accuracies = []) {
     this.el = el;
+    this.accuracies = accuracies;
     this.points = new Map();   // merge key -> point (repeated points merged)
     this.segments = new Map(); // live segment -> merge key
     this.live = null;
@@ -56,6 +57,7 @@ export class VGPlot {
       if (!groups.has(g.key)) groups.set(g.key, { ...g, pts: [] });
       groups.get(g.key).pts.push(p);
     }
+    const size = (acc) => (this.accuracies.includes(acc) ? 8 + 2 * this.accuracies.indexOf(acc) : 10);
     const out = [];
     for (const g of groups.values()) {
       const p0 = g.pts[0];
@@ -65,7 +67,7 @@ export class VGPlot {
       out.push({
         x: g.pts.map((p) => p.G_over_G0), y: ys, mode: 'markers', name: g.name,
         marker: {
-          size: (SIZES[p0.accuracy] || 10) * fontScale(), color: colour(p0),
+          size: size(p0.accuracy) * fontScale(), color: colour(p0),
           symbol: g.pts.map((p) => (p.arrested ? 'x' : sym + hollow)),
           line: { width: g.limited ? 2 : 0.5, color: g.limited ? colour(p0) : '#1b1f24' },
         },
