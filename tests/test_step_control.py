@@ -121,3 +121,11 @@ def test_a_change_of_step_keeps_the_last_substep_s_true_length():
     assert ev[-1, K.EV_T] > t and (ev[:, K.EV_T][1:] >= ev[:, K.EV_T][:-1]).all()
     with pytest.raises(ValueError):
         sim.set_step(0.3)  # beyond the stable step 1/4
+
+
+def test_a_fast_tip_shape_is_captured_at_the_crack_s_speed():
+    """Fig. 2's fast tip (near eps_c) is taken from a crack whose step follows it."""
+    from crackscope.observers.shape import tip_shape_run
+
+    s = tip_shape_run(strip(0.99), PRESETS["standard"], advance=60, span=6)
+    assert s.V_local == pytest.approx(steady_V(0.99), rel=0.05)  # a fixed step: 9.5

@@ -104,13 +104,25 @@ def capture(sim, *, span: int = 40, after_frac: float = 0.25, breaks: int = 6) -
 
 def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
                   after_frac: float = 0.25) -> TipShape:
-    """Run ``p`` until the crack has advanced ``advance`` sites, then capture."""
+    """Run ``p`` until the crack has advanced ``advance`` sites, then capture.
+
+    The step follows the crack as in ``run_point`` (a fast crack at a fixed step
+    would be captured at one site per step, its tip field that of the step)."""
+    from ..stepcontrol import StepController, prior_speed
     from ..stepper import Simulation
 
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, window=acc.window)
-    code = sim.advance(tip_stop=p.crack_cols + advance)
-    if code == K.STOP_NONFINITE:
-        raise RuntimeError("non-finite displacement")
+    ctl = None
+    if acc.sites_per_step is not None:
+        ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
+                             prior_V=prior_speed(p))
+    end = p.crack_cols + advance
+    while sim.tip_count < end:
+        code = sim.advance(tip_stop=min(end, sim.tip_count + 4) if ctl else end)
+        if code == K.STOP_NONFINITE:
+            raise RuntimeError("non-finite displacement")
+        if ctl is not None:
+            ctl.look()
     return capture(sim, span=span, after_frac=after_frac)
 
 
