@@ -40,7 +40,7 @@ class Accuracy:
 #: leaves a residual of about 2 (dV/V)^2; it wins on error per second.
 PRESETS: dict[str, Accuracy] = {
     "preview": Accuracy("preview", dt_frac=0.9, dtype="float32", window=Window(1.0, 0.5),
-                        steady_tol=0.02, sites_per_step=0.1, V_bound=0.05),
+                        steady_tol=0.02, sites_per_step=0.05, V_bound=0.05),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
                          steady_tol=0.003, extrapolate=True, sites_per_step=0.1,
                          V_bound=0.005),
