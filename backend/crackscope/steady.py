@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 
 from scipy import optimize
 
+from . import jsonsafe
 from .params import RunParams
 from .settings import get_settings
 from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
@@ -171,11 +172,7 @@ class SteadyResult:
     message: str = ""
 
     def to_dict(self) -> dict:
-        out = asdict(self)
-        for k, v in out.items():
-            if isinstance(v, float) and not math.isfinite(v):
-                out[k] = None if math.isnan(v) else "inf"
-        return out
+        return jsonsafe.encode(asdict(self))
 
 
 def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
@@ -302,10 +299,3 @@ def curve_G(n: int, points: int = 12) -> list[float]:
 
     lower = static_tip_strain(n) ** -2
     return [float(x) for x in np.geomspace(lower * 1.02, 0.95, points)]
-
-
-def steady_cli_main(argv) -> int:
-    """``crackscope steady`` (steady_cli.py)."""
-    from .steady_cli import main
-
-    return main(argv)
