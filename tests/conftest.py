@@ -38,6 +38,15 @@ def chromium():
         browser.close()
 
 
+@pytest.fixture(scope="session")
+def warm_kernels():
+    """The compiled kernels in numba's disk cache, so that a pool worker loads them at once
+    instead of compiling them (about a minute on a fresh clone) inside a timed section."""
+    from crackscope.bench import warm_up_seconds
+
+    return warm_up_seconds()
+
+
 @pytest.fixture
 def job_env(tmp_path):
     """Settings of a jobs-enabled app on a fresh SQLite file (helpers: jobhelpers.py)."""

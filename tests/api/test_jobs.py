@@ -101,7 +101,9 @@ def test_bad_spec_is_422_naming_the_field(monkeypatch, job_env, body, loc):
         assert count_jobs(job_env.db_path) == 0  # nothing written
 
 
-def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env):
+def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env, warm_kernels):
+    """A cancel stops a running point promptly (a worker still compiling its kernels on a
+    cold cache only looks at the cancel once it runs: hence the warm kernels)."""
     with TestClient(create_app(job_env.model_copy(update={"max_queued_jobs": 1}))) as c:
         r = c.post("/api/jobs", json=LONG)
         assert r.status_code == 201
