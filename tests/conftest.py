@@ -38,10 +38,12 @@ def chromium():
         browser.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="session", autouse=True)
 def warm_kernels():
-    """The compiled kernels in numba's disk cache, so that a pool worker loads them at once
-    instead of compiling them (about a minute on a fresh clone) inside a timed section."""
+    """The compiled kernels in numba's disk cache before any test starts: pool workers, Dask
+    workers and CLI subprocesses then load them instead of compiling them at the same time
+    (processes compiling one function at once can leave a cache index pointing at another
+    signature's code: a segfault on every later load), and no timed section pays a compile."""
     from crackscope.bench import warm_up_seconds
 
     return warm_up_seconds()
