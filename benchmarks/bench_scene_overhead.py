@@ -37,7 +37,7 @@ def plain_kernel(p: RunParams, steps: int) -> float:
     dt = hc * p.eta / p.k
     t0 = time.perf_counter()
     K.advance(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, p.eps_c * p.d, hc, dt, 0.0,
-              p.crack_row, s.ist, s.fst, s.flags, ev, 0, steps, np.inf, 1 << 62, False,
+              p.crack_row, s.ist, s.fst, s.flags, ev, 0, steps, np.inf, 1 << 62, 1 << 62, False,
               True, True, False, False, est, p.k, p.eta, False)
     return time.perf_counter() - t0
 

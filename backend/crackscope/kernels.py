@@ -65,6 +65,11 @@ CUR, PREV, TIP, NEV, NSTRETCH, NSHEAR = range(6)
 TIME, HPREV = range(2)
 # stop codes returned by the advance loop
 STOP_STEPS, STOP_EVENTS_FULL, STOP_TIP, STOP_NONFINITE, STOP_TIP_BREAK, STOP_TIME = range(6)
+#: a bond broke at or beyond ``front_stop`` while the tip stayed behind it
+STOP_AHEAD = 6
+#: a crack-layer bond that breaks at most this many sites ahead of the tip takes
+#: the tip with it; the intact bonds it jumps are a ligament (docs/physics.md)
+LIGAMENT_MAX = 8
 # event record columns
 EV_T, EV_KIND, EV_COL, EV_ROW, EV_TIP = range(5)
 EVENT_FIELDS = 5
@@ -384,9 +389,10 @@ def _sweep(par, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flag
 
 @jit()
 def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
-            flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
+            flags, ev, col_offset, max_steps, t_stop, tip_stop, front_stop, stop_on_tip,
             SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY):
-    """Advance up to max_steps steps of dt, or to t_stop, or to tip_stop.
+    """Advance up to max_steps steps of dt, or to t_stop, or to tip_stop, or
+    until a bond breaks at or beyond the global column front_stop.
 
     ``hc = dt k/eta`` (the reduced step, given exactly); ``fst[HPREV]`` is the
     length of the last (sub)step as a fraction of dt.  Returns (stop code,
@@ -457,6 +463,8 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                 fst[HPREV] = rest
                 old_tip = ist[TIP]
                 tip = old_tip
+                if kind == 0 and bj == m_row and old_tip < bi <= old_tip + LIGAMENT_MAX:
+                    tip = bi + 1
                 while tip <= nc and ws[tip, m_row] == 0.0:
                     tip += 1
                 ist[TIP] = tip
@@ -469,6 +477,8 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                 ist[NEV] = n_ev + 1
                 if tip > nc or tip - 1 + col_offset >= tip_stop:
                     return STOP_TIP, steps
+                if bi - 1 + col_offset >= front_stop:
+                    return STOP_AHEAD, steps
                 if n_ev + 1 >= ev.shape[0]:
                     return STOP_EVENTS_FULL, steps
                 if stop_on_tip and tip != old_tip:

@@ -137,6 +137,31 @@ def shift_window(s: LatticeState, shift: int, new_thresholds=None) -> None:
     s.ist[TIP] -= shift
 
 
+def reaches_the_crack(s: LatticeState, col: int, row: int, kind: int, m: int) -> bool:
+    """Whether the broken bond at local column ``col``, ``row`` (kind 0 stretch, 1
+    shear) is joined to the crack by broken bonds: a path of broken bonds (a path of
+    the dual lattice, cell to cell across broken sides) from it back to a cell of the
+    crack layer (row ``m``) behind the tip.  A bond that broke alone, or a cluster of them (the weak bonds
+    of a disordered lattice), is not."""
+    nc, n, tip = s.nc, s.n, int(s.ist[TIP])
+    ws, wh = s.ws, s.wh
+    # cell (a, j): between bead columns a, a + 1 and rows j, j + 1
+    start = [(col - 1, row), (col, row)] if kind == 0 else [(col - 1, row - 1), (col - 1, row)]
+    todo = [c for c in start if 1 <= c[0] < nc and 0 <= c[1] < n]
+    seen = set(todo)
+    while todo:
+        a, j = todo.pop()
+        if j == m and a < tip:
+            return True
+        sides = ((ws[a, j], (a - 1, j)), (ws[a + 1, j], (a + 1, j)),
+                 (wh[a + 1, j], (a, j - 1)), (wh[a + 1, j + 1], (a, j + 1)))
+        for w, c in sides:
+            if w == 0.0 and c not in seen and 1 <= c[0] < nc and 0 <= c[1] < n:
+                seen.add(c)
+                todo.append(c)
+    return False
+
+
 def set_grip_strain(s: LatticeState, eps0: float) -> None:
     """Jump the upper grip to strain eps0 (the lower grip stays at u = 0).
 

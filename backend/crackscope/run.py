@@ -17,7 +17,7 @@ from . import jsonsafe
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
 from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
-                            is_steady, tip_history)
+                            is_steady, ligament_jumps, tip_history)
 from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
@@ -78,6 +78,7 @@ class RunResult:
     V_dt: tuple[float, float] | None = None  # (V at dt, V at dt/2) when extrapolated
     dt_pair: tuple[float, float] | None = None  # the steps of V_dt
     breaks_off_line: int = 0     # bonds broken off the crack line
+    ligament_bonds: int = 0      # intact crack-layer bonds the tip passed (a ligament)
     sites_per_step: float = math.nan  # V dt/d of the (finest) run V was measured with
     step_bound: float = math.nan      # estimated relative error of V from the step
     step_limited: bool = False        # the step may still set V beyond the preset's bound
@@ -254,6 +255,9 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
         if code == K.STOP_NONFINITE:
             reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
             break
+        if code == K.STOP_AHEAD:  # a branch ahead of the tip, further than the window follows
+            reason, message = "shattered", off_line.describe(sim.x_tip)
+            break
         if sim.completed or sim.tip_count >= end_tip:
             reason = "completed" if sim.completed else "limit"
             break
@@ -309,10 +313,12 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     if progress is not None:
         progress(1.0)
     s, h = sim.breaks
+    _, first, broke = ligament_jumps(ev, p.crack_cols, p.crack_row)
     r = RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
                   steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
                   wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
                   x_final=sim.x_tip, message=message, breaks_off_line=off_line.count,
+                  ligament_bonds=int(np.sum(broke - first)),
                   dt_changes=ctl.changes if ctl is not None else 0,
                   history=(t, x) if keep_history else None)
     r.stat_err = V_err

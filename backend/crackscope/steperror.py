@@ -90,18 +90,21 @@ def extrapolate_pair(coarse, fine) -> Pair:
 
 class OffLineBreaks:
     """Counts the bonds that broke off the crack line (shear bonds anywhere,
-    stretch bonds of other rows) and where."""
+    stretch bonds of other rows) and where, and the furthest break of any kind."""
 
     def __init__(self, p: RunParams):
         self.row = p.crack_row
         self.d = p.d
         self.limit = max(16, int(SHATTER_COLUMNS * p.n))
         self.count = 0
+        self.front = -math.inf    # the furthest column with a broken bond
         self._cols = [math.inf, -math.inf]
         self._rows = [math.inf, -math.inf]
 
     def add(self, new: np.ndarray) -> None:
         """Count the off-line breaks among new break events."""
+        if len(new):
+            self.front = max(self.front, float(new[:, EV_COL].max()))
         off = new[(new[:, EV_KIND] != 0) | (new[:, EV_ROW] != self.row)]
         if len(off):
             self.count += len(off)
@@ -111,6 +114,12 @@ class OffLineBreaks:
                           max(self._rows[1], off[:, EV_ROW].max())]
 
     def describe(self, x_tip: float) -> str:
-        return (f"{self.count} bonds broke off the crack line, at x = "
-                f"{self._cols[0] * self.d:g} to {self._cols[1] * self.d:g}, rows "
-                f"{self._rows[0]:g} to {self._rows[1]:g}, with the tip at x = {x_tip:g}")
+        parts = []
+        if self.count:
+            parts.append(f"{self.count} bonds broke off the crack line, at x = "
+                         f"{self._cols[0] * self.d:g} to {self._cols[1] * self.d:g}, rows "
+                         f"{self._rows[0]:g} to {self._rows[1]:g}")
+        front = (self.front + 1) * self.d  # the far side of the furthest broken bond
+        if front > x_tip + self.d:
+            parts.append(f"breaks reached x = {front:g}, {front - x_tip:g} ahead of the tip")
+        return ", ".join(parts + [f"with the tip at x = {x_tip:g}"])

@@ -13,7 +13,8 @@ import numpy as np
 
 from . import kernels as K
 from .footprint import check_memory, check_numbers, state_columns
-from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
+from .lattice import (elastic_energy, initial_state, reaches_the_crack, set_grip_strain,
+                      shift_window)
 from .params import RunParams
 
 
@@ -74,8 +75,11 @@ class Simulation:
                      event_capacity=event_capacity, budget=memory_budget)
         columns = state_columns(p, window)
         if window is not None:
-            behind, _, chunk = window.columns(p)
+            behind, ahead, chunk = window.columns(p)
             self._behind, self._chunk = behind, chunk
+            # a break this far past the shift line, the tip behind it, is one the
+            # window cannot follow (a branch ahead of the tip): the advance stops
+            self._front_margin = chunk + max(1, ahead // 2)
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None
         thresholds = self._thresholds(columns) if self.disorder else None
@@ -195,20 +199,23 @@ class Simulation:
 
     def advance(self, *, max_steps: int = 1 << 62, t_stop: float = math.inf,
                 tip_stop: int | None = None, stop_on_tip: bool = False) -> int:
-        """Run the compiled loop until one of the limits; returns a STOP_* code."""
+        """Run the compiled loop until one of the limits; returns a STOP_* code
+        (``STOP_AHEAD``: a windowed run broke a bond ahead of the tip, beyond what
+        the window can follow; the caller ends the run)."""
         s, eff = self.state, self.effects
         target = tip_stop if tip_stop is not None else (
             1 << 62 if self._windowed else self.p.columns)
         taken = 0
         while True:
-            local_stop = target
+            local_stop, front_stop = target, 1 << 62
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
+                front_stop = s.col_offset + self._behind + self._front_margin
             code, steps = K.advance(
                 s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                 self.hc, self.dt, self.mu, self.p.crack_row,
                 s.ist, s.fst, s.flags, self._ev, s.col_offset,
-                max_steps - taken, t_stop, local_stop, stop_on_tip,
+                max_steps - taken, t_stop, local_stop, front_stop, stop_on_tip,
                 eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                 self.est, self.p.k, self.p.eta, eff.energy)
             taken += steps
@@ -219,7 +226,18 @@ class Simulation:
             if code == K.STOP_TIP and self._windowed and self.tip_count < target:
                 self._shift()
                 continue
+            if code == K.STOP_AHEAD and not self._branch_ahead():
+                self._drain()  # the kernel stopped before its own check of a full buffer
+                continue
             return code
+
+    def _branch_ahead(self) -> bool:
+        """The break that stopped the advance ahead of the tip is joined to the crack
+        (a branch the window cannot follow), not a bond that broke alone."""
+        e = self._ev[int(self.state.ist[K.NEV]) - 1]
+        col = int(e[K.EV_COL]) + 1 - self.state.col_offset
+        return reaches_the_crack(self.state, col, int(e[K.EV_ROW]), int(e[K.EV_KIND]),
+                                 self.p.crack_row)
 
     def _shift(self) -> None:
         s = self.state

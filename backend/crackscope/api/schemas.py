@@ -14,7 +14,7 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import Field, TypeAdapter
 
 from ..live.messages import (CLIENT_MESSAGE, CLIENT_TYPES, PROTOCOL_VERSION, Ack, Breaks,
-                             ClientMessage, Error, Msg, Pause, Ping, Point, Profile, Reset,
+                             ClientMessage, Error, Ligament, Msg, Pause, Ping, Point, Profile, Reset,
                              Resume, SetEps0, SetView, Speed, Start, Started, Stats, Step,
                              Stopped, describe_error)
 from ..observers.frames import (FLAG_ARRESTED, FLAG_PAUSED, FRAME_HEADER, FRAME_HEADER_SIZE,
@@ -72,14 +72,15 @@ CONNECTION_TYPES = (*CLIENT_TYPES, "share", "seen")
 
 
 ServerMessage = Annotated[
-    Union[Hello, Busy, Shared, Ended, Error, Started, Ack, Stats, Breaks, Point, Profile, Stopped],
+    Union[Hello, Busy, Shared, Ended, Error, Started, Ack, Stats, Breaks, Ligament, Point, Profile,
+          Stopped],
     Field(discriminator="type"),
 ]
 SERVER_MESSAGE = TypeAdapter(ServerMessage)
 
 __all__ = ["CLIENT_MESSAGE", "CLIENT_TYPES", "CONNECTION_TYPES", "Ended", "Seen", "Share", "Shared", "PROTOCOL_VERSION", "SERVER_MESSAGE", "Ack",
            "Breaks", "Busy", "ClientMessage", "Error", "FLAG_ARRESTED", "FLAG_PAUSED",
-           "FRAME_HEADER", "FRAME_HEADER_SIZE", "FRAME_MAGIC", "Hello", "Pause", "Ping", "Point",
+           "FRAME_HEADER", "FRAME_HEADER_SIZE", "FRAME_MAGIC", "Hello", "Ligament", "Pause", "Ping", "Point",
            "Profile", "QUANT_FLOAT32", "QUANT_UINT16", "Reset", "Resume", "STRAIN_BROKEN",
            "STRAIN_SCALE", "ServerMessage", "SetEps0", "SetView", "Speed", "Start", "Started",
            "Stats", "Step", "Stopped", "Viewport", "describe_error"]

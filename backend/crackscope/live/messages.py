@@ -123,6 +123,20 @@ class Breaks(Msg):
     items: list[list[float]]
 
 
+class Ligament(Msg):
+    """The tip passed intact crack-layer bonds: a ligament left behind it (since the
+    last such message).  ``bonds``: the columns passed, from ``x_from`` up to the
+    break at ``x_to``; the ligament may break later, or stay."""
+
+    type: Literal["ligament"] = "ligament"
+    t: float
+    jumps: int
+    bonds: int
+    x_from: float
+    x_to: float
+    message: str
+
+
 class Point(Msg):
     """A steady (V, G) point of this session, one per eps0 segment (upserted by segment)."""
 

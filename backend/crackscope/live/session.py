@@ -21,7 +21,7 @@ from .. import kernels as K
 from ..accuracy import Accuracy
 from ..observers.frames import FLAG_ARRESTED, FLAG_PAUSED, Viewport, encode_frame
 from ..observers.shape import live_profile
-from ..observers.tip import tip_moves
+from ..observers.tip import ligament_jumps, tip_moves
 from ..params import RunParams
 from ..run import ARREST_RELAXATION_TIMES
 from ..steperror import OffLineBreaks
@@ -210,6 +210,9 @@ class LiveSession(Controls):
         self._events()
         if self.ctl is not None and self.ctl.look():
             self.segment.restart(sim.t, sim.x_tip)
+        if code == K.STOP_AHEAD:  # a branch ran ahead of the tip, further than the window follows
+            self._shatter()
+            return
         if code == K.STOP_NONFINITE:
             self.state = "stopped"
             self._send(M.Stopped(reason="non_finite",
@@ -267,6 +270,7 @@ class LiveSession(Controls):
         if not len(ev):
             return
         self.off_line.add(ev)
+        self._ligaments(ev)
         t, tips = tip_moves(ev, self._prev_tip)
         if len(t):
             self.segment.add(t.copy(), tips * self.p.d)
@@ -275,6 +279,18 @@ class LiveSession(Controls):
         self._breaks.extend(rows.tolist())
         if len(self._breaks) >= BREAKS_FLUSH:
             self._flush_breaks()
+
+    def _ligaments(self, ev: np.ndarray) -> None:
+        t, first, broke = ligament_jumps(ev, self._prev_tip, self.p.crack_row)
+        if not len(t):
+            return
+        d = self.p.d
+        bonds = int(np.sum(broke - first))
+        self._send(M.Ligament(t=float(t[-1]), jumps=len(t), bonds=bonds,
+                              x_from=float(first.min()) * d, x_to=float(broke.max()) * d,
+                              message=(
+            f"the tip passed {bonds} intact crack-layer bond(s) between x = "
+            f"{first.min() * d:g} and {broke.max() * d:g}: a ligament left behind it")))
 
     def _flush_breaks(self) -> None:
         while self._breaks:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kernels import EV_T, EV_TIP
+from ..kernels import EV_COL, EV_KIND, EV_ROW, EV_T, EV_TIP
 
 #: Blocks of the tip path used to fit V, in units of L (at least 4 sites).
 BLOCK_L = 0.125
@@ -24,6 +24,17 @@ def tip_moves(events: np.ndarray, tip0: int) -> tuple[np.ndarray, np.ndarray]:
     prev = np.concatenate(([tip0], tips[:-1]))
     moved = tips != prev
     return events[moved, EV_T], tips[moved]
+
+
+def ligament_jumps(events: np.ndarray, tip0: int, row: int) -> tuple[np.ndarray, ...]:
+    """The crack-layer breaks that took the tip past intact bonds, a ligament left
+    behind (kernels.LIGAMENT_MAX): their times, the first intact column passed and
+    the column that broke."""
+    tips = events[:, EV_TIP]
+    prev = np.concatenate(([tip0], tips[:-1]))
+    jump = ((events[:, EV_KIND] == 0) & (events[:, EV_ROW] == row) & (events[:, EV_COL] > prev)
+            & (tips > prev))
+    return events[jump, EV_T], prev[jump], events[jump, EV_COL]
 
 
 def tip_history(events: np.ndarray, tip0: int, d: float) -> tuple[np.ndarray, np.ndarray]:
