@@ -36,9 +36,10 @@ def plain_kernel(p: RunParams, steps: int) -> float:
     hc = 0.5 * 0.25
     dt = hc * p.eta / p.k
     t0 = time.perf_counter()
-    K.advance(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, p.eps_c * p.d, hc, dt, 0.0,
-              p.crack_row, s.ist, s.fst, s.flags, ev, 0, steps, np.inf, 1 << 62, False,
-              True, True, False, False, est, p.k, p.eta, False)
+    with K.threads_for(s.buf[0].size):
+        K.advance(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, p.eps_c * p.d, hc, dt, 0.0,
+                  p.crack_row, s.ist, s.fst, s.flags, ev, 0, steps, np.inf, 1 << 62, False,
+                  True, True, False, False, est, p.k, p.eta, False)
     return time.perf_counter() - t0
 
 

@@ -22,17 +22,26 @@ def _coef(dtype, hc=0.05, th=0.35):
     return np.array([hc, 0.1, 0.0, th, 0.0], dtype=dtype)
 
 
-def kernel_throughput(dtype="float64", steps: int = 400, p: RunParams = PAPER) -> float:
-    """Bead-updates per second of the compiled step (check included), threads on."""
+#: kernel modes: which bonds the sweep tests against the threshold
+MODES = {"crack layer": False, "all bonds": True}
+
+
+def kernel_throughput(dtype="float64", steps: int = 400, p: RunParams = PAPER,
+                      all_bonds: bool = True) -> tuple[float, float]:
+    """Bead-updates per second of the compiled step (check included), threads
+    on: per wall second, and per CPU second of all threads together (the
+    figure that other load on the machine leaves nearly unchanged)."""
     from . import kernels as K
 
     s = initial_state(p, dtype=np.dtype(dtype))
     coef = _coef(s.buf.dtype)
-    loop = K.sweep_loop
-    loop(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags, 2)  # warm
-    t0 = time.perf_counter()
-    loop(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags, steps)
-    return steps * p.beads / (time.perf_counter() - t0)
+    args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags)
+    K.sweep_loop(*args, 2, all_bonds)  # warm
+    c0, t0 = time.process_time(), time.perf_counter()
+    K.sweep_loop(*args, steps, all_bonds)
+    c1, t1 = time.process_time(), time.perf_counter()
+    work = steps * p.beads
+    return work / (t1 - t0), work / max(c1 - c0, 1e-9)
 
 
 def numpy_throughput(steps: int = 30, p: RunParams = PAPER) -> float:
@@ -48,9 +57,10 @@ def numpy_throughput(steps: int = 30, p: RunParams = PAPER) -> float:
 def time_to_point(preset: str, p: RunParams = PAPER) -> dict:
     from .run import run_point
 
-    r = run_point(p, preset)
+    r = run_point(p, preset, profile=True)
     return {"preset": preset, "V": r.V, "V_err": r.V_err, "stop_reason": r.stop_reason,
-            "wall_s": r.wall_s, "steps": r.steps}
+            "wall_s": r.wall_s, "steps": r.steps, "breaks": r.breaks_stretch + r.breaks_shear,
+            "profile": r.profile}
 
 
 def warm_up_seconds() -> float:
@@ -66,30 +76,57 @@ def warm_up_seconds() -> float:
 def bench_main(argv) -> int:
     ap = argparse.ArgumentParser(prog="crackscope bench")
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--presets", default="preview,standard,precise")
+    ap.add_argument("--presets", default="preview,standard,precise",
+                    help="presets of the V points (empty: kernels only)")
+    ap.add_argument("--L", type=float, default=PAPER.L, help="strip height (lattice rows L/d + 1)")
+    ap.add_argument("--W", type=float, default=PAPER.W, help="strip width (columns W/d + 1)")
+    ap.add_argument("--a0", type=float, default=None, help="initial crack (default W/4)")
+    ap.add_argument("--eps0", type=float, default=PAPER.eps0)
+    ap.add_argument("--steps", type=int, default=None, help="sweeps per kernel figure")
     args = ap.parse_args(argv)
     from .accuracy import get_accuracy
 
+    p = RunParams(L=args.L, W=args.W, a0=args.W / 4 if args.a0 is None else args.a0,
+                  eps0=args.eps0)
     presets = [x for x in args.presets.split(",") if x]
     for name in presets:
         get_accuracy(name)
-    out = {"warm_up_s": warm_up_seconds()}
-    out["numba_float64"] = kernel_throughput("float64")
-    out["numba_float32"] = kernel_throughput("float32")
-    out["numpy_float64"] = numpy_throughput()
-    out["numba_over_numpy"] = out["numba_float64"] / out["numpy_float64"]
-    out["points"] = [time_to_point(name) for name in presets]
+    steps = args.steps or max(20, int(1.3e8 / p.beads))
+    out = {"warm_up_s": warm_up_seconds(), "lattice": [p.columns, p.n + 1], "steps": steps,
+           "kernels": {}}
+    for mode, all_bonds in MODES.items():
+        for dtype in ("float64", "float32"):
+            wall, cpu = kernel_throughput(dtype, steps, p, all_bonds)
+            out["kernels"][f"{mode}, {dtype}"] = {"wall": wall, "cpu": cpu}
+    out["numpy_float64"] = numpy_throughput(p=p)
+    out["numba_over_numpy"] = out["kernels"]["all bonds, float64"]["wall"] / out["numpy_float64"]
+    out["points"] = [time_to_point(name, p) for name in presets]
     if args.json:
         print(json.dumps(out))
         return 0
     print(f"kernel load/compile       {out['warm_up_s']:.2f} s (first call in this process)")
-    print(f"paper size {PAPER.columns} x {PAPER.n + 1} beads, bead-updates per second:")
-    print(f"  numba float64           {out['numba_float64']:.3g}")
-    print(f"  numba float32           {out['numba_float32']:.3g}")
-    print(f"  numpy float64           {out['numpy_float64']:.3g}")
-    print(f"  numba / numpy           {out['numba_over_numpy']:.1f}x")
-    print("one V point at eps0 = 0.2, paper defaults:")
+    print(f"lattice {p.columns} x {p.n + 1} beads, {steps} sweeps, bead-updates per second")
+    print("  (per wall second, and per CPU second of all threads: the latter holds under load)")
+    for name, r in out["kernels"].items():
+        print(f"  {name:<24} {r['wall']:.3g}   {r['cpu']:.3g} per CPU s")
+    print(f"  numpy float64            {out['numpy_float64']:.3g}")
+    print(f"  numba / numpy            {out['numba_over_numpy']:.1f}x")
+    if out["points"]:
+        print(f"one V point at eps0 = {p.eps0:g}, L = {p.L:g}, W = {p.W:g}, a0 = {p.a0:g}:")
     for pt in out["points"]:
         print(f"  {pt['preset']:<10} V = {pt['V']:.5g} ± {pt['V_err']:.2g}  "
-              f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['stop_reason']})")
+              f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['breaks']} breaks, "
+              f"{pt['stop_reason']})")
+        print("             " + profile_line(pt["profile"]))
     return 0
+
+
+def profile_line(prof: dict) -> str:
+    """Where a run's wall time went (``RunResult.profile``), and its overall rate."""
+    wall = prof["wall_s"]
+    share = lambda x: 100.0 * x / wall if wall > 0 else 0.0  # noqa: E731
+    rest = prof["compiled_s"] - prof["sweep_s"] - prof["break_s"]
+    return (f"sweeps {share(prof['sweep_s']):.0f} %, steps with a break "
+            f"{share(prof['break_s']):.0f} %, other compiled {share(rest):.0f} %, Python "
+            f"{share(wall - prof['compiled_s']):.0f} %; {prof['bead_updates'] / wall:.3g} "
+            f"bead-updates/s overall")

@@ -89,6 +89,8 @@ def cmd_run(argv) -> int:
     ap.add_argument("--crack-layer-only", action="store_true",
                     help="only crack-layer bonds may break")
     ap.add_argument("--history", default=None, metavar="FILE", help="write x_tip(t) as CSV")
+    ap.add_argument("--profile", action="store_true",
+                    help="where the wall time went (compiled sweeps, breaks, Python)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     from .accuracy import get_accuracy
@@ -108,7 +110,7 @@ def cmd_run(argv) -> int:
     effects = Effects(all_bonds=not args.crack_layer_only)
     r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
                   full_strip=args.full_strip, effects=effects, progress=bar,
-                  keep_history=args.history is not None)
+                  keep_history=args.history is not None, profile=args.profile)
     bar.close()
     if args.history:
         write_history(args.history, *r.history)
@@ -117,6 +119,10 @@ def cmd_run(argv) -> int:
         print(json.dumps(out))
     else:
         print(summary(out))
+        if r.profile is not None:
+            from .bench import profile_line
+
+            print(f"profile       {profile_line(r.profile)}")
     return 1 if r.stop_reason == "non_finite" else 0
 
 

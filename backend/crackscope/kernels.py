@@ -6,6 +6,8 @@ The lattice is stored column-major with one ghost column on each side:
 * ``ws[I, j]`` is 1 while the stretch bond (I, j)-(I, j+1) is intact (row n: 0).
 * ``wh[I, j]`` is 1 while the shear bond (I-1, j)-(I, j) is intact; the ghost
   columns' bonds (``wh[1]`` and ``wh[nc + 1]``) are 0, which makes free edges.
+  Both masks are one byte per bond (uint8): a sweep streams the state and
+  two bytes per bead, and columns with every bond intact skip the masks.
 * Rows 0 and n are the grips and are never written.
 
 Three state buffers ``buf[0..2]`` rotate: *prev* (one step back), *cur* and a
@@ -54,15 +56,37 @@ their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
-from numba import prange
+from llvmlite import ir
+from numba import get_num_threads, prange, set_num_threads, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .jit import jit
 
+
+@intrinsic
+def ticks(typingctx):
+    """The CPU's time-stamp counter (wall-clock ticks, a few ns to read)."""
+    def codegen(context, builder, sig, args):
+        fnty = ir.FunctionType(ir.IntType(64), [])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+    return types.int64(), codegen
+
+
+@jit()
+def read_ticks():
+    return ticks()
+
 # indices of the integer state vector ``ist``
 CUR, PREV, TIP, NEV, NSTRETCH, NSHEAR = range(6)
-# indices of the float state vector ``fst``
-TIME, HPREV = range(2)
+# indices of the float state vector ``fst``: the time, the last (sub)step, and
+# the tick counts of the compiled loop (all of it, accepted sweeps, breaks)
+TIME, HPREV, T_ALL, T_SWEEP, T_BREAK = range(5)
+FST_FIELDS = 5
 # stop codes returned by the advance loop
 STOP_STEPS, STOP_EVENTS_FULL, STOP_TIP, STOP_NONFINITE, STOP_TIP_BREAK, STOP_TIME = range(6)
 # event record columns
@@ -72,79 +96,153 @@ NONFINITE_EVERY = 64
 # indices of the float64 energy vector ``est``
 E_DISS, E_BROKEN, E_LAST_A, E_LAST_Q, E_LAST_D = range(5)
 ENERGY_FIELDS = 5
-#: below this many beads a step runs on one thread
+#: below this many beads a step runs on one thread (the parallel kernels are
+#: the only ones: numba proves their arrays free of aliasing, which LLVM needs
+#: to vectorise the sweep, and on one thread they cost nothing extra)
 PARALLEL_MIN_BEADS = 40_000
+
+
+@contextmanager
+def threads_for(beads: int):
+    """Run the kernels called inside on one thread for a small lattice.
+
+    Set from Python around the call (numba's thread count is per calling
+    thread), because a compiled function that sets it cannot be cached."""
+    if beads >= PARALLEL_MIN_BEADS:
+        yield
+        return
+    threads = get_num_threads()
+    set_num_threads(1)
+    try:
+        yield
+    finally:
+        set_num_threads(threads)
 
 
 
 @jit(inline="always")
-def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
+def bead(I, j, src, dst, vsrc, vdst, sp_on, sm_on, hl_on, hr_on, ths, thh,
+         hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA):
+    """Step bead (I, j) into dst; return whether a bond it checks crosses.
+
+    ``*_on`` say which of its four bonds are intact; a broken bond's
+    difference is the zero ``z`` of the state's dtype, so float32 stays float32.
+    """
+    uc = src[I, j]
+    sp = src[I, j + 1] - uc if sp_on else z  # loads under the condition: LLVM masks them
+    sm = src[I, j - 1] - uc if sm_on else z
+    hl = src[I - 1, j] - uc if hl_on else z
+    hr = src[I + 1, j] - uc if hr_on else z
+    lap = sp + sm + hl + hr
+    if INERTIA:
+        v = (mu * vsrc[I, j] + hc * lap) / (mu + h)
+        vdst[I, j] = v
+        dst[I, j] = uc + h * v
+    else:
+        dst[I, j] = uc + hc * lap
+    if ALL:
+        if DIS:
+            if SHEAR:
+                return (sp >= ths[I, j]) | (hl >= thh[I, j]) | (hl <= -thh[I, j])
+            return sp >= ths[I, j]
+        if SHEAR:
+            return (sp >= th) | (hl >= th) | (hl <= -th)
+        return sp >= th
+    return False
+
+
+@jit(inline="always")
+def column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
                  SHEAR, ALL, DIS, INERTIA):
-    """Step column I of src into dst; return how many of its bonds cross."""
-    hc, h, mu, th = coef[0], coef[1], coef[2], coef[3]
+    """Step the free beads of column I; return how many crossings they see.
+
+    A *clean* column (``column_is_clean``) has every bond intact but perhaps
+    its crack-layer bond: it reads no masks (the crack layer's is one byte).
+    """
+    hc, h, mu, th, z = coef[0], coef[1], coef[2], coef[3], coef[4]
     n = src.shape[1] - 1
     crossed = 0  # a count of booleans: the form LLVM vectorises best
-    for j in range(1, n):
-        uc = src[I, j]
-        sp = ws[I, j] * (src[I, j + 1] - uc)
-        sm = ws[I, j - 1] * (src[I, j - 1] - uc)
-        hl = wh[I, j] * (src[I - 1, j] - uc)
-        hr = wh[I + 1, j] * (src[I + 1, j] - uc)
-        lap = sp + sm + hl + hr
-        if INERTIA:
-            v = (mu * vsrc[I, j] + hc * lap) / (mu + h)
-            vdst[I, j] = v
-            dst[I, j] = uc + h * v
-        else:
-            dst[I, j] = uc + hc * lap
-        if ALL:
-            if DIS:
-                crossed += sp >= ths[I, j]
-                if SHEAR:
-                    crossed += (hl >= thh[I, j]) | (hl <= -thh[I, j])
-            elif SHEAR:
-                crossed += (sp >= th) | (hl >= th) | (hl <= -th)
-            else:
-                crossed += sp >= th
+    if clean:
+        m = m_row
+        wm = ws[I, m] != 0
+        for j in range(1, n):
+            crossed += bead(I, j, src, dst, vsrc, vdst, (j != m) | wm, (j != m + 1) | wm, 1, 1,
+                            ths, thh, hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA)
+    else:
+        for j in range(1, n):
+            crossed += bead(I, j, src, dst, vsrc, vdst, ws[I, j], ws[I, j - 1], wh[I, j],
+                            wh[I + 1, j], ths, thh, hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA)
+    return crossed
+
+
+@jit(inline="always")
+def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, clean,
+                 SHEAR, ALL, DIS, INERTIA):
+    """Step column I of src into dst; return how many of its bonds cross.
+
+    The plain effects get loops of their own, with the flags as constants:
+    LLVM vectorises those, where it would not unswitch them all."""
+    if INERTIA or DIS:
+        crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
+                               SHEAR, ALL, DIS, INERTIA)
+    elif ALL and SHEAR:
+        crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
+                               True, True, False, False)
+    elif ALL:
+        crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
+                               False, True, False, False)
+    else:
+        crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
+                               False, False, False, False)
     if not check:
         return 0
+    th, z = coef[3], coef[4]
     if ALL:
-        e = ws[I, 0] * (src[I, 1] - src[I, 0])
+        e = src[I, 1] - src[I, 0] if ws[I, 0] else z
         crossed += e >= (ths[I, 0] if DIS else th)
     else:
         crossed = 0
-        e = ws[I, m_row] * (src[I, m_row + 1] - src[I, m_row])
+        e = src[I, m_row + 1] - src[I, m_row] if ws[I, m_row] else z
         crossed += e >= (ths[I, m_row] if DIS else th)
     return crossed
 
 
+@jit(inline="always")
+def column_is_clean(I, ws, wh, m_row):
+    """1 if every bond column I's update reads is intact, but perhaps its
+    crack-layer bond."""
+    n = ws.shape[1] - 1
+    if m_row < 0 or m_row >= n:
+        return 0
+    broken = 0
+    for j in range(n):
+        broken += ws[I, j] == 0
+    broken -= ws[I, m_row] == 0
+    for j in range(1, n):
+        broken += (wh[I, j] == 0) | (wh[I + 1, j] == 0)
+    return 1 if broken == 0 else 0
+
+
 @jit(parallel=True)
+def mark_clean(ws, wh, m_row, clean):
+    for I in prange(1, ws.shape[0] - 1):
+        clean[I] = column_is_clean(I, ws, wh, m_row)
+
+
+@jit(parallel=True, exact_order=True)
 def sweep(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row,
-          check, flags, SHEAR, ALL, DIS, INERTIA):
+          check, flags, clean, SHEAR, ALL, DIS, INERTIA):
     """dst = one step from src; flag the columns of src whose bonds cross.
 
     ``coef`` holds, in the state's dtype, (h k/eta, h, m/eta, threshold, 0):
     keeping them in that dtype keeps float32 runs in float32 arithmetic.
+    ``clean`` marks the columns of ``column_is_clean``.
     Returns the number of flagged columns.
     """
     hits = 0
     for I in prange(1, src.shape[0] - 1):
         c = sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
-                         SHEAR, ALL, DIS, INERTIA)
-        if check:
-            flags[I] = c > 0
-            hits += c > 0
-    return hits
-
-
-@jit()
-def sweep_serial(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row,
-                 check, flags, SHEAR, ALL, DIS, INERTIA):
-    """``sweep`` on one thread: small lattices, where threads cost more than they save."""
-    hits = 0
-    for I in range(1, src.shape[0] - 1):
-        c = sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
-                         SHEAR, ALL, DIS, INERTIA)
+                         clean[I], SHEAR, ALL, DIS, INERTIA)
         if check:
             flags[I] = c > 0
             hits += c > 0
@@ -274,13 +372,6 @@ def interpolate(prev, cur, vprev, vcur, f, INERTIA):
 
 
 @jit()
-def interpolate_serial(prev, cur, vprev, vcur, f, INERTIA):
-    """``interpolate`` on one thread (small lattices)."""
-    for I in range(1, cur.shape[0] - 1):
-        interpolate_column(I, prev, cur, vprev, vcur, f, INERTIA)
-
-
-@jit()
 def all_finite(u):
     nc = u.shape[0] - 2
     s = 0.0
@@ -341,28 +432,9 @@ def step_energy(src, dst, vsrc, vdst, ws, wh, INERTIA):
 
 
 @jit()
-def step_energy_serial(src, dst, vsrc, vdst, ws, wh, INERTIA):
-    """``step_energy`` on one thread (small lattices).  The parallel and serial
-    twins are separate functions because numba's disk cache keys a function by
-    its source location, not by its ``parallel`` option."""
-    s2 = 0.0
-    q2 = 0.0
-    k2 = 0.0
-    for I in range(1, src.shape[0] - 1):
-        a, q, kv = energy_column(I, src, dst, vsrc, vdst, ws, wh, INERTIA)
-        s2 += a
-        q2 += q
-        k2 += kv
-    return s2, q2, k2
-
-
-@jit()
-def _energy_step(par, buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
+def _energy_step(buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
     """Add the dissipation of the step buf[a] -> buf[b] of length h to est."""
-    if par:
-        s2, q2, k2 = step_energy(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
-    else:
-        s2, q2, k2 = step_energy_serial(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
+    s2, q2, k2 = step_energy(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, INERTIA)
     A = eta / h * s2 if h > 0 else 0.0
     Q = 0.5 * k * q2
     D = A - Q + (0.5 * mu * eta * k2 if INERTIA else 0.0)
@@ -370,16 +442,6 @@ def _energy_step(par, buf, vbuf, a, b, ws, wh, est, h, k, eta, mu, INERTIA):
     est[E_LAST_A] = A
     est[E_LAST_Q] = Q
     est[E_LAST_D] = D
-
-
-@jit()
-def _sweep(par, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
-           SHEAR, ALL, DIS, INERTIA):
-    if par:
-        return sweep(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
-                     SHEAR, ALL, DIS, INERTIA)
-    return sweep_serial(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, flags,
-                        SHEAR, ALL, DIS, INERTIA)
 
 
 @jit()
@@ -393,12 +455,25 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
     steps taken).  Break events are appended to ``ev``; ``ist``/``fst`` (and
     ``est`` with ENERGY) carry the state between calls.
     """
+    t0 = ticks()
+    code, steps = _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
+                           flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
+                           SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY)
+    fst[T_ALL] += ticks() - t0
+    return code, steps
+
+
+@jit()
+def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
+             flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
+             SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY):
     nc = buf.shape[1] - 2
-    par = buf[0].size >= PARALLEL_MIN_BEADS
     step_coef = np.empty(5, buf.dtype)
     step_coef[:] = (hc, dt, mu, th, 0.0)
     rest_coef = step_coef.copy()
     part_coef = step_coef.copy()
+    clean = np.zeros(buf.shape[1], np.uint8)
+    mark_clean(ws, wh, m_row, clean)
     steps = 0
     while True:
         if steps >= max_steps:
@@ -407,8 +482,9 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
             return STOP_TIME, steps
         p, cu = ist[PREV], ist[CUR]
         x = 3 - p - cu
-        hits = _sweep(par, buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
-                      step_coef, m_row, True, flags, SHEAR, ALL, DIS, INERTIA)
+        t_step = ticks()
+        hits = sweep(buf[cu], buf[x], vbuf[cu], vbuf[x], ws, wh, ths, thh,
+                      step_coef, m_row, True, flags, clean, SHEAR, ALL, DIS, INERTIA)
         if hits > 0:
             g = fst[HPREV]
             f, kind, bi, bj = earliest_at(buf[p], buf[cu], vbuf[p], ws, wh, ths, thh,
@@ -422,42 +498,43 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                     # the state at the break: a sub-step f g dt from prev, into x
                     part_coef[0] = hc * (f * g)
                     part_coef[1] = dt * (f * g)
-                    _sweep(par, buf[p], buf[x], vbuf[p], vbuf[x], ws, wh, ths, thh,
-                           part_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
+                    sweep(buf[p], buf[x], vbuf[p], vbuf[x], ws, wh, ths, thh,
+                           part_coef, m_row, False, flags, clean, SHEAR, ALL, DIS, INERTIA)
                     if ENERGY:
-                        _energy_step(par, buf, vbuf, p, x, ws, wh, est, dt * (f * g), k, eta,
+                        _energy_step(buf, vbuf, p, x, ws, wh, est, dt * (f * g), k, eta,
                                      mu, INERTIA)
                     b = x
                 else:
-                    if par:
-                        interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
-                    else:
-                        interpolate_serial(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
+                    interpolate(buf[p], buf[cu], vbuf[p], vbuf[cu], f, False)
                     if ENERGY:  # the step's first part is the fraction f of it
                         est[E_DISS] += f * est[E_LAST_A] - f * f * est[E_LAST_Q]
                     b = p
                 if kind == 0:
                     e = buf[b][bi, bj + 1] - buf[b][bi, bj]
-                    ws[bi, bj] = 0.0
+                    ws[bi, bj] = 0
+                    if bj != m_row:
+                        clean[bi] = 0
                     ist[NSTRETCH] += 1
                 else:
                     e = buf[b][bi - 1, bj] - buf[b][bi, bj]
-                    wh[bi, bj] = 0.0
+                    wh[bi, bj] = 0
+                    clean[bi] = 0
+                    clean[bi - 1] = 0
                     ist[NSHEAR] += 1
                 if ENERGY:
                     est[E_BROKEN] += 0.5 * k * np.float64(e) * np.float64(e)
                 rest = (1.0 - f) * g
                 rest_coef[0] = hc * rest
                 rest_coef[1] = dt * rest
-                _sweep(par, buf[b], buf[cu], vbuf[b], vbuf[cu], ws, wh, ths, thh,
-                       rest_coef, m_row, False, flags, SHEAR, ALL, DIS, INERTIA)
+                sweep(buf[b], buf[cu], vbuf[b], vbuf[cu], ws, wh, ths, thh,
+                       rest_coef, m_row, False, flags, clean, SHEAR, ALL, DIS, INERTIA)
                 if ENERGY:
-                    _energy_step(par, buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
+                    _energy_step(buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
                 ist[PREV] = b
                 fst[HPREV] = rest
                 old_tip = ist[TIP]
                 tip = old_tip
-                while tip <= nc and ws[tip, m_row] == 0.0:
+                while tip <= nc and ws[tip, m_row] == 0:
                     tip += 1
                 ist[TIP] = tip
                 n_ev = ist[NEV]
@@ -467,6 +544,7 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                 ev[n_ev, EV_ROW] = bj
                 ev[n_ev, EV_TIP] = tip - 1 + col_offset
                 ist[NEV] = n_ev + 1
+                fst[T_BREAK] += ticks() - t_step
                 if tip > nc or tip - 1 + col_offset >= tip_stop:
                     return STOP_TIP, steps
                 if n_ev + 1 >= ev.shape[0]:
@@ -475,10 +553,11 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                     return STOP_TIP_BREAK, steps
                 continue
         if ENERGY:
-            _energy_step(par, buf, vbuf, cu, x, ws, wh, est, dt, k, eta, mu, INERTIA)
+            _energy_step(buf, vbuf, cu, x, ws, wh, est, dt, k, eta, mu, INERTIA)
         ist[PREV], ist[CUR] = cu, x
         fst[TIME] += dt
         fst[HPREV] = 1.0
+        fst[T_SWEEP] += ticks() - t_step
         steps += 1
         if steps % NONFINITE_EVERY == 0 and not all_finite(buf[x]):
             if not all_finite_full(buf[x]):
@@ -487,9 +566,12 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
 
 
 @jit()
-def sweep_loop(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps):
-    """``steps`` plain sweeps (threshold check on, no events): the benchmark's unit."""
+def sweep_loop(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps, ALL):
+    """``steps`` plain sweeps (threshold check on, no events): the benchmark's unit.
+    ``ALL``: every bond is checked (shear ones too), else the crack layer only."""
+    clean = np.zeros(buf.shape[1], np.uint8)
+    mark_clean(ws, wh, m_row, clean)
     for s in range(steps):
         a, b = s % 2, 1 - s % 2
         sweep(buf[a], buf[b], vbuf[a], vbuf[b], ws, wh, ths, thh, coef, m_row, True, flags,
-              True, True, False, False)
+              clean, ALL, ALL, False, False)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import CUR, HPREV, PREV, TIP, TIME
+from .kernels import CUR, FST_FIELDS, HPREV, PREV, TIP, TIME
 from .params import RunParams
 
 
@@ -16,12 +16,12 @@ class LatticeState:
 
     buf: np.ndarray      # (3, nc + 2, n + 1) displacements u: prev / cur / scratch
     vbuf: np.ndarray     # velocities, same shape with inertia, else (3, 1, 1)
-    ws: np.ndarray       # stretch-bond intact weights
-    wh: np.ndarray       # shear-bond intact weights
+    ws: np.ndarray       # stretch-bond intact masks (uint8: 1 intact, 0 broken)
+    wh: np.ndarray       # shear-bond intact masks (uint8)
     ths: np.ndarray      # per-bond stretch thresholds with disorder, else (1, 1)
     thh: np.ndarray      # per-bond shear thresholds with disorder, else (1, 1)
     ist: np.ndarray      # int64 [cur, prev, tip, n_events, n_stretch, n_shear]
-    fst: np.ndarray      # float64 [t, h_prev]
+    fst: np.ndarray      # float64 [t, h_prev, tick counts of the compiled loop]
     flags: np.ndarray    # per-column crossing flags (scratch)
     col_offset: int      # global column of local column 0
     eps0: float          # current grip strain
@@ -70,18 +70,18 @@ def initial_state(p: RunParams, *, columns: int | None = None, dtype=np.float64,
     buf = np.zeros((3, nc + 2, n + 1), dtype=dtype)
     buf[:, 1:-1, :] = col
     vbuf = np.zeros((3, nc + 2, n + 1) if inertia else (3, 1, 1), dtype=dtype)
-    ws = np.zeros((nc + 2, n + 1), dtype=dtype)
-    ws[1:-1, :n] = 1.0
-    wh = np.zeros((nc + 2, n + 1), dtype=dtype)
-    wh[2:-1, :] = 1.0
+    ws = np.zeros((nc + 2, n + 1), dtype=np.uint8)
+    ws[1:-1, :n] = 1
+    wh = np.zeros((nc + 2, n + 1), dtype=np.uint8)
+    wh[2:-1, :] = 1
     first, last = (0, p.crack_cols) if flaw is None else flaw
-    ws[1 + first:1 + min(last, nc), m] = 0.0
+    ws[1 + first:1 + min(last, nc), m] = 0
     tip = 1
-    while tip <= nc and ws[tip, m] == 0.0:
+    while tip <= nc and ws[tip, m] == 0:
         tip += 1
     ist = np.zeros(6, dtype=np.int64)
     ist[CUR], ist[PREV], ist[TIP] = 0, 1, tip
-    fst = np.zeros(2, dtype=np.float64)
+    fst = np.zeros(FST_FIELDS, dtype=np.float64)
     fst[TIME], fst[HPREV] = 0.0, 1.0
     if thresholds is None:
         ths = thh = np.zeros((1, 1), dtype=dtype)
@@ -107,9 +107,9 @@ def shift_window(s: LatticeState, shift: int, new_thresholds=None) -> None:
     s.buf[:, 1 + keep:1 + nc, :] = homogeneous_column(n, s.eps0, s.d, s.buf.dtype)
     for w in (s.ws, s.wh):
         w[1:1 + keep] = w[1 + shift:1 + nc].copy()
-    s.ws[1 + keep:1 + nc, :n] = 1.0
-    s.wh[1 + keep:1 + nc, :] = 1.0
-    s.wh[1, :] = 0.0  # the new left edge is free
+    s.ws[1 + keep:1 + nc, :n] = 1
+    s.wh[1 + keep:1 + nc, :] = 1
+    s.wh[1, :] = 0  # the new left edge is free
     if s.ths.shape[0] > 1:
         for th, new in zip((s.ths, s.thh), new_thresholds):
             th[1:1 + keep] = th[1 + shift:1 + nc].copy()

@@ -59,10 +59,16 @@ class RunResult:
     message: str = ""
     V_dt: tuple[float, float] | None = None  # (V at dt, V at dt/2) when extrapolated
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
+    #: its accepted sweeps and of its steps with a break (``Simulation.profile``),
+    #: and the bead-updates of its steps
+    profile: dict | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         out = asdict(self)
         out.pop("history")
+        if out["profile"] is None:
+            out.pop("profile")
         return {k: _json_number(v) for k, v in out.items()}
 
 
@@ -83,7 +89,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               max_sim_time: float = math.inf, max_tip: int | None = None,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
-              keep_history: bool = False) -> RunResult:
+              keep_history: bool = False, profile: bool = False) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if dt_frac is not None:
@@ -93,7 +99,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
     if full_strip:
         acc = acc.with_(window=None)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
-              keep_history=keep_history)
+              keep_history=keep_history, profile=profile)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
     return _run_extrapolated(p, acc, progress=progress, **kw)
@@ -121,6 +127,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     fine.dt = coarse.dt  # the pair is (dt, dt/2)
     fine.steps += coarse.steps
     fine.wall_s += coarse.wall_s
+    if fine.profile is not None:
+        fine.profile = {k: v + coarse.profile[k] for k, v in fine.profile.items()}
     if not (coarse.stop_reason in moving and fine.stop_reason in moving
             and math.isfinite(coarse.V) and math.isfinite(fine.V)):
         fine.message = (fine.message + "; " if fine.message else "") + \
@@ -134,7 +142,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
 
 
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
-              max_tip: int | None, progress, cancel, keep_history: bool) -> RunResult:
+              max_tip: int | None, progress, cancel, keep_history: bool,
+              profile: bool = False) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -198,11 +207,14 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     if progress is not None:
         progress(1.0)
     s, h = sim.breaks
+    wall = time.perf_counter() - t0
     return RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
                      steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
-                     wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
+                     wall_s=wall, dt=sim.dt, t_steady=fit.t_steady,
                      x_final=sim.x_tip, message=message,
-                     history=(t, x) if keep_history else None)
+                     history=(t, x) if keep_history else None,
+                     profile={"wall_s": wall, "bead_updates": float(sim.steps * sim.state.buf[0].size),
+                              **sim.profile()} if profile else None)
 
 
 def _is_steady(fit: SpeedFit, tol: float) -> bool:

@@ -6,7 +6,9 @@ to shift the moving window, and to hand control back to observers.
 
 from __future__ import annotations
 
+import functools
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,6 +151,15 @@ class Simulation:
         """W: work of the grips plus the energy a moving window brought in."""
         return self.work_grips + self.work_window
 
+    def profile(self) -> dict:
+        """Wall seconds spent in the compiled loop so far: all of it, the
+        accepted sweeps (parallel), and the steps with a break (the dropped
+        sweep, the serial crossing search, the interpolation and the rest of
+        the step)."""
+        f, hz = self.state.fst, tick_rate()
+        return {"compiled_s": f[K.T_ALL] / hz, "sweep_s": f[K.T_SWEEP] / hz,
+                "break_s": f[K.T_BREAK] / hz}
+
     @property
     def completed(self) -> bool:
         return not self._windowed and self.tip_count >= self.p.columns
@@ -191,13 +202,14 @@ class Simulation:
             local_stop = target
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
-            code, steps = K.advance(
-                s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
-                self.hc, self.dt, self.mu, self.p.crack_row,
-                s.ist, s.fst, s.flags, self._ev, s.col_offset,
-                max_steps - taken, t_stop, local_stop, stop_on_tip,
-                eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
-                self.est, self.p.k, self.p.eta, eff.energy)
+            with K.threads_for(s.buf[0].size):
+                code, steps = K.advance(
+                    s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
+                    self.hc, self.dt, self.mu, self.p.crack_row,
+                    s.ist, s.fst, s.flags, self._ev, s.col_offset,
+                    max_steps - taken, t_stop, local_stop, stop_on_tip,
+                    eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
+                    self.est, self.p.k, self.p.eta, eff.energy)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:
@@ -222,6 +234,14 @@ class Simulation:
         shift_window(s, int(shift), new)
         if self.effects.energy:
             self.work_window += self.mechanical_energy() - before
+
+
+@functools.cache
+def tick_rate() -> float:
+    """Ticks per second of the compiled loop's clock (measured once, 20 ms)."""
+    t0, k0 = time.perf_counter(), K.read_ticks()
+    time.sleep(0.02)
+    return (K.read_ticks() - k0) / (time.perf_counter() - t0)
 
 
 def reduced_stable_step(p: RunParams, mass: float = 0.0) -> float:
