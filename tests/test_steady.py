@@ -9,8 +9,9 @@ import pytest
 
 from crackscope.params import RunParams
 from crackscope.static import semi_infinite_tip_strain, static_threshold
-from crackscope.steady import (limits, richardson, solve_grid, steady_cli_main, steady_for_G,
-                               steady_point, tip_strain_wh)
+from crackscope.steady import (SteadyInputError, limits, max_bytes, richardson, solve_grid,
+                               steady_cli_main, steady_for_G, steady_point, tip_strain_wh)
+from crackscope.steady_grid import grid_bytes
 from crackscope.stepper import Simulation, Window
 
 
@@ -71,6 +72,12 @@ def test_monotone_and_root_finding():
     assert steady_for_G(50, 0.01).V == 0.0          # below the static bound
 
 
+def test_an_L_over_d_alone_means_V_in_units_of_d_k_over_eta():
+    r = steady_point(50, 0.3, method="wh")
+    assert r.c == 0.3 and r.V_over_V0 == 0.3
+    assert r.G_over_G0 == pytest.approx(tip_strain_wh(0.3, 50) ** -2, rel=1e-14)
+
+
 def test_units_follow_params():
     p = RunParams(E=100, eta=80, d=1.0, L=11, W=88, a0=33)
     a = steady_point(p, 0.5, method="wh")
@@ -95,6 +102,71 @@ def test_cli_bad_input(argv, capsys):
     assert steady_cli_main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_cli_accepts_L_100000(capsys):
+    assert steady_cli_main(["--G-over-G0", "0.01", "--L", "100000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["L_over_d"] == 100000 and out["G_over_G0"] == pytest.approx(0.01, rel=1e-9)
+    assert steady_cli_main(["--limits", "--L", "100000", "--json"]) == 0
+    lim = json.loads(capsys.readouterr().out)
+    assert lim["k1"] == pytest.approx(1 + 2**0.5, rel=1e-5) and lim["k2"] == pytest.approx(
+        lim["k1"] ** -0.5)
+    assert steady_cli_main(["--V", "1e-12", "--L", "100000", "--json"]) == 0   # c n^2 < 0.01
+    slow = json.loads(capsys.readouterr().out)
+    assert slow["G_over_G0"] == pytest.approx(lim["V_to_0"]["G_over_G0"], rel=1e-9)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["steady", "--V", "0.5", "--L", "100000", "--method", "grid"], "L/d: the grid method"),
+    (["steady", "--limits", "--L", "100000", "--W", "800000", "--a0", "200000"], "beads"),
+    (["steady", "--V", "0.5", "--W", "800"], "only with --limits"),
+    (["run", "--L", "100000", "--eps0", "0.2"], "beads exceeds the limit"),
+    (["static", "--L", "100000"], "beads exceeds the limit"),
+])
+def test_cli_refuses_a_lattice_of_L_100000(argv, needle, capsys):
+    from crackscope.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_cli_limits_with_a_finite_lattice(capsys):
+    assert steady_cli_main(["--limits", "--L", "50", "--W", "200", "--a0", "100", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    # a0 = 2L, 2L ahead: the finite lattice within 1e-4 of the semi-infinite strip
+    assert out["finite_lattice"]["k2"] == pytest.approx(out["k2"], rel=1e-4)
+
+
+def test_grid_memory_estimate_bounds_the_limit(monkeypatch):
+    from crackscope.settings import get_settings
+
+    monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_BYTES", str(2**24))   # 16 MiB
+    get_settings.cache_clear()
+    try:
+        with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
+            steady_point(21, 0.3, method="grid")
+        assert steady_point(21, 0.3, method="wh").G_over_G0 > 0       # wh needs far less
+    finally:
+        monkeypatch.undo()
+        get_settings.cache_clear()
+
+
+@pytest.mark.slow
+def test_grid_agrees_with_exact_at_the_largest_L_it_reaches():
+    """The largest odd L/d whose grid (M = 4, 8) fits the default memory limit."""
+    n = 11
+    while grid_bytes(n + 2, 8, 2 * (n + 2), 2 * (n + 2)) <= max_bytes():
+        n += 2
+    assert n >= 101
+    r = steady_point(n, 0.05, M=4, levels=2, method="grid")
+    assert r.admissible
+    # first-order upwind converges to the exact value (measured at L/d = 101: errors 1.25e-2,
+    # 6.0e-3 at M = 4, 8; Richardson 4.5e-4); three levels would need M = 16, past the limit
+    e4, e8 = (abs(s / r.S_wh - 1) for s in r.S_by_M)
+    assert 1.8 < e4 / e8 < 2.3
+    assert abs(r.S / r.S_wh - 1) < e8 / 8
 
 
 # -- against the time-stepping engine ----------------------------------------------
