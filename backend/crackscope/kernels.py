@@ -180,17 +180,19 @@ def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, 
                  SHEAR, ALL, DIS, INERTIA):
     """Step column I of src into dst; return how many of its bonds cross.
 
-    The plain effects get loops of their own, with the flags as constants:
-    LLVM vectorises those, where it would not unswitch them all."""
-    if INERTIA or DIS:
+    The effects get loops of their own, with the flags as constants: LLVM
+    vectorises those, where it would not unswitch them all.  Disorder changes
+    only the check, so it stays a flag inside the plain loops, and the update
+    is the same code with and without it."""
+    if INERTIA:
         crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
-                               SHEAR, ALL, DIS, INERTIA)
+                               SHEAR, ALL, DIS, True)
     elif ALL and SHEAR:
         crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
-                               True, True, False, False)
+                               True, True, DIS, False)
     elif ALL:
         crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
-                               False, True, False, False)
+                               False, True, DIS, False)
     else:
         crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
                                False, False, False, False)
