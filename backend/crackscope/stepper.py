@@ -250,9 +250,11 @@ class Simulation:
 @functools.cache
 def tick_rate() -> float:
     """Ticks per second of the compiled loop's clock (measured once, 20 ms)."""
-    t0, k0 = time.perf_counter(), K.read_ticks()
+    K.read_ticks()  # load it first: its first call may take longer than the sleep
+    k0, t0 = K.read_ticks(), time.perf_counter()
     time.sleep(0.02)
-    return (K.read_ticks() - k0) / (time.perf_counter() - t0)
+    t1, k1 = time.perf_counter(), K.read_ticks()
+    return (k1 - k0) / (t1 - t0)
 
 
 def reduced_stable_step(p: RunParams, mass: float = 0.0) -> float:
