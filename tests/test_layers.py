@@ -21,6 +21,8 @@ WEB = ("fastapi", "starlette", "uvicorn")
 #: the web layer and the modules allowed to reach it: the app, the CLI entry point
 #: (``crackscope serve``) and the reproduction (it drives whole runs from the top)
 NOT_ENGINE = ("crackscope.api", "crackscope.cli", "crackscope.reproduce")
+#: the only modules that may load a web framework: the app and the command line (``serve``)
+WEB_ALLOWED = ("crackscope.api", "crackscope.cli")
 
 FORK_SERVER = r"""
 import importlib, json, os, sys
@@ -87,5 +89,29 @@ def test_no_engine_module_imports_the_web_layer(imports):
     assert not leaks, leaks
 
 
+def test_only_the_web_layer_and_the_cli_load_a_web_framework(imports):
+    outside = {n: [m for m in r["loaded"] if m.split(".")[0] in WEB]
+               for n, r in imports.items()
+               if not any(n == p or n.startswith(p + ".") for p in WEB_ALLOWED)}
+    assert "crackscope.reproduce" in outside
+    assert not {n: m for n, m in outside.items() if m}
+
+
 def test_importing_the_web_package_builds_nothing(imports):
     assert imports["crackscope.api"]["loaded"] == ["crackscope.api"]
+
+
+def test_only_settings_reads_the_environment():
+    """CRACKSCOPE_* configuration goes through Settings; jit.py only sets the OpenMP
+    runtime's spin count before numba loads it."""
+    import ast
+
+    allowed = {"settings.py", "jit.py"}
+    readers = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Attribute) and node.attr in ("environ", "getenv")
+                    and isinstance(node.value, ast.Name) and node.value.id == "os"):
+                readers.append(f"{rel}:{node.lineno}")
+    assert {r.split(":")[0] for r in readers} <= allowed, readers

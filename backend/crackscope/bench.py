@@ -5,8 +5,6 @@ Figures are measured, never asserted: run it on a quiet machine.
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 
 import numpy as np
@@ -73,27 +71,12 @@ def warm_up_seconds() -> float:
     return time.perf_counter() - t0
 
 
-def bench_main(argv) -> int:
-    ap = argparse.ArgumentParser(prog="crackscope bench")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--presets", default="preview,standard,precise",
-                    help="presets of the V points (empty: kernels only)")
-    ap.add_argument("--L", type=float, default=PAPER.L, help="strip height (lattice rows L/d + 1)")
-    ap.add_argument("--W", type=float, default=PAPER.W, help="strip width (columns W/d + 1)")
-    ap.add_argument("--a0", type=float, default=None, help="initial crack (default W/4)")
-    ap.add_argument("--eps0", type=float, default=PAPER.eps0)
-    ap.add_argument("--steps", type=int, default=None, help="sweeps per kernel figure")
-    args = ap.parse_args(argv)
-    from .accuracy import get_accuracy
-
-    p = RunParams(L=args.L, W=args.W, a0=args.W / 4 if args.a0 is None else args.a0,
-                  eps0=args.eps0)
-    presets = [x for x in args.presets.split(",") if x]
-    for name in presets:
-        get_accuracy(name)
-    steps = args.steps or max(20, int(1.3e8 / p.beads))
+def measure_all(presets: list[str], p: RunParams = PAPER, steps: int | None = None) -> dict:
+    """Every figure of ``crackscope bench``: kernel throughputs per mode and dtype on
+    ``p``'s lattice, numpy's, and a V point per preset."""
+    steps = steps or max(20, int(1.3e8 / p.beads))
     out = {"warm_up_s": warm_up_seconds(), "lattice": [p.columns, p.n + 1], "steps": steps,
-           "kernels": {}}
+           "params": {"L": p.L, "W": p.W, "a0": p.a0, "eps0": p.eps0}, "kernels": {}}
     for mode, all_bonds in MODES.items():
         for dtype in ("float64", "float32"):
             wall, cpu = kernel_throughput(dtype, steps, p, all_bonds)
@@ -101,24 +84,28 @@ def bench_main(argv) -> int:
     out["numpy_float64"] = numpy_throughput(p=p)
     out["numba_over_numpy"] = out["kernels"]["all bonds, float64"]["wall"] / out["numpy_float64"]
     out["points"] = [time_to_point(name, p) for name in presets]
-    if args.json:
-        print(json.dumps(out))
-        return 0
-    print(f"kernel load/compile       {out['warm_up_s']:.2f} s (first call in this process)")
-    print(f"lattice {p.columns} x {p.n + 1} beads, {steps} sweeps, bead-updates per second")
-    print("  (per wall second, and per CPU second of all threads: the latter holds under load)")
+    return out
+
+
+def text_report(out: dict) -> str:
+    cols, rows = out["lattice"]
+    q = out["params"]
+    lines = [f"kernel load/compile       {out['warm_up_s']:.2f} s (first call in this process)",
+             f"lattice {cols} x {rows} beads, {out['steps']} sweeps, bead-updates per second",
+             "  (per wall second, and per CPU second of all threads: the latter holds under load)"]
     for name, r in out["kernels"].items():
-        print(f"  {name:<24} {r['wall']:.3g}   {r['cpu']:.3g} per CPU s")
-    print(f"  numpy float64            {out['numpy_float64']:.3g}")
-    print(f"  numba / numpy            {out['numba_over_numpy']:.1f}x")
+        lines.append(f"  {name:<24} {r['wall']:.3g}   {r['cpu']:.3g} per CPU s")
+    lines.append(f"  numpy float64            {out['numpy_float64']:.3g}")
+    lines.append(f"  numba / numpy            {out['numba_over_numpy']:.1f}x")
     if out["points"]:
-        print(f"one V point at eps0 = {p.eps0:g}, L = {p.L:g}, W = {p.W:g}, a0 = {p.a0:g}:")
+        lines.append(f"one V point at eps0 = {q['eps0']:g}, L = {q['L']:g}, W = {q['W']:g}, "
+                     f"a0 = {q['a0']:g}:")
     for pt in out["points"]:
-        print(f"  {pt['preset']:<10} V = {pt['V']:.5g} ± {pt['V_err']:.2g}  "
-              f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['breaks']} breaks, "
-              f"{pt['stop_reason']})")
-        print("             " + profile_line(pt["profile"]))
-    return 0
+        lines.append(f"  {pt['preset']:<10} V = {pt['V']:.5g} ± {pt['V_err']:.2g}  "
+                     f"{pt['wall_s']:.2f} s  ({pt['steps']} steps, {pt['breaks']} breaks, "
+                     f"{pt['stop_reason']})")
+        lines.append("             " + profile_line(pt["profile"]))
+    return "\n".join(lines)
 
 
 def profile_line(prof: dict) -> str:

@@ -13,14 +13,16 @@ from typing import Callable
 
 import numpy as np
 
+from . import jsonsafe
 from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
 from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
                             is_steady, tip_history)
+from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
-from .stepper import Effects, Simulation
+from .stepper import Effects, Simulation, reduced_stable_step
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
                 "limit")
@@ -35,6 +37,16 @@ CHUNK_BEAD_UPDATES = 2e7
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
 #: if it has not become steady: stop reason "limit", said in the message.
 MAX_PATH_L = 48.0
+#: Progress reports at most this often (seconds).
+PROGRESS_EVERY_S = 0.2
+#: The default budget of simulated time: the slowest running crack the model allows
+#: moves V_MIN_D_OVER_L (d/L) V0 (the slowest steady crack measured, just above the
+#: lower bound at L/d = 40, moves 0.35 (d/L) V0), and a run gets BUDGET_TRANSIENT strip
+#: relaxation times plus the time to cover BUDGET_PATH_L strip heights (a windowed run)
+#: or the strip (the full strip) at that speed; past it the run stops with ``limit``.
+V_MIN_D_OVER_L = 0.1
+BUDGET_TRANSIENT = 4.0
+BUDGET_PATH_L = 2.0
 MOVING = ("steady", "completed", "limit")
 
 
@@ -83,14 +95,26 @@ class RunResult:
         out.pop("stat_err")
         if out["profile"] is None:
             out.pop("profile")
-        return {k: _json_number(v) for k, v in out.items()}
+        return jsonsafe.encode(out)
 
 
-def _json_number(v):
-    """Strict-JSON form: NaN becomes null, an infinite speed the string "inf"."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
-    return v
+def default_time_budget(p: RunParams, windowed: bool) -> float:
+    """Simulated time a run of ``p`` may take by default (see V_MIN_D_OVER_L)."""
+    n = p.n
+    path_sites = BUDGET_PATH_L * n if windowed else p.columns - p.crack_cols
+    reduced_time = BUDGET_TRANSIENT * n**2 + path_sites * n / V_MIN_D_OVER_L
+    return reduced_time * p.eta / p.k
+
+
+def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
+              effects: Effects = Effects(), memory_budget: float | None = None) -> dict:
+    """Refuse (RunRefused) a point before it allocates: its numbers in the accuracy's
+    dtype at the finest step it may take, and its memory estimate (returned)."""
+    acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
+    check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
+    return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
+                        budget=memory_budget)
 
 
 def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
@@ -99,8 +123,12 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               max_sim_time: float = math.inf, max_tip: int | None = None,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
-              keep_history: bool = False, profile: bool = False) -> RunResult:
-    """Run one point to a stop reason; see STOP_REASONS."""
+              keep_history: bool = False, memory_budget: float | None = None,
+              profile: bool = False) -> RunResult:
+    """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
+    after ``max_sim_time`` (default: ``default_time_budget``); a run over
+    ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
+    with RunRefused before it allocates."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
@@ -108,8 +136,9 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
+    preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
-              keep_history=keep_history, profile=profile)
+              keep_history=keep_history, memory_budget=memory_budget, profile=profile)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
     return _run_extrapolated(p, acc, progress=progress, **kw)
@@ -191,7 +220,8 @@ def _join(a: str, b: str) -> str:
 
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
               max_tip: int | None, progress, cancel, keep_history: bool,
-              ceiling_dt: float | None = None, profile: bool = False) -> RunResult:
+              memory_budget: float | None = None, ceiling_dt: float | None = None,
+              profile: bool = False) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -201,7 +231,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
-                     window=acc.window)
+                     window=acc.window, memory_budget=memory_budget)
     ctl = None
     if acc.sites_per_step is not None:
         ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
@@ -209,7 +239,11 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                              ceiling_hc=ceiling, prior_V=prior_speed(p))
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
-    chunk = max(64, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
+    # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
+    chunk = max(1, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
+    given_time = math.isfinite(max_sim_time)
+    t_end = max_sim_time if given_time else default_time_budget(p, windowed)
+    shown = -math.inf
     block = fit_block(p)
     next_fit_tip = p.crack_cols + 8 * block / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
@@ -255,9 +289,14 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
             if is_steady(fit, acc.steady_tol):
                 reason = "steady"
                 break
-        if sim.t >= max_sim_time:
+        if sim.t >= t_end:
+            if not given_time:
+                message = (f"stopped at the default budget of simulated time, {t_end:.4g} "
+                           f"(the slowest crack the model allows, {V_MIN_D_OVER_L:g} (d/L) V0,"
+                           f" over {BUDGET_PATH_L:g} L of path or the strip)")
             break
-        if progress is not None:
+        if progress is not None and time.perf_counter() - shown > PROGRESS_EVERY_S:
+            shown = time.perf_counter()
             progress(_progress(sim, p, windowed))
         if cancel is not None and cancel():
             raise Cancelled()

@@ -35,6 +35,8 @@ class Settings(BaseSettings):
     frontend_dir: Path = REPO_ROOT / "frontend"
     warmup: bool = Field(True, description="compile the kernels in the lifespan")
     live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
+    max_shares: int = Field(16, ge=0, description="shared live sessions at once")
+    max_viewers: int = Field(100, ge=1, description="viewers of one shared session")
     live_accuracy: str = Field("preview", description="accuracy preset of a live run "
                                "when the start message names none")
     max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")
@@ -46,6 +48,36 @@ class Settings(BaseSettings):
                                     description="memory one steady point may use (steady.check_cost)")
     steady_max_evaluations: float = Field(2e7, gt=0, description="kernel evaluations one exact "
                                           "steady point may cost (about 1.4 us each)")
+    memory_budget: int | None = Field(None, gt=0, description=(
+        "bytes one run may allocate (None: half the machine's memory, shared by the pool "
+        "workers and the live sessions in the server)"))
+    max_body_bytes: int = Field(1 << 20, ge=1024, description="request body size before 413")
+    max_jobs_per_client: int = Field(8, ge=1, description=(
+        "unfinished jobs one client (X-Crackscope-Client header, else its address) may hold"))
+    live_controls: int = Field(64, ge=4, description=(
+        "control messages waiting per live client before it is closed (1008)"))
+    live_idle_s: float = Field(120.0, gt=0, description=(
+        "a live session with nothing running and no message for this long is closed"))
+    live_max_s: float = Field(1800.0, gt=0, description=(
+        "a live run pauses after running this long (resume to go on)"))
+    max_live_per_client: int = Field(2, ge=1, description=(
+        "live sessions of one client (X-Crackscope-Client header, cookie, else address)"))
+    allowed_origins: list[str] = Field(default_factory=list, description=(
+        "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
+    trusted_hosts: list[str] | None = Field(None, description=(
+        "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
+    lease_s: float = Field(30.0, gt=0, description=(
+        "how long the job lease of a server lasts without renewal (two servers, one database)"))
+
+    def run_memory_budget(self) -> int:
+        """``memory_budget``, else the machine's share for one of the server's runs side
+        by side (pool workers and live sessions)."""
+        from .footprint import default_memory_budget
+
+        if self.memory_budget is not None:
+            return self.memory_budget
+        workers = self.workers or os.cpu_count() or 1
+        return default_memory_budget(workers + self.max_live)
 
     @field_validator("live_accuracy")
     @classmethod

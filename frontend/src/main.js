@@ -5,10 +5,12 @@ import { gradientCss } from './render/colormap.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
-import { Controls, showStats, showMessage } from './views/controls.js';
+import { Controls, showStats, clearStats, showMessage } from './views/controls.js';
 import { readSetup, writeSetup, runParams } from './urlstate.js';
-import { exportCanvasPNG, exportCSV } from './export.js';
+import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
+import { PlayState } from './views/playstate.js';
+import { captionFor, headerLine, figureLines } from './views/captions.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
 // the page offers the scenes it can run as plain parameters
@@ -19,33 +21,70 @@ catalog.scenes = SCENES;
 const canvas = document.getElementById('network');
 const view = new NetworkView(canvas);
 const tipPlot = new TipPlot(document.getElementById('tip-plot'));
-const vgPlot = new VGPlot(document.getElementById('vg-plot'));
+const vgPlot = new VGPlot(document.getElementById('vg-plot'), catalog.accuracy);
 const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
 const controls = new Controls(SCENES, catalog.accuracy);
-const socket = new LiveSocket();
+// ?watch=CODE: this page watches a presenter's shared session (it drives nothing)
+const watchCode = new URLSearchParams(location.search).get('watch');
+const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}` : undefined);
+const cue = document.getElementById('cue');
+const presenterBtn = document.getElementById('presenter');
 document.getElementById('legend-bar').style.background = gradientCss();
 
 let setup = readSetup(catalog);
 let started = null;
-let playing = false;
 let lastStats = null;
-const app = { frames: 0, hello: null, setup: () => setup, started: () => started, points: () => vgPlot.list(), view, socket };
+let everPlayed = false;
+const play = new PlayState((state, pending) => {
+  controls.setPlaying(state === 'running', pending);
+  cue.hidden = !(state === 'paused' && !everPlayed && !pending);
+});
+const app = {
+  frames: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
+  points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, play,
+};
 window.crackscope = app; // for the browser tests and the curious
 
+controls.setEnabled(false);
 controls.set(setup);
 view.setExaggeration(setup.x);
+applyPresenter(setup.present);
+syncView();
 
-function persist() { setup = controls.get(); writeSetup(setup); }
+function persist() { if (watchCode) return; setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
 
+function syncView() {
+  view.setView({ mode: setup.view, span: setup.span, zoom: setup.zoom });
+  document.getElementById('caption').textContent = captionFor(setup.view, setup.zoom);
+}
+
+// what the server should send: 'lab' is drawn from the whole window; zoom asks for more samples
 function viewport() {
   const vp = view.resize();
-  return { width: vp.width, height: vp.height, mode: setup.view, span: setup.span };
+  const dpr = window.devicePixelRatio || 1;
+  const tip = setup.view === 'tip';
+  const z = setup.zoom || 1;
+  const cap = (x) => Math.max(8, Math.min(8192, Math.round(x)));
+  return {
+    width: cap(vp.width * dpr * (tip ? 1 : z)), height: cap(vp.height * dpr * z),
+    mode: tip ? 'tip' : 'window', span: tip ? Math.max(8, Math.round(setup.span / z)) : setup.span,
+  };
+}
+
+function clearPanels() {
+  tipPlot.clear();
+  profilePlot.clear();
+  vgPlot.setLive(0, 0);
+  view.clear();
+  clearStats();
+  lastStats = null;
 }
 
 function start() {
-  playing = false;
-  controls.setPlaying(false);
-  socket.send({ type: 'start', params: runParams(setup), accuracy: setup.acc, paused: true, viewport: viewport() });
+  clearPanels();
+  const paused = !!setup.paused && !everPlayed;
+  play.expect(paused ? 'paused' : 'running');
+  socket.send({ type: 'start', params: runParams(setup), accuracy: setup.acc, paused, viewport: viewport() });
   socket.send({ type: 'speed', factor: setup.speed });
 }
 
@@ -54,37 +93,97 @@ socket.on('hello', (h) => {
   app.hello = h;
   if (!jobsMounted) mountJobs(h);
   jobsMounted = true;
+  if (h.watching) {
+    app.watching = h.watching;
+    showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
+    return;
+  }
+  showMessage('Connected; starting a simulation…');
   start();
 });
-socket.on('busy', (m) => showMessage(m.message, 'error'));
-socket.on('error', (m) => showMessage(m.message, 'error'));
-socket.on('close', () => showMessage(socket.busy ? 'Server busy.' : 'Disconnected; reconnecting…', 'error'));
+socket.on('shared', (m) => {
+  const link = `${location.origin}/?watch=${m.code}`;
+  showMessage(`Shared: code ${m.code}. Viewers open ${link}`);
+  navigator.clipboard?.writeText(link).catch(() => {});
+  app.shareCode = m.code;
+});
+socket.on('ended', (m) => {
+  socket.close();
+  controls.setEnabled(false);
+  play.reset('idle');
+  showMessage(`${m.message}.`, 'warn');
+});
+socket.on('busy', (m) => {
+  controls.setEnabled(false);
+  play.reset('idle');
+  const wait = Math.round(socket.retryMs / 1000);
+  showMessage(`Every live simulation on this server is in use (${m.message}). `
+    + `This page joins by itself when one frees: asking again every ${wait} s (try ${socket.attempts}).`
+    + (m.shared ? ` ${m.shared} shared session(s) running: ask the presenter for a code.` : ''), 'warn');
+  document.getElementById('watch-form').hidden = false; // a class can watch meanwhile
+});
+socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });
+socket.on('close', () => {
+  if (socket.busy || socket.closedByUs) return; // busy: it asks again; closed by us: said why
+  controls.setEnabled(false);
+  play.reset('idle');
+  showMessage('Disconnected; reconnecting…', 'error');
+});
 socket.on('started', (m) => {
+  document.getElementById('watch-form').hidden = true;
   started = m;
+  app.runs++;
+  clearPanels();
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
-  tipPlot.clear();
+  tipPlot.setLattice(m.params);
+  if (app.watching) { // show the presenter's parameters in the (disabled) controls
+    setup = { ...setup, ...m.params, acc: m.accuracy, scene: m.scene || '' };
+    controls.set(setup);
+    play.finish('running');
+    return;
+  }
+  controls.setEnabled(true);
+  play.confirm();
   const sc = SCENES[setup.scene];
-  showMessage(sc ? sc.note : `G/G0 = ${m.derived.G_over_G0.toFixed(4)}, lower bound 2.4 d/L = ${m.derived.lower_bound.toFixed(4)}`);
+  showMessage(headerLine(setup, sc));
 });
-socket.on('stopped', (m) => showMessage(m.message, m.reason === 'arrested' ? 'warn' : 'error'));
-socket.on('point', (p) => vgPlot.upsert(p));
-socket.on('profile', (p) => profilePlot.set(p));
+socket.on('ack', (m) => play.ack(m.of, m.state));
+socket.on('stopped', (m) => { // arrested, shattered (bonds off the crack line broke), non-finite
+  play.reset(m.reason === 'arrested' || m.reason === 'shattered' ? m.reason : 'stopped');
+  showMessage(m.reason === 'shattered' ? `Shattered — no V–G point: ${m.message}` : m.message,
+    m.reason === 'arrested' ? 'warn' : 'error');
+});
+socket.on('point', (p) => {
+  if (!started) return;
+  vgPlot.upsert({ ...p, source: 'live', accuracy: started.accuracy, dt: started.derived.dt, segment: `live:${p.segment}` });
+});
+socket.on('profile', (p) => profilePlot.set({ ...p, run: app.runs }));
 socket.on('stats', (s) => {
   lastStats = s;
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started);
-  playing = s.state === 'running';
-  controls.setPlaying(playing);
+  if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
+    setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
+    controls.set(setup);
+    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, null)}`);
+  }
+  document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
+  play.observe(s.state);
 });
-socket.on('frame', (f) => { app.frames++; view.setFrame(f); });
+socket.on('frame', (f) => {
+  app.frames++;
+  view.setFrame(f);
+  if (app.watching) socket.send({ type: 'seen' }); // the server keeps two frames on their way
+});
 
 // controls -> server
 let eps0Timer = null;
 controls.bindEps0((eps0) => {
   if (!(eps0 > 0) || eps0 >= setup.eps_c) return;
   persist();
+  showMessage(headerLine(setup, null));
   clearTimeout(eps0Timer);
   eps0Timer = setTimeout(() => socket.send({ type: 'set_eps0', eps0 }), 30);
 });
@@ -96,44 +195,90 @@ controls.bindScene((name) => {
   writeSetup(setup);
   start();
 });
-controls.bindApply((s) => { setup = { ...s, scene: '' }; controls.set(setup); writeSetup(setup); start(); });
-controls.bindPlay(() => {
-  playing = !playing;
-  controls.setPlaying(playing);
-  socket.send({ type: playing ? 'resume' : 'pause' });
-});
-controls.bindStep(() => { playing = false; controls.setPlaying(false); socket.send({ type: 'step', breaks: 1 }); });
-controls.bindReset(() => { tipPlot.clear(); socket.send({ type: 'reset' }); });
+controls.bindApply((s) => { setup = { ...setup, ...s, scene: '' }; controls.set(setup); writeSetup(setup); start(); });
+function togglePlay() {
+  if (play.pending) return;
+  everPlayed = true;
+  const want = play.state === 'running' ? 'paused' : 'running';
+  play.request(want);
+  socket.send({ type: want === 'running' ? 'resume' : 'pause' });
+}
+controls.bindPlay(togglePlay);
+cue.addEventListener('click', togglePlay);
+controls.bindStep(() => { everPlayed = true; play.request('paused'); socket.send({ type: 'step', breaks: 1 }); });
+controls.bindReset(() => { clearPanels(); socket.send({ type: 'reset' }); });
 controls.bindSpeed((v) => { persist(); socket.send({ type: 'speed', factor: v }); });
-controls.bindView(() => { persist(); socket.send({ type: 'view', ...viewport() }); });
+controls.bindView(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
+controls.bindZoom(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
 controls.bindExaggeration((x) => { persist(); view.setExaggeration(x); });
-controls.bindExportPNG(() => exportCanvasPNG(canvas, `crackscope-eps0-${setup.eps0}.png`));
+controls.bindExportPNG(() => exportFigurePNG(canvas, figureLines(setup, started, lastStats),
+  `crackscope-eps0-${setup.eps0}.png`));
 controls.bindExportCSV(() => exportCSV(vgPlot.csv()));
+document.getElementById('share').addEventListener('click', () => socket.send({ type: 'share' }));
 controls.bindCopyLink(async () => {
   const href = writeSetup(setup);
   try { await navigator.clipboard.writeText(href); showMessage('Link copied.'); }
   catch { showMessage(href); }
 });
 
-// keyboard: space plays/pauses, s steps, r resets (not while typing in a field)
+// presenter mode: large type in page and plots, plots sized to the screen
+function applyPresenter(on) {
+  document.documentElement.classList.toggle('presenter', on);
+  document.body.classList.toggle('presenter', on);
+  presenterBtn.setAttribute('aria-pressed', String(on));
+  presenterBtn.textContent = on ? 'Leave presenter mode' : 'Presenter mode';
+}
+function togglePresenter() {
+  setup = { ...setup, present: !setup.present };
+  writeSetup(setup);
+  applyPresenter(setup.present);
+  relayoutPlots();
+  socket.send({ type: 'view', ...viewport() });
+}
+presenterBtn.addEventListener('click', togglePresenter);
+
+function relayoutPlots() {
+  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.dirty = true;
+  for (const id of ['tip-plot', 'vg-plot', 'profile-plot']) window.Plotly.Plots.resize(document.getElementById(id));
+}
+
+// keyboard: space plays/pauses, s steps, r resets, p presenter (not while typing in a field)
 document.addEventListener('keydown', (e) => {
   const tag = (e.target.tagName || '').toLowerCase();
   if (['input', 'select', 'textarea', 'button'].includes(tag) || e.ctrlKey || e.metaKey || e.altKey) return;
   if (e.key === ' ') { e.preventDefault(); document.getElementById('play').click(); }
   else if (e.key === 's') document.getElementById('step').click();
   else if (e.key === 'r') document.getElementById('reset').click();
+  else if (e.key === 'p') togglePresenter();
 });
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {
   clearTimeout(resizeTimer);
-  resizeTimer = setTimeout(() => socket.send({ type: 'view', ...viewport() }), 150);
+  resizeTimer = setTimeout(() => { relayoutPlots(); socket.send({ type: 'view', ...viewport() }); }, 150);
+});
+
+// a hidden tab pauses its run and picks it up again when shown
+let resumeOnShow = false;
+document.addEventListener('visibilitychange', () => {
+  if (document.hidden && play.state === 'running') {
+    resumeOnShow = true;
+    socket.send({ type: 'pause' });
+    play.request('paused');
+  } else if (!document.hidden && resumeOnShow) {
+    resumeOnShow = false;
+    socket.send({ type: 'resume' });
+    play.request('running');
+  }
 });
 
 // drawing decoupled from the stream: one requestAnimationFrame loop
 let lastPlots = 0;
+let fpsT = performance.now();
+let fpsN = 0;
 function frameLoop(now) {
-  view.draw();
+  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) { app.lastSeq = view.lastDrawnSeq; app.drawn++; }
+  if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
   if (now - lastPlots > 250) {
     lastPlots = now;
     tipPlot.draw();
@@ -154,5 +299,5 @@ function mountJobs(hello) {
   }).catch(() => {});
 }
 
-writeSetup(setup);
+if (!watchCode) writeSetup(setup);
 socket.connect();

@@ -7,12 +7,16 @@ import logging
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
 from ..sweeps.service import JobService
+from . import client
+from .limits import BodyLimit, validation_error
 from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
 
@@ -45,6 +49,7 @@ async def lifespan(app: FastAPI):
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    from .share import ShareHub
     from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
@@ -52,7 +57,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               "(Aoyanagi & Okumura). WebSocket protocol: `/ws/live`, "
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
-    app.state.live = LiveSlots(settings.max_live)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_exception_handler(RequestValidationError, validation_error)
+    if settings.trusted_hosts:
+        app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
+    app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
+    app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs
@@ -60,6 +70,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(live.router)
     app.include_router(jobs.router)
     app.include_router(scenes.router)
+
+    @app.middleware("http")
+    async def client_cookie(request: Request, call_next):
+        """The page gives each browser a client id (its jobs are its own)."""
+        response = await call_next(request)
+        if request.url.path in ("/", "/index.html") and client.client_id(request) is None:
+            response.set_cookie(client.COOKIE, client.new_client_id(), max_age=client.COOKIE_MAX_AGE,
+                                samesite="strict", httponly=True, path="/")
+        return response
 
     plotly_js = plotly_js_path()
 

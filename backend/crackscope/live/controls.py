@@ -38,7 +38,7 @@ class Controls:
             if getattr(self, f"_on_{msg.type}")(msg) is not False:
                 self._force_frame = True
                 self._send(M.Ack(of=msg.type, state=self.state))
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, ArithmeticError) as exc:  # overflow: a bad value too
             message, detail = M.describe_error(exc)
             self._send(M.Error(message=message, detail=detail))
         except Exception as exc:  # a bug: report it and keep the session usable
@@ -113,7 +113,8 @@ class Controls:
             self._end_segment()
         window = self.acc.window or Window()  # live runs are always windowed
         self.sim = Simulation(p, dt_frac=self.acc.dt_frac, dtype=self.acc.np_dtype,
-                              window=window, effects=self.effects)
+                              window=window, effects=self.effects,
+                              memory_budget=self.memory_budget)  # refused before allocating
         c = single_run_sites_per_step(self.acc)
         self.ctl = None if c is None else StepController(
             self.sim, c, dt_frac=self.acc.dt_frac, prior_V=prior_speed(p))
@@ -126,6 +127,7 @@ class Controls:
         self._new_segment()
         self._force_frame = True
         self._last_profile = time.perf_counter()
+        self.outbox.forget_latest()  # the old run's stats, profile and frame must not follow
         self._send(M.Started(params=p.model_dump(), accuracy=self.acc.name, scene=self.scene,
                              derived=self._derived()))
 

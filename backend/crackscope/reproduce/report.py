@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import html
 import json
-import math
 from pathlib import Path
 
+from .. import jsonsafe
 from .common import rel
 from .plots import to_plotly, to_png
 
@@ -66,6 +66,12 @@ def table(nums: dict) -> list[dict]:
     rows.append(("upper bound (G/G0 where V diverges)", up["upper_bound_G_over_G0"],
                  PAPER["upper"], f"V/V0 -> (A/(1 - G/G0))^1/2, A = {up['A']:.4f}; at eps0 = eps_c: "
                                  f"{up['eps0_eq_eps_c']}"))
+    for row in up.get("time_stepped", []):
+        rows.append((f"V/V0 at G/G0 = {row['G_over_G0']:g} (time stepping, standard)",
+                     row["V_over_V0"], None,
+                     f"exact steady solver: {row['V_over_V0_exact']:.5g} (rel. diff "
+                     f"{row['rel_diff']:+.2%}); (2/(1 - G/G0))^1/2 = {row['asymptote']:.4g}"
+                     + ("; step-limited" if row["step_limited"] else "")))
     out = []
     for q, ours, paper, note in rows:
         out.append({"quantity": q, "ours": ours, "paper": paper,
@@ -105,22 +111,12 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _json_safe(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(x, dict):
-        return {str(k): _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
-
-
 def write(out: Path, figs: list[dict], nums: dict, meta: dict) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     rows = table(nums)
     chk = checks(nums)
     doc = {"meta": meta, "table": rows, "checks": chk, "tolerances": TOL, **nums}
-    (out / "numbers.json").write_text(json.dumps(_json_safe(doc), indent=1))
+    (out / "numbers.json").write_text(jsonsafe.dumps(doc, indent=1))
     md = markdown_table(rows)
     (out / "table.md").write_text(md + "\n")
     for f in figs:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import sqlite3
 
 from ..settings import Settings
 from .executors import make_executor
@@ -35,17 +36,28 @@ class JobService:
         self.error: str | None = None
 
     async def start(self) -> None:
+        # the explorer still serves when any of this fails; /api/jobs answers 503 with why
+        try:
+            self.store = await asyncio.to_thread(Store, self.db_path)
+        except (sqlite3.Error, OSError) as exc:
+            self.error = f"the database {self.db_path} is unusable: {exc}"
+            log.error("sweep jobs disabled: %s", self.error)
+            return
         try:
             self.executor = await asyncio.to_thread(make_executor, self.dask_address,
                                                     self.workers)
-        except Exception as exc:  # the explorer still serves; /api/jobs answers 503
+        except Exception as exc:
             self.error = f"cannot reach the Dask scheduler at {self.dask_address}: {exc}"
             log.error("sweep jobs disabled: %s", self.error)
+            self.store.close()
+            self.store = None
             return
-        self.store = Store(self.db_path)
+        s = self.settings
         self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
                                 max_points_per_job=self.max_points_per_job,
-                                point_timeout_s=self.point_timeout_s)
+                                point_timeout_s=self.point_timeout_s,
+                                memory_budget=s.run_memory_budget(),
+                                max_jobs_per_client=s.max_jobs_per_client, lease_s=s.lease_s)
         self.runner.start()
         log.info("sweep jobs: store %s, executor %s", self.db_path, self.executor.describe())
 
@@ -59,6 +71,9 @@ class JobService:
         self.runner = self.executor = self.store = None
 
     def describe(self) -> dict:
+        lease = self.runner.lease if self.runner is not None else None
         return {"db_path": self.db_path, "executor": self.executor.describe() if self.executor
                 else None, "max_points_per_job": self.max_points_per_job,
-                "max_queued_jobs": self.max_queued_jobs}
+                "max_queued_jobs": self.max_queued_jobs,
+                "runs_jobs": bool(lease and lease.held),
+                "jobs_run_by": lease.holder if lease else None}

@@ -23,7 +23,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from .. import __version__
 from ..accuracy import AccuracyName
+from ..footprint import RunRefused
 from ..params import RunParams
+from ..run import preflight
+from ..validation import error_line, error_lines
 
 #: Parameters a sweep may vary (the RunParams fields).
 SWEEPABLE = tuple(RunParams.model_fields)
@@ -68,12 +71,7 @@ def make_params(values: dict) -> RunParams:
     try:
         return RunParams(**values)
     except ValidationError as exc:
-        msgs = []
-        for e in exc.errors():
-            where = ".".join(str(x) for x in e.get("loc", ()))
-            m = e["msg"].removeprefix("Value error, ")
-            msgs.append(f"{where}: {m}" if where else m)
-        raise ValueError("; ".join(msgs)) from None
+        raise ValueError(error_line(exc)) from None
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise ValueError(f"invalid parameters: {exc}") from None
 
@@ -112,8 +110,7 @@ def parse_range(text: str, log: bool = False) -> SweepRange:
     try:
         return SweepRange(start=start, stop=stop, num=num, spacing="log" if log else "linear")
     except ValidationError as exc:
-        e = exc.errors()[0]
-        raise ValueError(f"{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+        raise ValueError(error_lines(exc)[0]) from None
 
 
 class SweepSpec(BaseModel):
@@ -154,8 +151,9 @@ class SweepSpec(BaseModel):
     def swept_values(self) -> list[float]:
         return list(self.values) if self.values is not None else self.range.values()
 
-    def points(self) -> list[RunParams]:
-        """Every point as RunParams; a SpecError (naming the field) if one cannot run.
+    def points(self, memory_budget: float | None = None) -> list[RunParams]:
+        """Every point as RunParams; a SpecError (naming the field) if one cannot run
+        (also if the engine would refuse it: see ``run.preflight``).
 
         The base is not validated on its own (sweeping ``a0`` over small values on a
         narrow strip is fine although the default ``a0`` would not fit): a failure is
@@ -170,26 +168,45 @@ class SweepSpec(BaseModel):
         out, errors = [], []
         for i, v in enumerate(self.swept_values()):
             try:
-                out.append(make_params({**base, self.param: v}))
+                p = make_params({**base, self.param: v})
+                preflight(p, self.accuracy, memory_budget=memory_budget)
+                out.append(p)
+            except RunRefused as exc:  # a valid point this engine will not run
+                errors.append((i, v, str(exc), exc.field))
             except ValueError as exc:
-                errors.append((i, v, str(exc)))
+                errors.append((i, v, str(exc), None))
+        if not errors and self.range is not None:
+            past = [i for i, p in enumerate(out) if p.eps0 >= p.eps_c]
+            if past:
+                p = out[past[0]]
+                end = "stop" if past[-1] == len(out) - 1 else "start"
+                raise SpecError(("range", end), (
+                    f"{self.param}={self.swept_values()[past[0]]:g} (point {past[0]}) puts eps0="
+                    f"{p.eps0:g} at or past eps_c={p.eps_c:g}: G/G0 >= 1 has no steady crack (every "
+                    "crack-layer bond breaks at once); end the range below eps_c (explicit "
+                    "'values' may include such points: they stop as 'instant')"),
+                    self.swept_values()[past[0]])
         if not errors:
             return out
-        i, v, msg = errors[0]
-        if out or self.param in msg:
+        i, v, msg, culprit = errors[0]
+        if culprit is not None and culprit != self.param:
+            raise SpecError(("base", culprit), f"point {i} ({self.param}={v:g}): {msg}",
+                            base.get(culprit))
+        if out or self.param in msg or culprit == self.param:
             loc = ("values", i) if field == "values" else ("range",)
             raise SpecError(loc, f"{self.param}={v:g} (point {i}): {msg}", v)
         raise SpecError(("base",), msg, base)
 
-    def check(self, max_points: int | None = None) -> list[RunParams]:
-        """points(), also enforcing a server's points-per-job limit."""
+    def check(self, max_points: int | None = None,
+              memory_budget: float | None = None) -> list[RunParams]:
+        """points(), also enforcing a server's points-per-job limit and memory budget."""
         vals = self.swept_values()
         if max_points is not None and len(vals) > max_points:
             loc = ("values",) if self.values is not None else ("range", "num")
             raise SpecError(loc, f"{len(vals)} points exceed this server's limit of "
                                  f"{max_points} per job (CRACKSCOPE_MAX_POINTS_PER_JOB)",
                             len(vals))
-        return self.points()
+        return self.points(memory_budget)
 
 
 def _scene(name: str):

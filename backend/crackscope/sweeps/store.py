@@ -12,6 +12,8 @@ Three tables:
 ``job_points``
     the job's ordered points (job id, index, point key) and a per-job error for a
     point that failed.
+``job_clients``
+    which clients (browsers, by their client id) submitted the job: they may cancel it.
 
 Every change is one transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``): a job is
 written with all its points or not at all, and a result is written at most once
@@ -28,6 +30,8 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+from .. import jsonsafe
 
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE = ("queued", "running")
@@ -65,9 +69,21 @@ CREATE TABLE IF NOT EXISTS job_points (
     error      TEXT,
     PRIMARY KEY (job_id, idx)
 );
+CREATE TABLE IF NOT EXISTS job_clients (
+    job_id     TEXT NOT NULL REFERENCES jobs(id),
+    client     TEXT NOT NULL,
+    PRIMARY KEY (job_id, client)
+);
 CREATE INDEX IF NOT EXISTS job_points_key ON job_points(point_key);
 CREATE INDEX IF NOT EXISTS jobs_status ON jobs(status);
+CREATE TABLE IF NOT EXISTS lease (
+    id       INTEGER PRIMARY KEY CHECK (id = 1),
+    owner    TEXT NOT NULL,
+    expires  REAL NOT NULL
+);
 """
+#: Columns added after the first release: (table, column, declaration).
+MIGRATIONS = (("jobs", "submitter", "TEXT"),)
 
 
 @dataclass
@@ -93,6 +109,10 @@ class Store:
             for stmt in SCHEMA.split(";"):
                 if stmt.strip():
                     db.execute(stmt)
+            for table, column, decl in MIGRATIONS:
+                have = {r["name"] for r in db.execute(f"PRAGMA table_info({table})")}
+                if column not in have:
+                    db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {decl}")
 
     def close(self) -> None:
         with self._lock:
@@ -118,32 +138,44 @@ class Store:
     # -- jobs ----------------------------------------------------------------
     def create_job(self, job_id: str, spec: dict, name: str | None, accuracy: str,
                    code_version: str, points: list[NewPoint], *,
-                   max_active: int | None = None) -> tuple[dict, bool]:
+                   max_active: int | None = None, client: str | None = None,
+                   submitter: str | None = None,
+                   max_per_submitter: int | None = None) -> tuple[dict, bool]:
         """Insert a job and its points in one transaction; (job, created).
 
         An identical job that exists already is returned as is (``created`` False),
         except a cancelled or failed one, which is queued again (its finished points
         stay finished).  ``max_active``: raise QueueFull when that many jobs are
-        queued or running already.
+        queued or running already, and when ``submitter`` (the key the per-client limit
+        counts by) holds ``max_per_submitter`` unfinished jobs.  ``client`` joins the job's
+        submitters.
         """
         now = time.time()
         with self.tx() as db:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             if row is not None and row["status"] not in ("cancelled", "failed"):
+                self._own(db, job_id, client)
                 return self._job_dict(row), False
             if max_active is not None:
                 (active,) = db.execute(
                     "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')").fetchone()
                 if active >= max_active:
                     raise QueueFull(active, max_active)
+            if max_per_submitter is not None and submitter is not None:
+                (mine,) = db.execute(
+                    "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running') "
+                    "AND submitter=?", (submitter,)).fetchone()
+                if mine >= max_per_submitter:
+                    raise QueueFull(mine, max_per_submitter, submitter)
             if row is not None:  # requeue a cancelled or failed job
                 db.execute("UPDATE jobs SET status='queued', updated_at=?, finished_at=NULL, "
-                           "error=NULL WHERE id=?", (now, job_id))
+                           "error=NULL, submitter=? WHERE id=?", (now, submitter, job_id))
                 db.execute("UPDATE job_points SET error=NULL WHERE job_id=?", (job_id,))
             else:
                 db.execute("INSERT INTO jobs (id, name, spec, status, n_points, created_at, "
-                           "updated_at) VALUES (?,?,?,?,?,?,?)",
-                           (job_id, name, json.dumps(spec), "queued", len(points), now, now))
+                           "updated_at, submitter) VALUES (?,?,?,?,?,?,?,?)",
+                           (job_id, name, json.dumps(spec), "queued", len(points), now, now,
+                            submitter))
                 for p in points:
                     db.execute("INSERT OR IGNORE INTO points (key, params, accuracy, "
                                "code_version) VALUES (?,?,?,?)",
@@ -151,15 +183,52 @@ class Store:
                 db.executemany("INSERT INTO job_points (job_id, idx, point_key, value) "
                                "VALUES (?,?,?,?)",
                                [(job_id, i, p.key, p.value) for i, p in enumerate(points)])
+            self._own(db, job_id, client)
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             return self._job_dict(row), True
+
+    @staticmethod
+    def _own(db, job_id: str, client: str | None) -> None:
+        if client is not None:
+            db.execute("INSERT OR IGNORE INTO job_clients (job_id, client) VALUES (?,?)",
+                       (job_id, client))
+
+    def owners(self, job_id: str) -> set[str]:
+        """Client ids that submitted the job (empty: submitted without one)."""
+        return {r[0] for r in self._q("SELECT client FROM job_clients WHERE job_id=?", (job_id,))}
 
     @staticmethod
     def _job_dict(row) -> dict:
         d = dict(row)
         d["spec"] = json.loads(d["spec"])
         d.pop("seq", None)
+        d.pop("submitter", None)
         return d
+
+    # -- the lease: which of the servers on this database runs the jobs ----------
+    def hold_lease(self, owner: str, ttl_s: float) -> tuple[bool, str]:
+        """Take or renew the lease for ``ttl_s`` seconds; (held, current holder)."""
+        now = time.time()
+        with self.tx() as db:
+            row = db.execute("SELECT owner, expires FROM lease WHERE id=1").fetchone()
+            if row is not None and row["owner"] != owner and row["expires"] > now:
+                return False, row["owner"]
+            db.execute("INSERT INTO lease (id, owner, expires) VALUES (1, ?, ?) "
+                       "ON CONFLICT(id) DO UPDATE SET owner=excluded.owner, "
+                       "expires=excluded.expires", (owner, now + ttl_s))
+            return True, owner
+
+    def release_lease(self, owner: str) -> None:
+        with self.tx() as db:
+            db.execute("DELETE FROM lease WHERE id=1 AND owner=?", (owner,))
+
+    def statuses(self, job_ids) -> dict[str, str]:
+        ids = list(set(job_ids))
+        if not ids:
+            return {}
+        rows = self._q(f"SELECT id, status FROM jobs WHERE id IN ({','.join('?' * len(ids))})",
+                       ids)
+        return {r["id"]: r["status"] for r in rows}
 
     def job(self, job_id: str) -> dict | None:
         rows = self._q("SELECT * FROM jobs WHERE id=?", (job_id,))
@@ -265,7 +334,7 @@ class Store:
         with self.tx() as db:
             cur = db.execute("UPDATE points SET result=?, computed_at=?, executor=?, "
                              "computations = computations + 1 WHERE key=? AND result IS NULL",
-                             (json.dumps(result), time.time(), executor, key))
+                             (jsonsafe.dumps(result), time.time(), executor, key))
             return cur.rowcount == 1
 
     def fail_point(self, job_id: str, key: str, error: str) -> None:
@@ -276,7 +345,12 @@ class Store:
 
 
 class QueueFull(Exception):
-    def __init__(self, active: int, limit: int):
-        super().__init__(f"{active} jobs are queued or running; the limit is {limit} "
-                         "(CRACKSCOPE_MAX_QUEUED_JOBS)")
-        self.active, self.limit = active, limit
+    def __init__(self, active: int, limit: int, client: str | None = None):
+        if client is None:
+            msg = (f"{active} jobs are queued or running; the limit is {limit} "
+                   "(CRACKSCOPE_MAX_QUEUED_JOBS)")
+        else:
+            msg = (f"client {client[:64]!r} has {active} unfinished jobs; the limit per client "
+                   f"is {limit} (CRACKSCOPE_MAX_JOBS_PER_CLIENT)")
+        super().__init__(msg)
+        self.active, self.limit, self.client = active, limit, client

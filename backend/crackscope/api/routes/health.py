@@ -19,6 +19,15 @@ async def health(request: Request, settings: SettingsDep,
                  jobs: Annotated[JobService | None, Depends(get_jobs)]) -> dict:
     live = request.app.state.live
     return {"status": "ok", "version": __version__,
-            "live": {"active": live.active, "max": live.max_live},
+            "live": {"active": live.active, "max": live.max_live, "threads": live.threads()},
             "frame_rate": settings.frame_rate,
-            "jobs": jobs is not None}
+            "jobs": jobs is not None,
+            "jobs_service": _jobs_state(jobs)}
+
+
+def _jobs_state(svc) -> dict:
+    """Whether this server runs the sweep jobs, stands by for another, or cannot."""
+    if svc is None or svc.runner is None:
+        return {"state": "off", "error": getattr(svc, "error", None)}
+    lease = svc.runner.lease
+    return {"state": "running" if lease.held else "standby", "run_by": lease.holder}
