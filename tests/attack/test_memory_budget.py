@@ -46,8 +46,8 @@ def test_issue_strip_estimate_is_gigabytes():
     est = run_bytes(RunParams(**OVERSIZE), dtype=acc.np_dtype, effects=Effects(),
                     window=acc.window)
     assert est["columns"] == 19000 and est["rows"] == 4001
-    assert 3.0 * GiB < est["total"] < 4.0 * GiB
-    with pytest.raises(RunRefused, match=r"3\.\d\d GiB.*19000 columns x 4001 rows"):
+    assert 2.0 * GiB < est["total"] < 3.0 * GiB  # 26 bytes a bead (float64 state, 1-byte masks)
+    with pytest.raises(RunRefused, match=r"2\.\d\d GiB.*19000 columns x 4001 rows"):
         preflight(RunParams(**OVERSIZE), "precise", memory_budget=2 * GiB)
 
 
