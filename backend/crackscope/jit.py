@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import functools
 import os
 
 # OpenMP threads that spin while they wait starve each other when the machine has
@@ -11,6 +14,7 @@ import os
 os.environ.setdefault("GOMP_SPINCOUNT", "1000")
 
 import numba  # noqa: E402
+from numba.core import caching  # noqa: E402
 
 # Reassociation lets LLVM vectorise floating-point sums (the energy terms);
 # no-NaN / no-inf flags stay off so that non-finite states are still detected.
@@ -27,3 +31,31 @@ def jit(parallel: bool = False, inline: str = "never", exact_order: bool = False
     fastmath = FASTMATH - {"reassoc"} if exact_order else FASTMATH
     return numba.njit(cache=True, nogil=True, parallel=parallel, fastmath=fastmath,
                       inline=inline)
+
+
+@contextlib.contextmanager
+def _index_lock(cache_file: caching.IndexDataCacheFile, mode: int):
+    os.makedirs(cache_file._cache_path, exist_ok=True)
+    with open(cache_file._index_path + ".lock", "a") as lock:
+        fcntl.flock(lock, mode)
+        yield
+
+
+def _under_index_lock(method, mode: int):
+    @functools.wraps(method)
+    def locked(self, *args):
+        with _index_lock(self, mode):
+            return method(self, *args)
+    return locked
+
+
+# numba writes a cache entry's index before its data and numbers data files by the
+# index it read, so processes compiling at once (a worker pool's first points, a test
+# suite's subprocesses) can leave an index pointing at another signature's machine
+# code, and every later load of it crashes (numba issue 4807).  Saving and loading
+# under one file lock per index makes each entry whole before anyone reads it.
+if not hasattr(caching.IndexDataCacheFile.save, "__wrapped__"):  # a re-import must not nest
+    caching.IndexDataCacheFile.save = _under_index_lock(caching.IndexDataCacheFile.save,
+                                                        fcntl.LOCK_EX)
+    caching.IndexDataCacheFile.load = _under_index_lock(caching.IndexDataCacheFile.load,
+                                                        fcntl.LOCK_SH)
