@@ -85,11 +85,17 @@ class RunResult:
     dt_changes: int = 0               # how often the step followed the crack
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
+    #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
+    #: its accepted sweeps and of its steps with a break (``Simulation.profile``),
+    #: and the bead-updates of its steps
+    profile: dict | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         out = asdict(self)
         out.pop("history")
         out.pop("stat_err")
+        if out["profile"] is None:
+            out.pop("profile")
         return jsonsafe.encode(out)
 
 
@@ -118,7 +124,8 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               max_sim_time: float = math.inf, max_tip: int | None = None,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
-              keep_history: bool = False, memory_budget: float | None = None) -> RunResult:
+              keep_history: bool = False, memory_budget: float | None = None,
+              profile: bool = False) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
@@ -132,7 +139,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(window=None)
     preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
-              keep_history=keep_history, memory_budget=memory_budget)
+              keep_history=keep_history, memory_budget=memory_budget, profile=profile)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
     return _run_extrapolated(p, acc, progress=progress, **kw)
@@ -157,7 +164,7 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
         coarse.message = _join(coarse.message, "not extrapolated: the step error "
                                f"({coarse.step_bound:.2%}) is below the bound for this slow crack")
         return coarse
-    steps, wall = coarse.steps, coarse.wall_s
+    steps, wall, prof = coarse.steps, coarse.wall_s, coarse.profile
     for level in range(1, MAX_REFINE + 2):
         fine_acc = single.with_(dt_frac=acc.dt_frac / 2**level,
                                 sites_per_step=_halved(acc.sites_per_step, level))
@@ -165,6 +172,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
         fine = _run_once(p, fine_acc, ceiling_dt=coarse.dt / 2,
                          progress=part(1 / 3, share) if share else None, **kw)
         steps, wall = steps + fine.steps, wall + fine.wall_s
+        if prof is not None:
+            prof = {k: v + fine.profile[k] for k, v in prof.items()}
         fine.accuracy = acc.name
         if not (fine.stop_reason in MOVING and math.isfinite(fine.V)
                 and math.isfinite(coarse.V)):
@@ -176,7 +185,7 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
             fine = _with_pair(fine, coarse, pair, acc)
             break
         coarse = fine
-    fine.steps, fine.wall_s = steps, wall
+    fine.steps, fine.wall_s, fine.profile = steps, wall, prof
     if progress is not None:
         progress(1.0)
     return fine
@@ -212,7 +221,8 @@ def _join(a: str, b: str) -> str:
 
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
               max_tip: int | None, progress, cancel, keep_history: bool,
-              memory_budget: float | None = None, ceiling_dt: float | None = None) -> RunResult:
+              memory_budget: float | None = None, ceiling_dt: float | None = None,
+              profile: bool = False) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -314,14 +324,18 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
         progress(1.0)
     s, h = sim.breaks
     _, first, broke = ligament_jumps(ev, p.crack_cols, p.crack_row)
+    wall = time.perf_counter() - t0
     r = RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
                   steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
-                  wall_s=time.perf_counter() - t0, dt=sim.dt, t_steady=fit.t_steady,
+                  wall_s=wall, dt=sim.dt, t_steady=fit.t_steady,
                   x_final=sim.x_tip, message=message, breaks_off_line=off_line.count,
                   ligament_bonds=int(np.sum(broke - first)),
                   dt_changes=ctl.changes if ctl is not None else 0,
                   history=(t, x) if keep_history else None)
     r.stat_err = V_err
+    if profile:
+        r.profile = {"wall_s": wall, "bead_updates": float(sim.steps * sim.state.buf[0].size),
+                     **sim.profile()}
     judge_single_run(r, acc, at_floor=ctl is not None and ctl.at_floor)
     return r
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .. import jsonsafe
 from ..accuracy import PRESETS
+from ..params import RunParams
 from . import toolkit as T
 
 
@@ -13,6 +14,10 @@ def parser(name: str = "bench") -> T.Parser:
                            "paper's defaults. Run it on a quiet machine.")
     ap.add_argument("--presets", default=",".join(PRESETS), metavar="A,B,...",
                     help=f"accuracy presets to time a V point with, from: {', '.join(PRESETS)}")
+    T.add_param_flags(ap, ("L", "W", "a0", "eps0"),
+                      notes={"eps0": "default 0.2", "a0": "default W/4"})
+    ap.add_argument("--steps", type=T.count, default=None, metavar="N",
+                    help="sweeps per kernel figure (default: about 1.3e8 bead-updates)")
     ap.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     return ap
 
@@ -23,8 +28,12 @@ def main(args) -> int:
     if unknown:
         raise T.UsageError(f"--presets: unknown preset {unknown[0]!r}; choose from "
                            f"{', '.join(PRESETS)}")
+    W = args.W if args.W is not None else RunParams.model_fields["W"].default
+    p = T.params_from(args, ("L", "W", "a0", "eps0"),
+                      eps0=args.eps0 if args.eps0 is not None else 0.2,
+                      a0=args.a0 if args.a0 is not None else W / 4)
     from ..bench import measure_all, text_report
 
-    out = measure_all(presets)
+    out = measure_all(presets, p, args.steps)
     print(jsonsafe.dumps(out) if args.json else text_report(out))
     return 0

@@ -38,6 +38,8 @@ def run_parser() -> T.Parser:
                     help="only bonds of the crack layer may break")
     ap.add_argument("--history", default=None, metavar="FILE",
                     help="write the tip history x_tip(t) to FILE as CSV")
+    ap.add_argument("--profile", action="store_true",
+                    help="say where the wall time went (compiled sweeps, breaks, Python)")
     ap.add_argument("--json", action="store_true", help="print the result as one JSON object")
     T.add_progress_flag(ap)
     ap.set_defaults(command=cmd_run)
@@ -64,7 +66,7 @@ def cmd_run(args) -> int:
         r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
                       full_strip=args.full_strip,
                       effects=Effects(all_bonds=not args.crack_layer_only), progress=bar,
-                      keep_history=args.history is not None)
+                      keep_history=args.history is not None, profile=args.profile)
     finally:
         bar.close()
     if r.step_limited:
@@ -73,6 +75,10 @@ def cmd_run(args) -> int:
         T.write_atomic(args.history, history_csv(*r.history))
     out = r.to_dict()
     print(jsonsafe.dumps(out) if args.json else summary(out))
+    if r.profile is not None and not args.json:
+        from ..bench import profile_line
+
+        print(f"profile       {profile_line(r.profile)}")
     return 1 if r.stop_reason == "non_finite" else 0
 
 
