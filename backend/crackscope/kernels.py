@@ -465,7 +465,8 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
     """
     t0 = ticks()
     code, steps = _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
-                           flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
+                           flags, ev, col_offset, max_steps, t_stop, tip_stop, front_stop,
+                           stop_on_tip,
                            SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY)
     fst[T_ALL] += ticks() - t0
     return code, steps
@@ -473,7 +474,7 @@ def advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
 
 @jit()
 def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
-             flags, ev, col_offset, max_steps, t_stop, tip_stop, stop_on_tip,
+             flags, ev, col_offset, max_steps, t_stop, tip_stop, front_stop, stop_on_tip,
              SHEAR, ALL, DIS, INERTIA, est, k, eta, ENERGY):
     nc = buf.shape[1] - 2
     step_coef = np.empty(5, buf.dtype)
