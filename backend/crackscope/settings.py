@@ -37,6 +37,8 @@ class Settings(BaseSettings):
     live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
     max_shares: int = Field(16, ge=0, description="shared live sessions at once")
     max_viewers: int = Field(100, ge=1, description="viewers of one shared session")
+    max_connections: int = Field(512, ge=8, description=(
+        "open connections (HTTP and WebSocket) before new ones get 503 (docs/limits.md)"))
     live_accuracy: str = Field("preview", description="accuracy preset of a live run "
                                "when the start message names none")
     max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")

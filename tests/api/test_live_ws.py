@@ -161,6 +161,8 @@ def test_busy_cap_holds_and_disconnect_frees_the_slot():
     with TestClient(app) as c:
         with c.websocket_connect("/ws/live") as first:
             assert first.receive_json()["type"] == "hello"
+            first.send_json({"type": "start", "params": {"L": 8, "W": 40, "a0": 8}})
+            recv(first, lambda k, p: k == "started")
             with c.websocket_connect("/ws/live") as second:
                 busy = second.receive_json()
                 assert busy["type"] == "busy" and busy["max_live"] == 1
@@ -171,6 +173,32 @@ def test_busy_cap_holds_and_disconnect_frees_the_slot():
             time.sleep(0.01)
         with c.websocket_connect("/ws/live") as third:
             assert third.receive_json()["type"] == "hello"
+
+
+def test_a_connection_without_start_holds_no_slot():
+    """The slot is taken by the simulation thread, at the first start: an idle connection
+    leaves it to the next client, and its own start then hears busy."""
+    app = create_app(Settings(max_live=1, warmup=False))
+    tiny = {"type": "start", "params": {"L": 8, "W": 40, "a0": 8}}
+    with TestClient(app) as c:
+        with c.websocket_connect("/ws/live") as idle:
+            assert idle.receive_json()["type"] == "hello"
+            idle.send_json({"type": "ping"})
+            assert idle.receive_json() == {"type": "ack", "of": "ping", "state": "idle"}
+            idle.send_json({"type": "pause"})
+            assert "send 'start' first" in idle.receive_json()["message"]
+            health = c.get("/api/health").json()["live"]
+            assert health["active"] == 0 and health["threads"] == 0
+            with c.websocket_connect("/ws/live") as runner:
+                assert runner.receive_json()["type"] == "hello"
+                runner.send_json(tiny)
+                recv(runner, lambda k, p: k == "started")
+                assert c.get("/api/health").json()["live"]["active"] == 1
+                idle.send_json(tiny)
+                busy = idle.receive_json()
+                assert busy["type"] == "busy" and busy["max_live"] == 1
+                assert idle.receive()["type"] == "websocket.close"
+                assert c.get("/api/health").json()["live"]["threads"] == 1
 
 
 def _rss_mb() -> float:

@@ -65,23 +65,23 @@ def test_two_servers_one_database(tmp_path):
         assert hb["run_by"] == ha["run_by"]
         assert "stands by" in b.text()
         ca, cb = httpx.Client(base_url=a.url, timeout=30), httpx.Client(base_url=b.url, timeout=30)
-        # a job submitted through the standby server is run once, by the holder
-        job = cb.post("/api/jobs", json=tiny_spec([0.2])).json()
-        done = wait_job(cb, job["id"], 90)
-        assert done["status"] == "done" and done["points"][0]["attempts"] == 1
-        # a cancel through the standby server stops the holder's running point
+        assert hb["read_only"] and not ha["read_only"] and ha["message"] is None
+        assert "stands by, read-only" in hb["message"]
+        # the standby server is read-only on jobs: a submit and a cancel are 503, saying why
+        refused = cb.post("/api/jobs", json=tiny_spec([0.2]))
+        assert refused.status_code == 503 and "stands by, read-only" in refused.json()["detail"]
+        assert ha["run_by"] in refused.json()["detail"]
         job = ca.post("/api/jobs", json=tiny_spec([0.2], accuracy="standard", **LONG)).json()
         wait_job(ca, job["id"], 60, until=lambda j: j["progress"]["running"] == 1)
-        t0 = time.monotonic()
-        assert cb.delete(f"/api/jobs/{job['id']}").status_code == 200
-        wait_until(lambda: ca.get(f"/api/jobs/{job['id']}").json()["progress"]["running"] == 0,
-                   5.0)
-        stopped = time.monotonic() - t0
-        assert stopped < 2.0, f"the holder's point ran {stopped:.2f} s after the cancel"
+        cancel = cb.delete(f"/api/jobs/{job['id']}")
+        assert cancel.status_code == 503 and "stands by" in cancel.json()["detail"]
+        assert cb.get(f"/api/jobs/{job['id']}").json()["status"] == "running"  # reads work
+        assert ca.delete(f"/api/jobs/{job['id']}").status_code == 200
         # the holder dies: the standby server takes the lease over and runs jobs
         os.killpg(a.proc.pid, signal.SIGKILL)
         wait_until(lambda: httpx.get(b.url + "/api/health").json()["jobs_service"]["state"]
                    == "running", 15.0, 0.2)
+        assert httpx.get(b.url + "/api/health").json()["jobs_service"]["read_only"] is False
         job = cb.post("/api/jobs", json=tiny_spec([0.18])).json()
         assert wait_job(cb, job["id"], 90)["status"] == "done"
 

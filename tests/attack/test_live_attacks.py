@@ -128,14 +128,82 @@ def test_idle_sessions_free_their_slots(tmp_path):
             await until_type(a, "hello")
             await until_type(b, "hello")
             t0 = time.monotonic()
+            held = health(srv)["live"]  # connections that never start hold no slot
             codes = await asyncio.gather(close_code(a), close_code(b))
             freed = time.monotonic() - t0
             async with connect(ws_url(srv)) as c:
                 hello = await until_type(c, "hello")
-            return codes, freed, hello
-        codes, freed, hello = asyncio.run(scenario())
+            return codes, freed, hello, held
+        codes, freed, hello, held = asyncio.run(scenario())
         print(f"two idle connections closed {freed:.2f} s after hello (idle limit 1.5 s)")
         assert codes == [1000, 1000] and freed < 4.0 and hello["type"] == "hello"
+        assert held["active"] == 0 and held["threads"] == 0
+
+
+@pytest.mark.slow
+def test_many_clients_flooding_messages_without_reading_are_bounded(tmp_path):
+    """40 connections each push pings as fast as the server takes them and read nothing:
+    the replies back up, the handler stops reading, the protocol layer stops reading the
+    socket (at most one socket read of messages and one 64 KiB message per connection,
+    docs/limits.md) and the clients' sends stall."""
+    clients, per_client = 40, 4 << 20
+    with running(tmp_path, {"CRACKSCOPE_MAX_LIVE": "2"}) as srv:
+        async def flood(ws):
+            sent, ping = 0, '{"type": "ping", "id": "' + "p" * 200 + '"}'
+            try:
+                while sent < per_client:
+                    await asyncio.wait_for(ws.send(ping), 1.0)
+                    sent += len(ping)
+            except (asyncio.TimeoutError, websockets.ConnectionClosed):
+                pass
+            return sent
+
+        async def scenario():
+            socks = [await connect(ws_url(srv), max_queue=1) for _ in range(clients)]
+            for ws in socks:
+                await until_type(ws, "hello")
+            rss0 = rss_mb(srv.proc.pid)
+            sent = await asyncio.gather(*(flood(ws) for ws in socks))
+            rss1 = rss_mb(srv.proc.pid)
+            for ws in socks:
+                ws.transport.abort()
+            return rss0, rss1, sent
+        rss0, rss1, sent = asyncio.run(scenario())
+        print(f"{clients} non-reading clients pushed {sum(sent) / 2**20:.1f} MiB of pings "
+              f"(each stalled after {min(sent) / 2**10:.0f}-{max(sent) / 2**10:.0f} KiB); "
+              f"server RSS {rss0:.0f} -> {rss1:.0f} MiB")
+        assert all(s < per_client for s in sent)  # every client was stalled
+        assert rss1 - rss0 < 64
+        assert health(srv)["status"] == "ok"
+
+
+def test_connections_that_never_start_leave_the_slots_free(tmp_path):
+    """Ten connections that say nothing (once they held both slots for 75 s and more)
+    against a cap of 2: two other clients still start at once, a third is busy."""
+    env = {"CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_MAX_LIVE_PER_CLIENT": "100"}
+    with running(tmp_path, env) as srv:
+        async def scenario():
+            idle = [await connect(ws_url(srv)) for _ in range(10)]
+            for ws in idle:
+                await until_type(ws, "hello")
+            held = health(srv)["live"]
+            runners = [await connect(ws_url(srv)) for _ in range(2)]
+            for ws in runners:
+                await until_type(ws, "hello")
+                await ws.send(json.dumps({"type": "start", "params": RUN, "paused": True}))
+                await until_type(ws, "started")
+            await idle[0].send(json.dumps({"type": "start", "params": RUN}))
+            busy = await until_type(idle[0], "busy")
+            code = await close_code(idle[0])
+            during = health(srv)["live"]
+            for ws in idle + runners:
+                await ws.close()
+            return held, busy, code, during
+        held, busy, code, during = asyncio.run(scenario())
+        assert held["active"] == 0 and held["threads"] == 0
+        assert busy["max_live"] == 2 and code == 1013
+        assert during["active"] == 2 and during["threads"] == 2
+        wait_until(lambda: health(srv)["live"]["threads"] == 0, 10)
 
 
 def test_max_duration_pauses_the_run(tmp_path):
@@ -195,13 +263,18 @@ def test_parser_attacks_get_clean_answers(tmp_path):
                 assert (await until_type(ws, "ack"))["of"] == "ping"  # still answering
             async with connect(ws_url(srv)) as ws:
                 await until_type(ws, "hello")
-                await ws.send('{"type": "start", "params": ' + "[" * 100_000 + "]" * 100_000
-                              + "}")
+                await ws.send('{"type": "start", "params": ' + "[" * 30_000 + "]" * 30_000
+                              + "}")  # 60 kB: under the message cap, 30,000 levels deep
                 err = await until_type(ws, "error")
                 code = await close_code(ws)
-            return err, code
-        err, code = asyncio.run(scenario())
+            async with connect(ws_url(srv), max_size=None) as ws:
+                await until_type(ws, "hello")
+                await ws.send('{"type": "ping", "id": "' + "x" * 100_000 + '"}')
+                too_big = await close_code(ws)
+            return err, code, too_big
+        err, code, too_big = asyncio.run(scenario())
         assert "nested" in err["message"] and code == 1008
+        assert too_big == 1009  # over the 64 KiB message cap: closed by the protocol layer
         assert health(srv)["status"] == "ok"
         assert "GiB" in messages[-1] and "memory budget" in messages[-1]
 
@@ -252,8 +325,10 @@ def test_per_client_live_cap(tmp_path):
             me = {"X-Crackscope-Client": "alice-browser-1"}
             a = await connect(ws_url(srv), additional_headers=me)
             b = await connect(ws_url(srv), additional_headers=me)
-            for ws in (a, b):
+            for ws in (a, b):  # a slot is taken by a start, not by a connection
                 await until_type(ws, "hello")
+                await ws.send(json.dumps({"type": "start", "params": RUN, "paused": True}))
+                await until_type(ws, "started")
             async with connect(ws_url(srv), additional_headers=me) as third:
                 busy = await until_type(third, "busy")
                 code = await close_code(third)

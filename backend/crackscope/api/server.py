@@ -8,6 +8,21 @@ from .app import create_app
 from .settings import get_settings
 
 
+#: The largest WebSocket message a client may send (a control message is under 2 KiB);
+#: larger ones close the connection with 1009.  With the sans-I/O implementation a
+#: connection holds at most one socket read (256 KiB) of complete messages plus one
+#: message being assembled: the bound of docs/limits.md.
+WS_MAX_SIZE = 64 * 1024
+
+
+def uvicorn_options(settings) -> dict:
+    """The uvicorn settings that bound what clients can make the server hold."""
+    return {"ws": "websockets-sansio", "ws_max_size": WS_MAX_SIZE,
+            "ws_per_message_deflate": False,  # frames: compressing each one per viewer cost
+            # more CPU than its bytes (measured: benchmarks/bench_share.py)
+            "limit_concurrency": settings.max_connections}
+
+
 def serve(host: str | None = None, port: int | None = None, **settings_changes) -> None:
     base = get_settings()
     changes = {k: v for k, v in {"host": host, "port": port, **settings_changes}.items()
@@ -17,8 +32,7 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
     print(f"crackscope explorer on http://{settings.host}:{settings.port}/ "
           f"(API docs at /docs)", flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
-                ws_max_size=1 << 20, ws_per_message_deflate=False)  # frames: compressing
-    # each one per viewer cost more CPU than its bytes (measured: benchmarks/bench_share.py)
+                **uvicorn_options(settings))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """The cap on simultaneous live sessions, in all and per client, and the sessions holding a
-slot.  A slot is taken at connect and given back when the session's thread has ended (not
-when the socket closes), so the cap counts simulation threads."""
+slot.  A slot is taken when the session's simulation thread starts (at its first
+``start``) and given back when that thread has ended (not when the socket closes), so the
+cap counts simulation threads: a connection that never sends ``start`` holds none."""
 
 from __future__ import annotations
 
@@ -21,14 +22,25 @@ class LiveSlots:
         self._active = 0
         self._by_client: Counter = Counter()
 
+    def _refusal(self, client: str | None) -> str | None:
+        if self._active >= self.max_live:
+            return "busy"
+        if (client is not None and self.per_client is not None
+                and self._by_client[client] >= self.per_client):
+            return "client"
+        return None
+
+    def check(self, client: str | None = None) -> str | None:
+        """Why a slot could not be taken now (``"busy"`` or ``"client"``), or None."""
+        with self._lock:
+            return self._refusal(client)
+
     def acquire(self, client: str | None = None) -> str | None:
         """Take a slot; None, or why not (``"busy"`` or ``"client"``)."""
         with self._lock:
-            if self._active >= self.max_live:
-                return "busy"
-            if (client is not None and self.per_client is not None
-                    and self._by_client[client] >= self.per_client):
-                return "client"
+            refused = self._refusal(client)
+            if refused is not None:
+                return refused
             self._active += 1
             if client is not None:
                 self._by_client[client] += 1

@@ -10,6 +10,7 @@ from contextlib import contextmanager
 import uvicorn
 
 from .app import create_app
+from .server import uvicorn_options
 from .settings import Settings
 
 
@@ -27,8 +28,7 @@ def running_server(settings: Settings | None = None, *, timeout: float = 60.0):
     settings = settings.model_copy(update={"host": "127.0.0.1", "port": port})
     app = create_app(settings)
     config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning",
-                            lifespan="on", ws_max_size=1 << 20,
-                            ws_per_message_deflate=False)
+                            lifespan="on", **uvicorn_options(settings))
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, name="crackscope-test-server", daemon=True)
     thread.start()

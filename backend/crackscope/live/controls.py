@@ -27,14 +27,22 @@ STEP_TIMEOUT = 2.0        # s a 'step' may take before it gives up
 WITHOUT_SIMULATION = ("start", "view", "ping")
 
 
+def needs_simulation(kind: str) -> str | None:
+    """Why a control message cannot be applied without a simulation, or None."""
+    if kind in WITHOUT_SIMULATION:
+        return None
+    return f"{kind!r} needs a running simulation: send 'start' first"
+
+
 class Controls:
     """The control-message handlers and the (re)building of the simulation."""
 
     def _handle(self, msg) -> None:
         """Apply one control message; a failure becomes an error message, not a dead run."""
         try:
-            if msg.type not in WITHOUT_SIMULATION and self.sim is None:
-                raise ValueError(f"{msg.type!r} needs a running simulation: send 'start' first")
+            why = needs_simulation(msg.type) if self.sim is None else None
+            if why is not None:
+                raise ValueError(why)
             if getattr(self, f"_on_{msg.type}")(msg) is not False:
                 self._force_frame = True
                 self._send(M.Ack(of=msg.type, state=self.state))

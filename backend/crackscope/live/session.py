@@ -51,6 +51,12 @@ def warm_up() -> None:
         encode_frame(sim, Viewport(), seq=0)
 
 
+def idle_error(idle_s: float) -> M.Error:
+    return M.Error(message=(
+        f"no control message for {idle_s:g} s and nothing running: the live session is "
+        "closed to free its slot (CRACKSCOPE_LIVE_IDLE_S)"))
+
+
 def take_events(sim: Simulation) -> np.ndarray:
     """Break events since the last call (and forget them: a live run is endless)."""
     ev = sim.events()
@@ -185,9 +191,7 @@ class LiveSession(Controls):
             self._run_since = now
             if self.idle_s is not None and now - self._last_control > self.idle_s:
                 self.ended = "idle"
-                self._send(M.Error(message=(
-                    f"no control message for {self.idle_s:g} s and nothing running: the "
-                    "live session is closed to free its slot (CRACKSCOPE_LIVE_IDLE_S)")))
+                self._send(idle_error(self.idle_s))
                 return True
         elif self.max_s is not None and now - self._run_since > self.max_s:
             self.state, self.step_left = "paused", 0

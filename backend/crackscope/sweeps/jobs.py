@@ -272,8 +272,8 @@ class JobRunner:
 
 class Lease:
     """The store's lease, held by the one runner that dispatches points; a runner that
-    does not hold it stands by (jobs it accepts wait in the store for the holder) and
-    takes over once the holder stops renewing it."""
+    does not hold it stands by, read-only (its server refuses submissions and cancels,
+    ``JobService.read_only_reason``), and takes over once the holder stops renewing it."""
 
     def __init__(self, store: Store, ttl_s: float):
         self.store, self.ttl_s = store, ttl_s

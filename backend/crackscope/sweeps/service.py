@@ -70,6 +70,17 @@ class JobService:
             self.store.close()
         self.runner = self.executor = self.store = None
 
+    def read_only_reason(self) -> str | None:
+        """Why this server may not change the jobs (another server holds the lease of its
+        database: it runs them, and only it submits and cancels), or None."""
+        lease = self.runner.lease if self.runner is not None else None
+        if lease is None or lease.held or lease.holder is None:
+            return None
+        return (f"this server stands by, read-only: the sweep jobs of {self.db_path} are run "
+                f"by another server ({lease.holder}); submit and cancel there. This one "
+                f"takes over if that server stops renewing its lease for "
+                f"{self.settings.lease_s:g} s (CRACKSCOPE_LEASE_S)")
+
     def describe(self) -> dict:
         lease = self.runner.lease if self.runner is not None else None
         return {"db_path": self.db_path, "executor": self.executor.describe() if self.executor

@@ -39,6 +39,17 @@ def _running(svc: Annotated[JobService | None, Depends(get_jobs)]) -> JobService
 JobsDep = Annotated[JobService, Depends(_running)]
 
 
+def _writable(svc: JobsDep) -> JobService:
+    """This server holds the job lease of its database; a standby server only reads."""
+    why = svc.read_only_reason()
+    if why is not None:
+        raise HTTPException(503, why)
+    return svc
+
+
+WritableJobsDep = Annotated[JobService, Depends(_writable)]
+
+
 def _job_or_404(svc: JobService, job_id: str) -> dict:
     job = svc.store.job(job_id)
     if job is None:
@@ -59,8 +70,9 @@ def _view(svc: JobService, job: dict, request: Request, *, points: bool = True) 
                         201: {"description": "the new job"},
                         422: {"description": "a bad spec; `detail[].loc` names the field"},
                         429: {"description": "the queue is full"},
-                        503: {"description": "jobs are not running"}})
-def submit_job(spec: SweepSpec, svc: JobsDep, request: Request, response: Response) -> dict:
+                        503: {"description": "jobs are not running, or this server "
+                                            "stands by for another (read-only)"}})
+def submit_job(spec: SweepSpec, svc: WritableJobsDep, request: Request, response: Response) -> dict:
     try:
         job, created = svc.runner.submit(spec, client=client_id(request),
                                          submitter=limit_key(request))
@@ -96,8 +108,10 @@ def get_job(job_id: JobId, svc: JobsDep, request: Request) -> dict:
                            "a job submitted without an id may be cancelled by anyone.",
                responses={403: {"description": "another client's job"},
                           404: {"description": "no such job"},
-                          409: {"description": "the job has finished already"}})
-def cancel_job(job_id: JobId, svc: JobsDep, request: Request) -> dict:
+                          409: {"description": "the job has finished already"},
+                          503: {"description": "this server stands by for another "
+                                              "(read-only)"}})
+def cancel_job(job_id: JobId, svc: WritableJobsDep, request: Request) -> dict:
     job = _job_or_404(svc, job_id)
     owners = svc.store.owners(job_id)
     if owners and client_id(request) not in owners:

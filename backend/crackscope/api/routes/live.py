@@ -16,6 +16,8 @@ from pydantic import ValidationError
 
 from ...accuracy import PRESETS
 from ...live import LiveSession
+from ...live.controls import needs_simulation
+from ...live.session import idle_error
 from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
@@ -57,12 +59,31 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
             return
 
 
-async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str) -> None:
-    """Send what waits (the error saying why), then close with policy violation."""
+async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str,
+                              code: int = POLICY_VIOLATION) -> None:
+    """Send what waits (the error saying why), then close (policy violation by default)."""
     for kind, payload in session.outbox.take():
         if kind == "text":
             await ws.send_text(payload)
-    await ws.close(code=POLICY_VIOLATION, reason=reason)
+    await ws.close(code=code, reason=reason)
+
+
+async def _busy(ws: WebSocket, slots: LiveSlots, hub: ShareHub, refused: str) -> None:
+    message = (f"all {slots.max_live} live simulations are in use; try again when one "
+               "is free" if refused == "busy" else
+               f"this client has {slots.per_client} live sessions already "
+               "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
+    await ws.send_text(S.Busy(message=message, max_live=slots.max_live,
+                              shared=len(hub.shares)).model_dump_json())
+    await ws.close(code=1013, reason="busy")
+
+
+async def _receive(ws: WebSocket, timeout: float | None):
+    """The next ASGI message, or None when none came within ``timeout`` s."""
+    try:
+        return await asyncio.wait_for(ws.receive(), timeout)
+    except asyncio.TimeoutError:
+        return None
 
 
 def origin_allowed(ws: WebSocket, allowed: list[str]) -> bool:
@@ -125,15 +146,9 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     hub: ShareHub = ws.app.state.shares
     await ws.accept()
     client = limit_key(ws)
-    refused = slots.acquire(client)
+    refused = slots.check(client)  # full now: say so at once (a page asks again later)
     if refused is not None:
-        message = (f"all {slots.max_live} live simulations are in use; try again when one "
-                   "is free" if refused == "busy" else
-                   f"this client has {slots.per_client} live sessions already "
-                   "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
-        await ws.send_text(S.Busy(message=message, max_live=slots.max_live,
-                                  shared=len(hub.shares)).model_dump_json())
-        await ws.close(code=1013, reason="busy")
+        await _busy(ws, slots, hub, refused)
         return
     loop = asyncio.get_running_loop()
     wake = asyncio.Event()
@@ -148,10 +163,13 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     share = hub.new()  # published (given a code) when the presenter asks
     sender = asyncio.create_task(_sender(ws, session, wake, share))
     try:
-        session.start()  # from here the thread's end gives the slot back
         await ws.send_text(_hello(settings))
         while True:
-            msg = await ws.receive()
+            msg = await _receive(ws, None if session.started else settings.live_idle_s)
+            if msg is None:  # no start, and no message for live_idle_s
+                await _put(session, idle_error(settings.live_idle_s))
+                await _close_after_outbox(ws, session, "idle", code=1000)
+                break
             if msg["type"] == "websocket.disconnect":
                 break
             text = msg.get("text")
@@ -181,6 +199,21 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                f"{', '.join(S.CONNECTION_TYPES)}")
                 await _put(session, S.Error(message=message, detail=detail))
                 continue
+            if not session.started:  # no simulation thread (and no slot) before a start
+                if parsed.type == "ping":
+                    await _put(session, S.Ack(of="ping", state="idle"))
+                    continue
+                if parsed.type != "start":
+                    why = needs_simulation(parsed.type)
+                    if why is not None:
+                        await _put(session, S.Error(message=why))
+                        continue
+                else:
+                    refused = slots.acquire(client)
+                    if refused is not None:
+                        await _busy(ws, slots, hub, refused)
+                        break
+                    session.start()  # from here the thread's end gives the slot back
             if not session.submit(parsed):
                 await _put(session, S.Error(message=(
                     f"more than {settings.live_controls} control messages waiting: this "
@@ -192,8 +225,6 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     finally:
         hub.end(share, S.Ended(message=(
             "the presenter left: this shared session has ended")).model_dump_json())
-        if not session.alive and session.ended is None and not session.started:
-            slots.release(client)  # the thread never ran
         slots.sessions.discard(session)
         session.close()
         sender.cancel()
