@@ -1,4 +1,5 @@
-"""``crackscope bench``: kernel throughput (numba vs numpy) and time to one V point.
+"""``crackscope bench``: kernel throughput (numba vs numpy, vs a C loop) and time to
+one V point.
 
 Figures are measured, never asserted: run it on a quiet machine.
 """
@@ -40,6 +41,61 @@ def kernel_throughput(dtype="float64", steps: int = 400, p: RunParams = PAPER,
     c1, t1 = time.process_time(), time.perf_counter()
     work = steps * p.beads
     return work / (t1 - t0), work / max(c1 - c0, 1e-9)
+
+
+#: the lattices of the C comparison: the paper's strip, and one four times as tall
+TABLE_LATTICES = (PAPER, RunParams(eps0=0.2, L=800, W=1600, a0=400))
+#: bead-updates each figure of the C comparison measures
+TABLE_WORK = 4e8
+
+
+def anchor_table(anchor, lattices=TABLE_LATTICES, repeat: int = 3,
+                 work: float = TABLE_WORK) -> dict:
+    """Bead-updates/s of the C loop (``anchor.Anchor``, or None: no C column) and of
+    our kernel in each mode, float64 and float32, on each lattice.  The figures of
+    one row are taken in turn, ``repeat`` times, and the best of each kept, so the
+    ratio compares them in the same minute."""
+    from numba import get_num_threads
+
+    threads = get_num_threads()
+    rows = []
+    for p in lattices:
+        steps = max(20, int(work / p.beads))
+        for dtype in ("float64", "float32"):
+            best = {name: (0.0, 0.0) for name in ("C", *MODES)}
+            for _ in range(repeat):
+                if anchor is not None:
+                    c = anchor.throughput(dtype, steps, p.n, p.columns - 1, threads)
+                    best["C"] = tuple(map(max, best["C"], c))
+                for mode, all_bonds in MODES.items():
+                    ours = kernel_throughput(dtype, steps, p, all_bonds)
+                    best[mode] = tuple(map(max, best[mode], ours))
+            rows.append({"lattice": [p.columns, p.n + 1], "dtype": dtype, "steps": steps,
+                         **{name: {"wall": w, "cpu": c} for name, (w, c) in best.items()
+                            if name != "C" or anchor is not None}})
+    return {"threads": threads, "repeat": repeat, "rows": rows}
+
+
+def table_report(table: dict, anchor_note: str = "") -> str:
+    """The C comparison as text: one line per lattice and dtype, per wall second and
+    per CPU second, each of our modes with its ratio to the C loop."""
+    lines = [f"bead-updates/s, {table['threads']} threads, best of {table['repeat']}; "
+             "ratio = ours / C loop"]
+    if anchor_note:
+        lines.append(f"  (no C column: {anchor_note})")
+    for clock in ("wall", "cpu"):
+        lines.append(f"per {'wall' if clock == 'wall' else 'CPU'} second:")
+        head = f"  {'lattice':<12} {'dtype':<8} {'C loop':>9}"
+        lines.append(head + "".join(f"  {m:>11} {'ratio':>6}" for m in MODES))
+        for row in table["rows"]:
+            c = row["C"][clock] if "C" in row else None
+            cols, rows = row["lattice"]
+            line = f"  {cols:>5} x {rows:<4} {row['dtype']:<8} " + (f"{c:9.3g}" if c else f"{'-':>9}")
+            for m in MODES:
+                ours = row[m][clock]
+                line += f"  {ours:11.3g} " + (f"{ours / c:5.2f}x" if c else f"{'-':>6}")
+            lines.append(line)
+    return "\n".join(lines)
 
 
 def numpy_throughput(steps: int = 30, p: RunParams = PAPER) -> float:

@@ -66,6 +66,8 @@ class Settings(BaseSettings):
         "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
     trusted_hosts: list[str] | None = Field(None, description=(
         "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
+    anchor_c: Path | None = Field(None, description=(
+        "C source of the loop `crackscope bench --table` measures the kernel against"))
     lease_s: float = Field(30.0, gt=0, description=(
         "how long the job lease of a server lasts without renewal (two servers, one database)"))
 

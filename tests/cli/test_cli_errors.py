@@ -83,6 +83,8 @@ MORE = [
     (["reproduce", "--store", "garbage.db", "--out", "rep"], "--store: garbage.db is not an"),
     (["reproduce", "--workers", "0", "--out", "rep"], "--workers: must be at least 1"),
     (["reproduce", "--workers", "300", "--out", "rep"], "--workers: must be in 1..256"),
+    (["bench", "--table", "--anchor", "missing.c"], "--anchor: no file missing.c"),
+    (["bench", "--table", "--repeat", "0"], "--repeat: must be at least 1"),
     (["serve", "--port", "0"], "--port: must be at least 1"),
     (["serve", "--host", "no such host", "--port", "8000"], "--host: cannot resolve"),
 ]
