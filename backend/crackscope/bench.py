@@ -165,11 +165,17 @@ def text_report(out: dict) -> str:
 
 
 def profile_line(prof: dict) -> str:
-    """Where a run's wall time went (``RunResult.profile``), and its overall rate."""
+    """Where a run's wall time went (``RunResult.profile``): in parallel kernels (the
+    accepted sweeps, and the sweeps and interpolation of steps with a break), in the
+    serial part of the compiled loop (the crossing search and bookkeeping of a break,
+    the loop's own work) and in Python; and the overall rate."""
     wall = prof["wall_s"]
     share = lambda x: 100.0 * x / wall if wall > 0 else 0.0  # noqa: E731
+    serial = prof["break_serial_s"]
+    parallel_break = prof["break_s"] - serial
     rest = prof["compiled_s"] - prof["sweep_s"] - prof["break_s"]
-    return (f"sweeps {share(prof['sweep_s']):.0f} %, steps with a break "
-            f"{share(prof['break_s']):.0f} %, other compiled {share(rest):.0f} %, Python "
-            f"{share(wall - prof['compiled_s']):.0f} %; {prof['bead_updates'] / wall:.3g} "
-            f"bead-updates/s overall")
+    return (f"parallel: sweeps {share(prof['sweep_s']):.0f} %, steps with a break "
+            f"{share(parallel_break):.0f} %; serial: crossing search {share(serial):.0f} %, "
+            f"other compiled {share(rest):.0f} %, Python {share(wall - prof['compiled_s']):.0f} %"
+            f"; {prof['threads']} threads, {prof['bead_updates'] / wall:.3g} bead-updates/s "
+            "overall")

@@ -56,6 +56,7 @@ their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 
 import numpy as np
@@ -84,9 +85,10 @@ def read_ticks():
 # indices of the integer state vector ``ist``
 CUR, PREV, TIP, NEV, NSTRETCH, NSHEAR = range(6)
 # indices of the float state vector ``fst``: the time, the last (sub)step, and
-# the tick counts of the compiled loop (all of it, accepted sweeps, breaks)
-TIME, HPREV, T_ALL, T_SWEEP, T_BREAK = range(5)
-FST_FIELDS = 5
+# the tick counts of the compiled loop (all of it, accepted sweeps, steps with a
+# break, and of those the serial part: the crossing search and the bookkeeping)
+TIME, HPREV, T_ALL, T_SWEEP, T_BREAK, T_SERIAL = range(6)
+FST_FIELDS = 6
 # stop codes returned by the advance loop
 STOP_STEPS, STOP_EVENTS_FULL, STOP_TIP, STOP_NONFINITE, STOP_TIP_BREAK, STOP_TIME = range(6)
 # event record columns
@@ -103,21 +105,72 @@ PARALLEL_MIN_BEADS = 40_000
 
 
 @contextmanager
-def threads_for(beads: int):
-    """Run the kernels called inside on one thread for a small lattice.
+def threads_for(beads: int, threads: int | None = None):
+    """Run the kernels called inside on ``threads`` threads (default: all of
+    numba's; one for a small lattice).
 
     Set from Python around the call (numba's thread count is per calling
     thread), because a compiled function that sets it cannot be cached."""
-    if beads >= PARALLEL_MIN_BEADS:
+    if beads < PARALLEL_MIN_BEADS:
+        threads = 1
+    if threads is None:
         yield
         return
-    threads = get_num_threads()
-    set_num_threads(1)
+    before = get_num_threads()
+    set_num_threads(threads)
     try:
         yield
     finally:
-        set_num_threads(threads)
+        set_num_threads(before)
 
+
+class ThreadChoice:
+    """The thread count of one lattice's kernels, chosen by measurement.
+
+    A sweep split evenly over the threads waits, every step, for the slowest
+    of them; with other processes on the cores that is a thread the system
+    has descheduled, and fewer threads are faster.  Each count keeps a decaying
+    sum of its ticks and bead-updates (``record``); every ``PROBE_EVERY`` calls
+    one runs at a neighbour count (half or twice), and the count with the lower
+    ticks per bead-update is the one used."""
+
+    PROBE_EVERY = 16
+    DECAY = 0.5
+
+    def __init__(self, beads: int, adaptive: bool = True):
+        top = get_num_threads() if beads >= PARALLEL_MIN_BEADS else 1
+        self.counts = sorted({max(1, top >> k) for k in range(top.bit_length())})
+        self.beads = beads
+        self.adaptive = adaptive and len(self.counts) > 1
+        self.current = top
+        self._next = top
+        self._calls = 0
+        self._cost = {c: [0.0, 0.0] for c in self.counts}  # decaying (ticks, work)
+
+    def next(self) -> int:
+        """The count the next call runs at (a probe of a neighbour now and then)."""
+        self._calls += 1
+        self._next = self.current
+        if self.adaptive and self._calls % self.PROBE_EVERY == 0:
+            i = self.counts.index(self.current)
+            near = [self.counts[j] for j in (i - 1, i + 1) if 0 <= j < len(self.counts)]
+            self._next = near[(self._calls // self.PROBE_EVERY) % len(near)]
+        return self._next
+
+    def record(self, ticks: float, steps: int) -> None:
+        """The last call's ticks for ``steps`` steps; switch if its count is faster."""
+        if not self.adaptive or steps <= 0:
+            return
+        cost = self._cost[self._next]
+        cost[0] = self.DECAY * cost[0] + ticks
+        cost[1] = self.DECAY * cost[1] + steps * self.beads
+        if self._next != self.current and self.rate(self._next) < self.rate(self.current):
+            self.current = self._next
+
+    def rate(self, count: int) -> float:
+        """Ticks per bead-update measured at ``count`` threads (inf: not yet)."""
+        ticks, work = self._cost[count]
+        return ticks / work if work > 0 else math.inf
 
 
 @jit(inline="always")
@@ -489,9 +542,11 @@ def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                       step_coef, m_row, True, flags, clean, SHEAR, ALL, DIS, INERTIA)
         if hits > 0:
             g = fst[HPREV]
+            t_serial = ticks()
             f, kind, bi, bj = earliest_at(buf[p], buf[cu], vbuf[p], ws, wh, ths, thh,
                                           th, hc * g, dt * g, mu, m_row, flags,
                                           SHEAR, ALL, DIS, INERTIA)
+            fst[T_SERIAL] += ticks() - t_serial
             if kind >= 0:
                 t_break = fst[TIME] - g * dt + f * g * dt
                 if ENERGY:  # take back the last step's dissipation
@@ -532,6 +587,7 @@ def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                        rest_coef, m_row, False, flags, clean, SHEAR, ALL, DIS, INERTIA)
                 if ENERGY:
                     _energy_step(buf, vbuf, b, cu, ws, wh, est, dt * rest, k, eta, mu, INERTIA)
+                t_serial = ticks()
                 ist[PREV] = b
                 fst[HPREV] = rest
                 old_tip = ist[TIP]
@@ -546,7 +602,9 @@ def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
                 ev[n_ev, EV_ROW] = bj
                 ev[n_ev, EV_TIP] = tip - 1 + col_offset
                 ist[NEV] = n_ev + 1
-                fst[T_BREAK] += ticks() - t_step
+                t_end = ticks()
+                fst[T_SERIAL] += t_end - t_serial
+                fst[T_BREAK] += t_end - t_step
                 if tip > nc or tip - 1 + col_offset >= tip_stop:
                     return STOP_TIP, steps
                 if n_ev + 1 >= ev.shape[0]:

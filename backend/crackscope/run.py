@@ -86,7 +86,7 @@ class RunResult:
     stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
     #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
     #: its accepted sweeps and of its steps with a break (``Simulation.profile``),
-    #: and the bead-updates of its steps
+    #: the bead-updates of its steps and the threads it ended on
     profile: dict | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -172,7 +172,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
                          progress=part(1 / 3, share) if share else None, **kw)
         steps, wall = steps + fine.steps, wall + fine.wall_s
         if prof is not None:
-            prof = {k: v + fine.profile[k] for k, v in prof.items()}
+            prof = {k: v + fine.profile[k] for k, v in prof.items() if k != "threads"}
+            prof["threads"] = fine.profile["threads"]
         fine.accuracy = acc.name
         if not (fine.stop_reason in MOVING and math.isfinite(fine.V)
                 and math.isfinite(coarse.V)):
@@ -329,7 +330,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     r.stat_err = V_err
     if profile:
         r.profile = {"wall_s": wall, "bead_updates": float(sim.steps * sim.state.buf[0].size),
-                     **sim.profile()}
+                     "threads": sim.threads, **sim.profile()}
     judge_single_run(r, acc, at_floor=ctl is not None and ctl.at_floor)
     return r
 

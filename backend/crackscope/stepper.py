@@ -17,6 +17,7 @@ from . import kernels as K
 from .footprint import check_memory, check_numbers, state_columns
 from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
+from .settings import get_settings
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,8 @@ class Simulation:
                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
+        self._threads = K.ThreadChoice(self.state.buf[0].size,
+                                       adaptive=get_settings().adaptive_threads)
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0
         self._ev = np.zeros((event_capacity, K.EVENT_FIELDS))
@@ -155,12 +158,17 @@ class Simulation:
 
     def profile(self) -> dict:
         """Wall seconds spent in the compiled loop so far: all of it, the
-        accepted sweeps (parallel), and the steps with a break (the dropped
-        sweep, the serial crossing search, the interpolation and the rest of
-        the step)."""
+        accepted sweeps (parallel), the steps with a break (the dropped sweep,
+        the crossing search, the interpolation and the rest of the step), and of
+        those the serial part (the crossing search and the bookkeeping)."""
         f, hz = self.state.fst, tick_rate()
         return {"compiled_s": f[K.T_ALL] / hz, "sweep_s": f[K.T_SWEEP] / hz,
-                "break_s": f[K.T_BREAK] / hz}
+                "break_s": f[K.T_BREAK] / hz, "break_serial_s": f[K.T_SERIAL] / hz}
+
+    @property
+    def threads(self) -> int:
+        """Threads the kernels run on now (``kernels.ThreadChoice``)."""
+        return self._threads.current
 
     @property
     def completed(self) -> bool:
@@ -215,7 +223,9 @@ class Simulation:
             local_stop = target
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
-            with K.threads_for(s.buf[0].size):
+            threads = self._threads.next()
+            ticks = s.fst[K.T_ALL]
+            with K.threads_for(s.buf[0].size, threads):
                 code, steps = K.advance(
                     s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                     self.hc, self.dt, self.mu, self.p.crack_row,
@@ -223,6 +233,7 @@ class Simulation:
                     max_steps - taken, t_stop, local_stop, stop_on_tip,
                     eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                     self.est, self.p.k, self.p.eta, eff.energy)
+            self._threads.record(s.fst[K.T_ALL] - ticks, steps)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:
