@@ -9,7 +9,6 @@ a child process.  Its command line is ``binary [steps] [L/d] [W/d]`` and it prin
 
 from __future__ import annotations
 
-import os
 import re
 import resource
 import shutil
@@ -40,11 +39,10 @@ class Anchor:
                    threads: int) -> tuple[float, float]:
         """(bead-updates per wall second as the loop times itself, per CPU second of
         the whole child process) for ``steps`` steps of a lattice n × W/d."""
-        env = dict(os.environ, OMP_NUM_THREADS=str(threads))
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        out = subprocess.run([str(self.binaries[dtype]), str(steps), str(rows_n),
-                              str(columns_w)], capture_output=True, text=True, env=env,
-                             timeout=600, check=False)
+        out = subprocess.run(["env", f"OMP_NUM_THREADS={threads}", str(self.binaries[dtype]),
+                              str(steps), str(rows_n), str(columns_w)],
+                             capture_output=True, text=True, timeout=600, check=False)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         match = RATE.search(out.stdout)
         if out.returncode != 0 or match is None:
@@ -63,7 +61,7 @@ def build_anchor(source: str | Path | None) -> Anchor:
     src = Path(source)
     if not src.is_file():
         raise AnchorUnavailable(f"no C loop at {src}")
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         raise AnchorUnavailable("no C compiler (cc, gcc) on this machine")
     folder = Path(tempfile.mkdtemp(prefix="crackscope-anchor-"))
