@@ -25,6 +25,8 @@ class Accuracy:
     # crack, stepcontrol.py); None: the fixed step dt_frac (convergence ladders)
     sites_per_step: float | None = None
     V_bound: float = math.inf  # stated relative error bound on V, across the curve
+    # the initial state (starts.py): "homogeneous" (the paper's) or "steady"
+    start: str = "homogeneous"
 
     @property
     def np_dtype(self):

@@ -68,6 +68,7 @@ def warm_up_seconds() -> float:
     t0 = time.perf_counter()
     run_point(RunParams(L=8, W=16, a0=4, eps0=0.3), "standard", full_strip=True)
     run_point(RunParams(L=8, W=16, a0=4, eps0=0.3), "preview", full_strip=True)
+    run_point(RunParams(L=8, W=16, a0=4, eps0=0.3), "standard", full_strip=True, start="steady")
     return time.perf_counter() - t0
 
 

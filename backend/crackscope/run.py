@@ -22,6 +22,7 @@ from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
+from .starts import check_start, in_equilibrium_below_threshold
 from .stepper import Effects, Simulation, reduced_stable_step
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
@@ -82,6 +83,7 @@ class RunResult:
     step_bound: float = math.nan      # estimated relative error of V from the step
     step_limited: bool = False        # the step may still set V beyond the preset's bound
     dt_changes: int = 0               # how often the step followed the crack
+    start: str = "homogeneous"        # the initial state (starts.py)
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
     #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
@@ -124,12 +126,15 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
               keep_history: bool = False, memory_budget: float | None = None,
-              profile: bool = False) -> RunResult:
+              profile: bool = False, start: str | None = None) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
-    with RunRefused before it allocates."""
+    with RunRefused before it allocates.  ``start`` (default: the preset's) is the
+    initial state, starts.py."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    if start is not None:
+        acc = acc.with_(start=check_start(start))
     if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
     if until_steady is not None:
@@ -223,7 +228,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
               memory_budget: float | None = None, ceiling_dt: float | None = None,
               profile: bool = False) -> RunResult:
     t0 = time.perf_counter()
-    base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
+    base = dict(params=p.model_dump(), accuracy=acc.name, start=acc.start, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
     if p.eps0 >= p.eps_c:
         return RunResult(**base, stop_reason="instant", V=math.inf, V_err=0.0,
@@ -231,12 +236,14 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
-                     window=acc.window, memory_budget=memory_budget)
+                     window=acc.window, memory_budget=memory_budget, start=acc.start)
+    sf = sim.start_field
     ctl = None
     if acc.sites_per_step is not None:
         ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
+        prior = sf.V if sf is not None and sf.V > 0 else prior_speed(p)
         ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
-                             ceiling_hc=ceiling, prior_V=prior_speed(p))
+                             ceiling_hc=ceiling, prior_V=prior)
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
     # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
@@ -254,7 +261,10 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     t_last, fit_from, seen = 0.0, 0.0, 0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
     look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
-    while True:
+    if not sim.disorder and in_equilibrium_below_threshold(
+            sf, sim.state.ws, sim.state.wh, sim.state.u, sim.threshold):
+        reason, message = "arrested", "the relaxed start is in equilibrium with no bond at threshold"
+    while reason != "arrested":
         code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
         if len(ev):

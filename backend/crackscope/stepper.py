@@ -17,6 +17,7 @@ from . import kernels as K
 from .footprint import check_memory, check_numbers, state_columns
 from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
+from .starts import StartField, cached_start_field, check_start
 
 
 @dataclass(frozen=True)
@@ -55,9 +56,15 @@ class Simulation:
 
     def __init__(self, p: RunParams, *, dt_frac: float = 0.5, dtype=np.float64,
                  effects: Effects = Effects(), window: Window | None = None,
-                 event_capacity: int = 4096, flaw=None, memory_budget: float | None = None):
+                 event_capacity: int = 4096, flaw=None, memory_budget: float | None = None,
+                 start: str = "homogeneous"):
         if not 0 < dt_frac <= 1:
             raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
+        check_start(start)
+        if start != "homogeneous" and flaw is not None:
+            raise ValueError(f"start {start!r} needs the initial crack (no flaw)")
+        if start == "steady" and effects.mass > 0:
+            raise ValueError("start 'steady' is the overdamped travelling wave: it needs mass = 0")
         self.p = p
         self.effects = effects
         self.window = window
@@ -85,6 +92,12 @@ class Simulation:
                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
+        self.start = start
+        #: the field a ``steady`` or ``relaxed`` start began from (None: homogeneous)
+        self.start_field: StartField | None = None
+        if start != "homogeneous":
+            self.start_field = cached_start_field(p, start, columns, p.crack_cols)
+            self.state.buf[:, 1:-1, :] = self.start_field.u
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0
         self._ev = np.zeros((event_capacity, K.EVENT_FIELDS))

@@ -54,6 +54,7 @@ MORE = [
     (["run", "--L", "3"], "L/d must be at least 4"),
     (["run", "--accuracy", "perfect"], "--accuracy: invalid choice: 'perfect'"),
     (["run", "--dt-frac", "2"], "--dt-frac: must be in (0, 1]"),
+    (["run", "--start", "warm"], "--start: invalid choice: 'warm'"),
     (["run", "--dt-frac", "nan"], "--dt-frac: must be a finite number"),
     (["run", "--until-steady", "1"], "--until-steady: must be in (0, 1)"),
     (["run", "--history", "a-folder"], "--history: a-folder is a folder"),

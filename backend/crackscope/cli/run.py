@@ -7,6 +7,7 @@ import io
 
 from .. import jsonsafe
 from ..accuracy import PRESETS
+from ..starts import START_NAMES
 from . import toolkit as T
 
 
@@ -24,6 +25,11 @@ def run_parser() -> T.Parser:
     T.add_param_flags(ap)
     ap.add_argument("--accuracy", default="standard", choices=list(PRESETS),
                     help="accuracy preset (docs/accuracy.md)")
+    ap.add_argument("--start", default=None, choices=list(START_NAMES),
+                    help="the initial state: homogeneous (the paper's strain, then the crack "
+                         "cut), steady (the steady solver's travelling wave: no transient) "
+                         "or relaxed (the static equilibrium of the cracked strip) "
+                         "(default: the preset's, docs/accuracy.md)")
     ap.add_argument("--dt-frac", type=T.finite, default=None, metavar="F",
                     help="the largest step, as a fraction in (0, 1] of the stable step "
                          "(default: the preset's)")
@@ -66,7 +72,8 @@ def cmd_run(args) -> int:
         r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
                       full_strip=args.full_strip,
                       effects=Effects(all_bonds=not args.crack_layer_only), progress=bar,
-                      keep_history=args.history is not None, profile=args.profile)
+                      keep_history=args.history is not None, profile=args.profile,
+                      start=args.start)
     finally:
         bar.close()
     if r.step_limited:
@@ -109,7 +116,8 @@ def summary(r: dict) -> str:
         f"steps         {r['steps']}  (dt = {g('dt')}, simulated time {g('sim_time')})",
         f"step          {g('sites_per_step', '.3g')} sites per step, step error ≤ "
         f"{g('step_bound', '.2%')}" + ("  STEP-LIMITED" if r.get("step_limited") else ""),
-        f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}",
+        f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}, start "
+        f"{r.get('start', 'homogeneous')}",
     ])
 
 

@@ -1,0 +1,225 @@
+"""Initial states: the paper's homogeneous strain, or a field close to the steady crack.
+
+``homogeneous`` is PHYSICS.md's start (``u = eps0 j d``, then the crack cut): the crack
+must first build its stress field, a transient of up to a strip relaxation time for a
+slow crack.  ``steady`` starts from the travelling wave of the steady solver at the
+speed V it predicts for this eps0 (the exact Wiener-Hopf root), sampled at the lattice
+sites with the tip bond at threshold; ``relaxed`` is the static equilibrium of the
+cracked lattice (the travelling wave at V = 0), which is also what ``steady`` takes at
+and below the lower bound, where no steady crack exists.  Neither start changes the
+dynamics or the stop rules: V is still measured by the time stepper (docs/accuracy.md,
+"Starts").
+
+The field solves the travelling-wave equation of docs/steady.md on the lattice itself
+(the window's or strip's columns, free left and right edges, first-order upwind
+advection at one grid point per site).  The crack layer splits the lattice into two
+uniform half strips, each separable: in the eigenmodes of its vertical chain, a mode is
+a tridiagonal problem along the strip.  The intact crack-layer bonds couple the halves;
+their forces solve one dense system (one unknown per intact bond), built from the
+half strips' face responses.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .jit import jit
+from .params import RunParams
+
+START_NAMES = ("homogeneous", "steady", "relaxed")
+#: The start names as a type (pydantic fields of sweep specs and the CLI's choices).
+StartName = Literal["homogeneous", "steady", "relaxed"]
+#: The steady solver's root is wanted to this relative tolerance only: the start
+#: needs to be close to the steady crack, and V is measured by the time stepper.
+ROOT_RTOL = 1e-6
+#: The bond forces of the start are solved to this relative residual.
+GMRES_RTOL = 1e-10
+
+
+def check_start(start: str) -> str:
+    if start not in START_NAMES:
+        raise ValueError(f"start must be one of {', '.join(START_NAMES)}, got {start!r}")
+    return start
+
+
+@dataclass(frozen=True)
+class StartField:
+    """A start's displacements (columns x rows, physical units) and what it was made of."""
+
+    u: np.ndarray
+    c: float          # the speed V eta/(k d) of the travelling wave (0: static equilibrium)
+    V: float          # the steady solver's V for this eps0 (0 at or below the lower bound)
+    tip_strain: float  # strain of the tip bond at the start, / eps_c
+
+
+def steady_speed(p: RunParams) -> tuple[float, float]:
+    """(c, V) of the steady crack at ``p.eps0``: the exact solver's root; (0, 0) at
+    or below the lower bound; inf at and above eps_c."""
+    from .steady import steady_for_G  # the exact solver is needed only by this start
+
+    r = steady_for_G(p, p.G_over_G0, rtol=ROOT_RTOL)
+    return float(r.c), float(r.V)
+
+
+def start_field(p: RunParams, start: str, nc: int, intact_from: int) -> StartField:
+    """The field of ``start`` on ``nc`` columns whose crack-layer bonds are broken left
+    of local column ``intact_from`` (the tip bond) and intact from it on."""
+    check_start(start)
+    if start == "homogeneous":
+        raise ValueError("the homogeneous start needs no field")
+    c, V = steady_speed(p) if start == "steady" else (0.0, 0.0)
+    if math.isinf(c):
+        raise ValueError("eps0 >= eps_c: no steady field (the whole crack layer breaks at once)")
+    f = travelling_wave(c, p.n, p.crack_row, nc, intact_from)
+    scale = p.eps0 * p.d
+    tip = f[intact_from, p.crack_row + 1] - f[intact_from, p.crack_row]
+    return StartField(f * scale, c, V, float(tip * scale / p.threshold))
+
+
+@functools.lru_cache(maxsize=4)
+def cached_start_field(p: RunParams, start: str, nc: int, intact_from: int) -> StartField:
+    """``start_field``, kept for the runs of a Richardson pair (same lattice, same field)."""
+    sf = start_field(p, start, nc, intact_from)
+    sf.u.flags.writeable = False
+    return sf
+
+
+def in_equilibrium_below_threshold(sf: StartField | None, ws, wh, buf_u, threshold: float) -> bool:
+    """True for a static start (c = 0) in which no intact bond reaches threshold: a fixed
+    point of the dynamics, so nothing will ever break (the crack is arrested at once)."""
+    if sf is None or sf.c != 0.0:
+        return False
+    stretch = np.diff(buf_u, axis=1) * ws[1:-1, :-1]
+    shear = np.abs(np.diff(buf_u, axis=0)) * wh[2:-1]
+    return bool(max(stretch.max(), shear.max(initial=0.0)) < threshold)
+
+
+def travelling_wave(c: float, n: int, m: int, nc: int, intact_from: int) -> np.ndarray:
+    """f (nc columns x n + 1 rows) for eps0 = d = 1: grips at 0 and n, crack layer
+    (rows m, m + 1) broken left of ``intact_from``; c = 0 is the static equilibrium."""
+    halves = [_Half(c, nc, m), _Half(c, nc, n - 1 - m)]  # rows 1..m; rows n-1..m+1
+    intact = np.arange(intact_from, nc)
+    force = np.zeros(nc)
+    if intact.size:
+        force[intact] = _bond_forces(halves, intact, float(n))
+    f = np.empty((nc, n + 1))
+    f[:, 0] = 0.0
+    f[:, n] = n
+    lo, hi = (h.field(force) for h in halves)
+    f[:, 1:m + 1] = lo              # the crack bonds pull the lower half up
+    f[:, m + 1:n] = n - hi[:, ::-1]  # and the upper half down
+    return f
+
+
+class _Half:
+    """A half strip: its chain modes and, per mode, the factors of ``T - lam``."""
+
+    def __init__(self, c: float, nc: int, rows: int):
+        self.lam, self.phi = _chain_modes(rows)
+        self.face = np.ascontiguousarray(self.phi[-1])
+        self.factors = _factor_all(c, self.lam, nc)
+
+    def face_response(self, force: np.ndarray) -> np.ndarray:
+        """Displacement of the face row (sign: along the force) for bond forces ``force``."""
+        out = np.empty(force.size)
+        _face_sum(*self.factors, self.face, force, out)
+        return out
+
+    def field(self, force: np.ndarray) -> np.ndarray:
+        """(columns x rows, numbered from the grip) displacement along the force."""
+        amp = np.empty((self.lam.size, force.size))
+        _amplitudes(*self.factors, self.face, force, amp)
+        return -(self.phi @ amp).T
+
+
+def _bond_forces(halves: list[_Half], intact: np.ndarray, grip: float) -> np.ndarray:
+    """Forces of the intact crack-layer bonds: each stretches by the grips' opening
+    less what the two faces give, F = grip - (G_lo + G_hi) F (GMRES, matrix-free)."""
+    from scipy.sparse.linalg import LinearOperator, gmres
+
+    nc = halves[0].factors[0].shape[1]
+    full = np.zeros(nc)
+
+    def apply(F):
+        full[intact] = F
+        return F + sum(h.face_response(full)[intact] for h in halves)
+
+    A = LinearOperator((intact.size, intact.size), matvec=apply, dtype=float)
+    F, info = gmres(A, np.full(intact.size, grip), rtol=GMRES_RTOL, restart=200, maxiter=20)
+    if info != 0:
+        raise RuntimeError(f"the start's bond forces did not converge (gmres info {info})")
+    return F
+
+
+def _chain_modes(rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenmodes of a half strip's vertical chain of ``rows`` beads, numbered from the
+    grip (fixed, beyond the first) to the free face (the last): -H phi = lam phi with
+    lam_k = 4 sin^2(theta_k/2), phi_k(j) ~ sin(theta_k j), theta_k = (2k - 1) pi/(2 rows + 1),
+    orthonormal (rows x modes)."""
+    theta = (2 * np.arange(1, rows + 1) - 1) * np.pi / (2 * rows + 1)
+    phi = np.sin(np.outer(np.arange(1, rows + 1), theta))
+    phi /= np.sqrt(np.sum(phi * phi, axis=0))
+    return 4.0 * np.sin(theta / 2) ** 2, phi
+
+
+@jit()
+def _factor_all(c, lam, nc):
+    """Thomas factors (lower multipliers, inverse pivots, upper) of T - lam_k for every mode:
+    T the advection-diffusion operator along the strip, c (f[i+1] - f[i]) + f[i+1]
+    + f[i-1] - 2 f[i], free at both ends."""
+    K = lam.size
+    lo, di, up = np.zeros((K, nc)), np.empty((K, nc)), np.zeros((K, nc))
+    for k in range(K):
+        for i in range(nc):
+            d = -(2.0 + c) - lam[k]
+            if i == 0:
+                d += 1.0
+            if i == nc - 1:
+                d += 1.0 + c
+            di[k, i] = d
+            if i < nc - 1:
+                up[k, i] = 1.0 + c
+        for i in range(1, nc):
+            w = 1.0 / di[k, i - 1]
+            lo[k, i] = w
+            di[k, i] -= w * up[k, i - 1]
+    return lo, 1.0 / di, up
+
+
+@jit()
+def _face_sum(lo, di, up, face, force, out):
+    """out = -sum_k face_k^2 (T - lam_k)^-1 force."""
+    K, nc = di.shape
+    x = np.empty(nc)
+    out[:] = 0.0
+    for k in range(K):
+        for i in range(nc):
+            x[i] = force[i]
+        for i in range(1, nc):
+            x[i] -= lo[k, i] * x[i - 1]
+        x[nc - 1] *= di[k, nc - 1]
+        for i in range(nc - 2, -1, -1):
+            x[i] = (x[i] - up[k, i] * x[i + 1]) * di[k, i]
+        w = face[k] * face[k]
+        for i in range(nc):
+            out[i] -= w * x[i]
+
+
+@jit()
+def _amplitudes(lo, di, up, face, force, out):
+    """out[k] = face_k (T - lam_k)^-1 force: each mode's amplitude along the strip."""
+    K, nc = di.shape
+    for k in range(K):
+        x = out[k]
+        for i in range(nc):
+            x[i] = face[k] * force[i]
+        for i in range(1, nc):
+            x[i] -= lo[k, i] * x[i - 1]
+        x[nc - 1] *= di[k, nc - 1]
+        for i in range(nc - 2, -1, -1):
+            x[i] = (x[i] - up[k, i] * x[i + 1]) * di[k, i]
