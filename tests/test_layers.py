@@ -26,7 +26,7 @@ WEB_ALLOWED = ("crackscope.api", "crackscope.cli")
 
 FORK_SERVER = r"""
 import importlib, json, os, sys
-import numpy, numba, scipy, scipy.sparse, pydantic, pydantic_settings  # noqa: F401 (cheap forks)
+import numpy, numba, scipy, scipy.sparse, pydantic  # noqa: F401 (cheap forks)
 assert not [m for m in sys.modules if m.split('.')[0] in ('crackscope', 'fastapi', 'starlette', 'uvicorn')]
 out = {}
 for name in sys.argv[1:]:

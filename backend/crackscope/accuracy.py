@@ -25,7 +25,9 @@ class Accuracy:
     # crack, stepcontrol.py); None: the fixed step dt_frac (convergence ladders)
     sites_per_step: float | None = None
     V_bound: float = math.inf  # stated relative error bound on V, across the curve
-    # the initial state (starts.py): "homogeneous" (the paper's) or "steady"
+    # the initial state of a V point (starts.py): "steady" skips the transient (measured
+    # to give the homogeneous start's V within V_bound, docs/accuracy.md); a run whose
+    # history is shown starts homogeneous (run_point)
     start: str = "homogeneous"
 
     @property
@@ -42,13 +44,16 @@ class Accuracy:
 #: leaves a residual of about 2 (dV/V)^2; it wins on error per second.
 PRESETS: dict[str, Accuracy] = {
     "preview": Accuracy("preview", dt_frac=0.9, dtype="float32", window=Window(1.0, 0.5),
-                        steady_tol=0.02, sites_per_step=0.05, V_bound=0.05),
+                        steady_tol=0.02, sites_per_step=0.05, V_bound=0.05, start="steady"),
+    "quick": Accuracy("quick", dt_frac=0.9, dtype="float64", window=Window(1.0, 0.5),
+                      steady_tol=0.005, extrapolate=True, sites_per_step=0.2, V_bound=0.01,
+                      start="steady"),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
                          steady_tol=0.003, extrapolate=True, sites_per_step=0.1,
-                         V_bound=0.005),
+                         V_bound=0.005, start="steady"),
     "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
                         steady_tol=0.001, extrapolate=True, sites_per_step=0.05,
-                        V_bound=0.001),
+                        V_bound=0.001, start="steady"),
 }
 
 

@@ -22,7 +22,7 @@ from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
-from .starts import check_start, in_equilibrium_below_threshold
+from .starts import check_start, in_equilibrium_below_threshold, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
@@ -33,6 +33,10 @@ STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_
 ARREST_RELAXATION_TIMES = 1.0
 #: Below this tip advance per step (V dt / d, in sites) the dt extrapolation is skipped.
 SLOW_SITES_PER_STEP = 0.005
+#: A single run in place of the pair may take its step up to this fraction of the stable one.
+SINGLE_DT_FRAC = 0.9
+#: ... and its controller lets the tip advance this much more per step than planned.
+SINGLE_MARGIN = 1.25
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
@@ -130,11 +134,13 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
     """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
-    with RunRefused before it allocates.  ``start`` (default: the preset's) is the
-    initial state, starts.py."""
+    with RunRefused before it allocates.  ``start`` is the initial state (starts.py):
+    by default the preset's, or the paper's homogeneous start where ``keep_history``."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
+    elif keep_history:
+        acc = acc.with_(start="homogeneous")  # a history shown is the paper's protocol
     if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
     if until_steady is not None:
@@ -146,10 +152,12 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
-    return _run_extrapolated(p, acc, progress=progress, **kw)
+    # a step ceiling given explicitly is kept: no single run at a larger step
+    return _run_extrapolated(p, acc, progress=progress, single_ok=dt_frac is None, **kw)
 
 
-def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResult:
+def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool = True,
+                      **kw) -> RunResult:
     """Richardson in dt: V* = V_f + (V_f - V_c)/(r - 1) from runs at dt and dt/r.
 
     Forward Euler's first-order error in V cancels; the pair is used only when
@@ -158,6 +166,15 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     meets the preset's bound or MAX_REFINE refinements are spent."""
     part = (lambda a, b: (lambda f: progress(a + b * f))) if progress else (lambda a, b: None)
     single = acc.with_(extrapolate=False)
+    alone = _single_in_place_of_pair(p, acc) if single_ok else None
+    if alone is not None:
+        r = _run_once(p, alone, progress=progress, **kw)
+        r.accuracy = acc.name
+        if r.stop_reason in MOVING:
+            r.message = _join(r.message, f"one run at <= {alone.sites_per_step:g} sites per step "
+                              "(step error <= half the bound) costs fewer steps than the pair "
+                              "for this slow crack")
+        return r
     coarse = _run_once(p, single, progress=part(0.0, 1 / 3), **kw)
     if coarse.stop_reason not in MOVING:
         # arrest is decided by the static tip field, which does not depend on dt
@@ -193,6 +210,27 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     if progress is not None:
         progress(1.0)
     return fine
+
+
+def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
+    """One run instead of the Richardson pair where the crack's speed is known beforehand
+    (the steady start) and one run whose step error 1/2 V dt/d is at most half the bound
+    takes fewer steps than the pair's two runs (3 steps of the coarse one per coarse step);
+    None otherwise."""
+    if acc.start != "steady" or acc.sites_per_step is None or not math.isfinite(acc.V_bound):
+        return None
+    V = steady_speed(p)[1]
+    if not V > 0:
+        return None
+    stable = reduced_stable_step(p) * p.eta / p.k
+    dt_single = min(SINGLE_DT_FRAC * stable, acc.V_bound * p.d / V)
+    dt_coarse = min(acc.dt_frac * stable, acc.sites_per_step * p.d / V)
+    if 1.0 / dt_single > 3.0 / dt_coarse:
+        return None
+    # the ceiling is the step itself (rung 0); the controller's limit leaves room for a V
+    # measured a little above the solver's before it halves the step
+    return acc.with_(extrapolate=False, dt_frac=dt_single / stable,
+                     sites_per_step=SINGLE_MARGIN * acc.V_bound)
 
 
 def _halved(c: float | None, level: int) -> float | None:

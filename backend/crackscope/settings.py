@@ -1,4 +1,4 @@
-"""Settings of a crackscope process: one ``BaseSettings``, environment prefix ``CRACKSCOPE_``.
+"""Settings of a crackscope process: one model, read from the environment (prefix ``CRACKSCOPE_``).
 
 This is the only place that reads the environment.  The server reaches its
 settings through the ``get_settings`` dependency (``api/settings.py``; tests
@@ -8,12 +8,13 @@ limit of ``RunParams``) and the ``sweep`` command call ``get_settings()``.
 
 from __future__ import annotations
 
+import json
 import os
+import typing
 from functools import lru_cache
 from pathlib import Path
 
-from pydantic import Field, field_validator
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -22,8 +23,15 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_MAX_BEADS = 6_000_000
 
 
-class Settings(BaseSettings):
-    model_config = SettingsConfigDict(env_prefix="CRACKSCOPE_", extra="ignore")
+ENV_PREFIX = "CRACKSCOPE_"
+
+
+class Settings(BaseModel):
+    """Each field from ``CRACKSCOPE_<FIELD>`` (any case) unless given; list fields as JSON.
+
+    (A plain model: pydantic-settings would cost a second of imports at every start.)"""
+
+    model_config = ConfigDict(extra="ignore")
 
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
@@ -79,12 +87,34 @@ class Settings(BaseSettings):
         workers = self.workers or os.cpu_count() or 1
         return default_memory_budget(workers + self.max_live)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _from_environment(cls, given):
+        env = {k.upper(): v for k, v in os.environ.items() if k.upper().startswith(ENV_PREFIX)}
+        found = {}
+        for name, f in cls.model_fields.items():
+            text = env.get(ENV_PREFIX + name.upper())
+            if text is not None:
+                found[name] = _parse_env(text, f.annotation)
+        return {**found, **(given or {})}
+
     @field_validator("live_accuracy")
     @classmethod
     def _an_accuracy_preset(cls, name: str) -> str:
         from .accuracy import get_accuracy
 
         return get_accuracy(name).name
+
+
+def _parse_env(text: str, annotation):
+    """A list-valued field is JSON (``'["a", "b"]'``); every other is pydantic's from text."""
+    kinds = {typing.get_origin(a) or a for a in (typing.get_args(annotation) or (annotation,))}
+    if list in kinds or typing.get_origin(annotation) is list:
+        try:
+            return json.loads(text)
+        except ValueError:
+            return text  # pydantic then says the value is not a list
+    return text
 
 
 @lru_cache

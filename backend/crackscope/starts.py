@@ -57,6 +57,7 @@ class StartField:
     tip_strain: float  # strain of the tip bond at the start, / eps_c
 
 
+@functools.lru_cache(maxsize=16)
 def steady_speed(p: RunParams) -> tuple[float, float]:
     """(c, V) of the steady crack at ``p.eps0``: the exact solver's root; (0, 0) at
     or below the lower bound; inf at and above eps_c."""

@@ -81,22 +81,29 @@ class Simulation:
         check_numbers(p, self.dtype, self.hc)
         check_memory(p, dtype=self.dtype, effects=effects, window=window,
                      event_capacity=event_capacity, budget=memory_budget)
-        columns = state_columns(p, window)
+        columns, offset = state_columns(p, window), 0
         if window is not None:
-            behind, _, chunk = window.columns(p)
+            behind, ahead, chunk = window.columns(p)
             self._behind, self._chunk = behind, chunk
+            if start != "homogeneous":
+                # the start holds the steady crack: the window begins in place around the
+                # tip (the homogeneous start needs the whole initial crack to build its field)
+                offset = max(0, p.crack_cols - behind)
+                columns = min(columns, behind + ahead + chunk)
+                flaw = (0, p.crack_cols - offset)
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None
         thresholds = self._thresholds(columns) if self.disorder else None
         self.state = initial_state(p, columns=columns, dtype=self.dtype,
                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
+        self.state.col_offset = offset
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
         self.start = start
         #: the field a ``steady`` or ``relaxed`` start began from (None: homogeneous)
         self.start_field: StartField | None = None
         if start != "homogeneous":
-            self.start_field = cached_start_field(p, start, columns, p.crack_cols)
+            self.start_field = cached_start_field(p, start, columns, p.crack_cols - offset)
             self.state.buf[:, 1:-1, :] = self.start_field.u
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0

@@ -29,6 +29,8 @@ def _acc(payload: dict):
         ch["dtype"] = payload["dtype"]
     if "extrapolate" in payload:
         ch["extrapolate"] = bool(payload["extrapolate"])
+    if "start" in payload:
+        ch["start"] = payload["start"]
     return acc.with_(**ch) if ch else acc
 
 
@@ -73,7 +75,9 @@ def probe(payload: dict) -> dict:
 
     p = RunParams(**payload["params"])
     adv = int(payload["advance"])
-    r = run_point(p, _acc(payload), max_tip=p.crack_cols + adv)
+    # the paper's protocol decides arrest: from homogeneous strain, not from a start that
+    # is the static equilibrium below the lower bound
+    r = run_point(p, _acc({"start": "homogeneous", **payload}), max_tip=p.crack_cols + adv)
     return {"eps0": p.eps0, "G_over_G0": p.G_over_G0, "stop_reason": r.stop_reason,
             "propagates": r.stop_reason != "arrested",
             "advanced": (r.x_final / p.d - p.crack_cols) if math.isfinite(r.x_final) else None,
