@@ -95,3 +95,10 @@ def test_paper_size_steady_start_agrees_with_the_paper_start(eps0):
     assert paper.stop_reason == fast.stop_reason == "steady"
     assert abs(fast.V / paper.V - 1) < 0.005
     assert fast.steps <= paper.steps
+
+
+def test_a_point_at_eps_c_is_instant_from_every_start():
+    p = RunParams(L=20, W=80, a0=20, eps0=0.35)
+    for preset in ("quick", "standard"):
+        r = run_point(p, preset)
+        assert r.stop_reason == "instant" and r.start == "steady" and r.steps == 0

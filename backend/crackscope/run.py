@@ -219,8 +219,10 @@ def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
     None otherwise."""
     if acc.start != "steady" or acc.sites_per_step is None or not math.isfinite(acc.V_bound):
         return None
+    if p.eps0 >= p.eps_c:
+        return None  # "instant": no run at all
     V = steady_speed(p)[1]
-    if not V > 0:
+    if not 0 < V < math.inf:
         return None
     stable = reduced_stable_step(p) * p.eta / p.k
     dt_single = min(SINGLE_DT_FRAC * stable, acc.V_bound * p.d / V)
