@@ -106,9 +106,12 @@ LOWER = RunParams(L=100, W=250, a0=100)  # ligament 1.5 L: enough for the tip fi
 
 def test_below_lower_bound_arrests():
     p = LOWER.with_(eps0=LOWER.eps_c * math.sqrt(1.5 * LOWER.d / LOWER.L))
-    r = run_point(p, "standard", full_strip=True)
+    r = run_point(p, "standard", full_strip=True, start="homogeneous")
     assert r.stop_reason == "arrested" and r.V == 0.0
     assert r.sim_time >= p.relaxation_time
+    # the preset's start is the static equilibrium here, below threshold: arrested at once
+    fast = run_point(p, "standard", full_strip=True)
+    assert fast.stop_reason == "arrested" and fast.steps == 0
 
 
 def test_above_lower_bound_propagates():
@@ -132,6 +135,11 @@ def test_standard_extrapolates_in_dt_and_beats_either_step():
 
 def test_slow_crack_skips_the_extrapolation():
     p = RunParams(L=20, W=200, a0=30, eps0=0.35 * math.sqrt(2.4 / 20))  # near the bound
-    r = run_point(p, PRESETS["standard"].with_(window=None, steady_tol=None), max_tip=60)
+    acc = PRESETS["standard"].with_(window=None, steady_tol=None)
+    r = run_point(p, acc, max_tip=60, start="homogeneous")
     assert r.V > 0 and r.V * r.dt / p.d < 0.01
     assert r.V_dt is None and "not extrapolated" in r.message
+    # from the steady start its speed is known: one run, planned so, in place of the pair
+    r = run_point(p, acc, max_tip=60)
+    assert r.V > 0 and r.V * r.dt / p.d <= 1.25 * acc.V_bound
+    assert r.V_dt is None and "one run at" in r.message

@@ -77,7 +77,7 @@ def test_stable_at_the_step_limit(mass):
 
 def test_small_mass_matches_the_overdamped_engine():
     p = small(eps0=0.2, L=12)
-    r0 = run_point(p, "standard", full_strip=True)
+    r0 = run_point(p, "standard", full_strip=True, start="homogeneous")  # as with mass
     for m, tol in ((1e-2, 2e-3), (1e-4, 2e-5)):
         r = run_point(p, "standard", full_strip=True, effects=Effects(mass=m))
         assert r.stop_reason == r0.stop_reason and r.stop_reason in RAN

@@ -135,12 +135,15 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
     with RunRefused before it allocates.  ``start`` is the initial state (starts.py):
-    by default the preset's, or the paper's homogeneous start where ``keep_history``."""
+    by default the preset's, or the paper's homogeneous start with ``keep_history`` or a
+    bead mass."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
-    elif keep_history:
-        acc = acc.with_(start="homogeneous")  # a history shown is the paper's protocol
+    elif keep_history or effects.mass > 0:
+        # a history shown is the paper's protocol; with inertia the steady crack is not
+        # the overdamped travelling wave
+        acc = acc.with_(start="homogeneous")
     if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
     if until_steady is not None:
