@@ -10,7 +10,7 @@ from typing import Literal
 
 import numpy as np
 
-from .stepper import Window
+from .window import Window
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,18 @@ PRESETS: dict[str, Accuracy] = {
                         steady_tol=0.001, extrapolate=True, sites_per_step=0.05,
                         V_bound=0.001, start="steady"),
 }
+
+
+#: The initial states of a V point (starts.py builds them): the paper's, the steady
+#: solver's travelling wave, the static equilibrium of the cracked strip.
+START_NAMES = ("homogeneous", "steady", "relaxed")
+StartName = Literal["homogeneous", "steady", "relaxed"]
+
+
+def check_start(start: str) -> str:
+    if start not in START_NAMES:
+        raise ValueError(f"start must be one of {', '.join(START_NAMES)}, got {start!r}")
+    return start
 
 
 #: The preset names as a type (pydantic fields of scenes, sweep specs, live messages).

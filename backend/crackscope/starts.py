@@ -24,27 +24,18 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
+from .accuracy import START_NAMES, StartName, check_start  # noqa: F401 (re-exported)
 from .jit import jit
 from .params import RunParams
 
-START_NAMES = ("homogeneous", "steady", "relaxed")
-#: The start names as a type (pydantic fields of sweep specs and the CLI's choices).
-StartName = Literal["homogeneous", "steady", "relaxed"]
 #: The steady solver's root is wanted to this relative tolerance only: the start
 #: needs to be close to the steady crack, and V is measured by the time stepper.
 ROOT_RTOL = 1e-6
 #: The bond forces of the start are solved to this relative residual.
 GMRES_RTOL = 1e-10
-
-
-def check_start(start: str) -> str:
-    if start not in START_NAMES:
-        raise ValueError(f"start must be one of {', '.join(START_NAMES)}, got {start!r}")
-    return start
 
 
 @dataclass(frozen=True)

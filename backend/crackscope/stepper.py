@@ -18,19 +18,7 @@ from .footprint import check_memory, check_numbers, state_columns
 from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
 from .starts import StartField, cached_start_field, check_start
-
-
-@dataclass(frozen=True)
-class Window:
-    """Moving window: columns kept behind and ahead of the tip, in units of L."""
-
-    behind: float = 2.0   # measured: V moves < 1e-4 against the full strip (docs/accuracy.md)
-    ahead: float = 1.0
-    chunk: float = 0.25  # how far the tip moves before the window shifts
-
-    def columns(self, p: RunParams) -> tuple[int, int, int]:
-        c = lambda x: max(4, int(math.ceil(x * p.n)))  # noqa: E731
-        return c(self.behind), c(self.ahead), c(self.chunk)
+from .window import Window
 
 
 @dataclass(frozen=True)

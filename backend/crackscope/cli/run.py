@@ -6,8 +6,7 @@ import csv
 import io
 
 from .. import jsonsafe
-from ..accuracy import PRESETS
-from ..starts import START_NAMES
+from ..accuracy import PRESETS, START_NAMES
 from . import toolkit as T
 
 
