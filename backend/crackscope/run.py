@@ -22,6 +22,7 @@ from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
+from .starts import check_start, in_equilibrium_below_threshold, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
@@ -32,6 +33,10 @@ STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_
 ARREST_RELAXATION_TIMES = 1.0
 #: Below this tip advance per step (V dt / d, in sites) the dt extrapolation is skipped.
 SLOW_SITES_PER_STEP = 0.005
+#: A single run in place of the pair may take its step up to this fraction of the stable one.
+SINGLE_DT_FRAC = 0.9
+#: ... and its controller lets the tip advance this much more per step than planned.
+SINGLE_MARGIN = 1.25
 #: Work between two looks from Python (~10 ms of compiled stepping).
 CHUNK_BEAD_UPDATES = 2e7
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
@@ -83,11 +88,12 @@ class RunResult:
     step_bound: float = math.nan      # estimated relative error of V from the step
     step_limited: bool = False        # the step may still set V beyond the preset's bound
     dt_changes: int = 0               # how often the step followed the crack
+    start: str = "homogeneous"        # the initial state (starts.py)
     history: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
     #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
     #: its accepted sweeps and of its steps with a break (``Simulation.profile``),
-    #: and the bead-updates of its steps
+    #: the bead-updates of its steps and the threads it ended on
     profile: dict | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -125,12 +131,20 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
               keep_history: bool = False, memory_budget: float | None = None,
-              profile: bool = False) -> RunResult:
+              profile: bool = False, start: str | None = None) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
-    with RunRefused before it allocates."""
+    with RunRefused before it allocates.  ``start`` is the initial state (starts.py):
+    by default the preset's, or the paper's homogeneous start with ``keep_history`` or a
+    bead mass."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    if start is not None:
+        acc = acc.with_(start=check_start(start))
+    elif keep_history or effects.mass > 0:
+        # a history shown is the paper's protocol; with inertia the steady crack is not
+        # the overdamped travelling wave
+        acc = acc.with_(start="homogeneous")
     if dt_frac is not None:  # the ceiling of the step (the step itself for a fixed step)
         acc = acc.with_(dt_frac=dt_frac)
     if until_steady is not None:
@@ -142,10 +156,12 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
-    return _run_extrapolated(p, acc, progress=progress, **kw)
+    # a step ceiling given explicitly is kept: no single run at a larger step
+    return _run_extrapolated(p, acc, progress=progress, single_ok=dt_frac is None, **kw)
 
 
-def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResult:
+def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool = True,
+                      **kw) -> RunResult:
     """Richardson in dt: V* = V_f + (V_f - V_c)/(r - 1) from runs at dt and dt/r.
 
     Forward Euler's first-order error in V cancels; the pair is used only when
@@ -154,6 +170,15 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     meets the preset's bound or MAX_REFINE refinements are spent."""
     part = (lambda a, b: (lambda f: progress(a + b * f))) if progress else (lambda a, b: None)
     single = acc.with_(extrapolate=False)
+    alone = _single_in_place_of_pair(p, acc) if single_ok else None
+    if alone is not None:
+        r = _run_once(p, alone, progress=progress, **kw)
+        r.accuracy = acc.name
+        if r.stop_reason in MOVING:
+            r.message = _join(r.message, f"one run at <= {alone.sites_per_step:g} sites per step "
+                              "(step error <= half the bound) costs fewer steps than the pair "
+                              "for this slow crack")
+        return r
     coarse = _run_once(p, single, progress=part(0.0, 1 / 3), **kw)
     if coarse.stop_reason not in MOVING:
         # arrest is decided by the static tip field, which does not depend on dt
@@ -173,7 +198,8 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
                          progress=part(1 / 3, share) if share else None, **kw)
         steps, wall = steps + fine.steps, wall + fine.wall_s
         if prof is not None:
-            prof = {k: v + fine.profile[k] for k, v in prof.items()}
+            prof = {k: v + fine.profile[k] for k, v in prof.items() if k != "threads"}
+            prof["threads"] = fine.profile["threads"]
         fine.accuracy = acc.name
         if not (fine.stop_reason in MOVING and math.isfinite(fine.V)
                 and math.isfinite(coarse.V)):
@@ -189,6 +215,29 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, **kw) -> RunResu
     if progress is not None:
         progress(1.0)
     return fine
+
+
+def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
+    """One run instead of the Richardson pair where the crack's speed is known beforehand
+    (the steady start) and one run whose step error 1/2 V dt/d is at most half the bound
+    takes fewer steps than the pair's two runs (3 steps of the coarse one per coarse step);
+    None otherwise."""
+    if acc.start != "steady" or acc.sites_per_step is None or not math.isfinite(acc.V_bound):
+        return None
+    if p.eps0 >= p.eps_c:
+        return None  # "instant": no run at all
+    V = steady_speed(p)[1]
+    if not 0 < V < math.inf:
+        return None
+    stable = reduced_stable_step(p) * p.eta / p.k
+    dt_single = min(SINGLE_DT_FRAC * stable, acc.V_bound * p.d / V)
+    dt_coarse = min(acc.dt_frac * stable, acc.sites_per_step * p.d / V)
+    if 1.0 / dt_single > 3.0 / dt_coarse:
+        return None
+    # the ceiling is the step itself (rung 0); the controller's limit leaves room for a V
+    # measured a little above the solver's before it halves the step
+    return acc.with_(extrapolate=False, dt_frac=dt_single / stable,
+                     sites_per_step=SINGLE_MARGIN * acc.V_bound)
 
 
 def _halved(c: float | None, level: int) -> float | None:
@@ -224,7 +273,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
               memory_budget: float | None = None, ceiling_dt: float | None = None,
               profile: bool = False) -> RunResult:
     t0 = time.perf_counter()
-    base = dict(params=p.model_dump(), accuracy=acc.name, G=p.G, G0=p.G0, V0=p.V0,
+    base = dict(params=p.model_dump(), accuracy=acc.name, start=acc.start, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
     if p.eps0 >= p.eps_c:
         return RunResult(**base, stop_reason="instant", V=math.inf, V_err=0.0,
@@ -232,12 +281,14 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
-                     window=acc.window, memory_budget=memory_budget)
+                     window=acc.window, memory_budget=memory_budget, start=acc.start)
+    sf = sim.start_field
     ctl = None
     if acc.sites_per_step is not None:
         ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
+        prior = sf.V if sf is not None and sf.V > 0 else prior_speed(p)
         ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
-                             ceiling_hc=ceiling, prior_V=prior_speed(p))
+                             ceiling_hc=ceiling, prior_V=prior)
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
     # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
@@ -255,7 +306,10 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     t_last, fit_from, seen = 0.0, 0.0, 0
     end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
     look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
-    while True:
+    if not sim.disorder and in_equilibrium_below_threshold(
+            sf, sim.state.ws, sim.state.wh, sim.state.u, sim.threshold):
+        reason, message = "arrested", "the relaxed start is in equilibrium with no bond at threshold"
+    while reason != "arrested":
         code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
         ev = sim.events()
         if len(ev):
@@ -335,7 +389,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     r.stat_err = V_err
     if profile:
         r.profile = {"wall_s": wall, "bead_updates": float(sim.steps * sim.state.buf[0].size),
-                     **sim.profile()}
+                     "threads": sim.threads, **sim.profile()}
     judge_single_run(r, acc, at_floor=ctl is not None and ctl.at_floor)
     return r
 

@@ -18,19 +18,9 @@ from .footprint import check_memory, check_numbers, state_columns
 from .lattice import (elastic_energy, initial_state, reaches_the_crack, set_grip_strain,
                       shift_window)
 from .params import RunParams
-
-
-@dataclass(frozen=True)
-class Window:
-    """Moving window: columns kept behind and ahead of the tip, in units of L."""
-
-    behind: float = 2.0   # measured: V moves < 1e-4 against the full strip (docs/accuracy.md)
-    ahead: float = 1.0
-    chunk: float = 0.25  # how far the tip moves before the window shifts
-
-    def columns(self, p: RunParams) -> tuple[int, int, int]:
-        c = lambda x: max(4, int(math.ceil(x * p.n)))  # noqa: E731
-        return c(self.behind), c(self.ahead), c(self.chunk)
+from .settings import get_settings
+from .starts import StartField, cached_start_field, check_start
+from .window import Window
 
 
 @dataclass(frozen=True)
@@ -56,9 +46,15 @@ class Simulation:
 
     def __init__(self, p: RunParams, *, dt_frac: float = 0.5, dtype=np.float64,
                  effects: Effects = Effects(), window: Window | None = None,
-                 event_capacity: int = 4096, flaw=None, memory_budget: float | None = None):
+                 event_capacity: int = 4096, flaw=None, memory_budget: float | None = None,
+                 start: str = "homogeneous"):
         if not 0 < dt_frac <= 1:
             raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
+        check_start(start)
+        if start != "homogeneous" and flaw is not None:
+            raise ValueError(f"start {start!r} needs the initial crack (no flaw)")
+        if start == "steady" and effects.mass > 0:
+            raise ValueError("start 'steady' is the overdamped travelling wave: it needs mass = 0")
         self.p = p
         self.effects = effects
         self.window = window
@@ -75,20 +71,35 @@ class Simulation:
         check_numbers(p, self.dtype, self.hc)
         check_memory(p, dtype=self.dtype, effects=effects, window=window,
                      event_capacity=event_capacity, budget=memory_budget)
-        columns = state_columns(p, window)
+        columns, offset = state_columns(p, window), 0
         if window is not None:
             behind, ahead, chunk = window.columns(p)
             self._behind, self._chunk = behind, chunk
             # a break this far past the shift line, the tip behind it, is one the
             # window cannot follow (a branch ahead of the tip): the advance stops
             self._front_margin = chunk + max(1, ahead // 2)
+            if start != "homogeneous":
+                # the start holds the steady crack: the window begins in place around the
+                # tip (the homogeneous start needs the whole initial crack to build its field)
+                offset = max(0, p.crack_cols - behind)
+                columns = min(columns, behind + ahead + chunk)
+                flaw = (0, p.crack_cols - offset)
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None
         thresholds = self._thresholds(columns) if self.disorder else None
         self.state = initial_state(p, columns=columns, dtype=self.dtype,
                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
+        self.state.col_offset = offset
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
+        self._threads = K.ThreadChoice(self.state.buf[0].size,
+                                       adaptive=get_settings().adaptive_threads)
+        self.start = start
+        #: the field a ``steady`` or ``relaxed`` start began from (None: homogeneous)
+        self.start_field: StartField | None = None
+        if start != "homogeneous":
+            self.start_field = cached_start_field(p, start, columns, p.crack_cols - offset)
+            self.state.buf[:, 1:-1, :] = self.start_field.u
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0
         self._ev = np.zeros((event_capacity, K.EVENT_FIELDS))
@@ -159,12 +170,17 @@ class Simulation:
 
     def profile(self) -> dict:
         """Wall seconds spent in the compiled loop so far: all of it, the
-        accepted sweeps (parallel), and the steps with a break (the dropped
-        sweep, the serial crossing search, the interpolation and the rest of
-        the step)."""
+        accepted sweeps (parallel), the steps with a break (the dropped sweep,
+        the crossing search, the interpolation and the rest of the step), and of
+        those the serial part (the crossing search and the bookkeeping)."""
         f, hz = self.state.fst, tick_rate()
         return {"compiled_s": f[K.T_ALL] / hz, "sweep_s": f[K.T_SWEEP] / hz,
-                "break_s": f[K.T_BREAK] / hz}
+                "break_s": f[K.T_BREAK] / hz, "break_serial_s": f[K.T_SERIAL] / hz}
+
+    @property
+    def threads(self) -> int:
+        """Threads the kernels run on now (``kernels.ThreadChoice``)."""
+        return self._threads.current
 
     @property
     def completed(self) -> bool:
@@ -222,7 +238,9 @@ class Simulation:
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
                 front_stop = s.col_offset + self._behind + self._front_margin
-            with K.threads_for(s.buf[0].size):
+            threads = self._threads.next()
+            ticks = s.fst[K.T_ALL]
+            with K.threads_for(s.buf[0].size, threads):
                 code, steps = K.advance(
                     s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                     self.hc, self.dt, self.mu, self.p.crack_row,
@@ -230,6 +248,7 @@ class Simulation:
                     max_steps - taken, t_stop, local_stop, front_stop, stop_on_tip,
                     eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                     self.est, self.p.k, self.p.eta, eff.energy)
+            self._threads.record(s.fst[K.T_ALL] - ticks, steps)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:

@@ -54,6 +54,7 @@ MORE = [
     (["run", "--L", "3"], "L/d must be at least 4"),
     (["run", "--accuracy", "perfect"], "--accuracy: invalid choice: 'perfect'"),
     (["run", "--dt-frac", "2"], "--dt-frac: must be in (0, 1]"),
+    (["run", "--start", "warm"], "--start: invalid choice: 'warm'"),
     (["run", "--dt-frac", "nan"], "--dt-frac: must be a finite number"),
     (["run", "--until-steady", "1"], "--until-steady: must be in (0, 1)"),
     (["run", "--history", "a-folder"], "--history: a-folder is a folder"),
@@ -83,6 +84,8 @@ MORE = [
     (["reproduce", "--store", "garbage.db", "--out", "rep"], "--store: garbage.db is not an"),
     (["reproduce", "--workers", "0", "--out", "rep"], "--workers: must be at least 1"),
     (["reproduce", "--workers", "300", "--out", "rep"], "--workers: must be in 1..256"),
+    (["bench", "--table", "--anchor", "missing.c"], "--anchor: no file missing.c"),
+    (["bench", "--table", "--repeat", "0"], "--repeat: must be at least 1"),
     (["serve", "--port", "0"], "--port: must be at least 1"),
     (["serve", "--host", "no such host", "--port", "8000"], "--host: cannot resolve"),
 ]
