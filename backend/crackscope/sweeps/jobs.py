@@ -285,6 +285,13 @@ class Lease:
     def held(self) -> bool:
         return self.holder == self.owner
 
+    @property
+    def same_process(self) -> bool:
+        """The holder is another runner of this very process (an app started twice on one
+        store, as test harnesses do): one server, not two."""
+        return (self.holder is not None
+                and self.holder.rsplit(":", 1)[0] == self.owner.rsplit(":", 1)[0])
+
     def renew(self, force: bool = False) -> bool:
         """Take or renew the lease (at most every ttl/3 s); True while this runner holds it."""
         now = time.monotonic()

@@ -74,7 +74,7 @@ class JobService:
         """Why this server may not change the jobs (another server holds the lease of its
         database: it runs them, and only it submits and cancels), or None."""
         lease = self.runner.lease if self.runner is not None else None
-        if lease is None or lease.held or lease.holder is None:
+        if lease is None or lease.held or lease.holder is None or lease.same_process:
             return None
         return (f"this server stands by, read-only: the sweep jobs of {self.db_path} are run "
                 f"by another server ({lease.holder}); submit and cancel there. This one "
