@@ -56,7 +56,6 @@ their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 
 from __future__ import annotations
 
-import math
 from contextlib import contextmanager
 
 import numpy as np
@@ -104,73 +103,26 @@ ENERGY_FIELDS = 5
 PARALLEL_MIN_BEADS = 40_000
 
 
+def threads_for_beads(beads: int) -> int:
+    """Threads the kernels run on for a lattice of ``beads`` beads."""
+    return get_num_threads() if beads >= PARALLEL_MIN_BEADS else 1
+
+
 @contextmanager
-def threads_for(beads: int, threads: int | None = None):
-    """Run the kernels called inside on ``threads`` threads (default: all of
-    numba's; one for a small lattice).
+def threads_for(beads: int):
+    """Run the kernels called inside on one thread for a small lattice.
 
     Set from Python around the call (numba's thread count is per calling
     thread), because a compiled function that sets it cannot be cached."""
-    if beads < PARALLEL_MIN_BEADS:
-        threads = 1
-    if threads is None:
+    if beads >= PARALLEL_MIN_BEADS:
         yield
         return
-    before = get_num_threads()
-    set_num_threads(threads)
+    threads = get_num_threads()
+    set_num_threads(1)
     try:
         yield
     finally:
-        set_num_threads(before)
-
-
-class ThreadChoice:
-    """The thread count of one lattice's kernels, chosen by measurement.
-
-    A sweep split evenly over the threads waits, every step, for the slowest
-    of them; with other processes on the cores that is a thread the system
-    has descheduled, and fewer threads are faster.  Each count keeps a decaying
-    sum of its ticks and bead-updates (``record``); every ``PROBE_EVERY`` calls
-    one runs at a neighbour count (half or twice), and the count with the lower
-    ticks per bead-update is the one used."""
-
-    PROBE_EVERY = 16
-    DECAY = 0.5
-
-    def __init__(self, beads: int, adaptive: bool = True):
-        top = get_num_threads() if beads >= PARALLEL_MIN_BEADS else 1
-        self.counts = sorted({max(1, top >> k) for k in range(top.bit_length())})
-        self.beads = beads
-        self.adaptive = adaptive and len(self.counts) > 1
-        self.current = top
-        self._next = top
-        self._calls = 0
-        self._cost = {c: [0.0, 0.0] for c in self.counts}  # decaying (ticks, work)
-
-    def next(self) -> int:
-        """The count the next call runs at (a probe of a neighbour now and then)."""
-        self._calls += 1
-        self._next = self.current
-        if self.adaptive and self._calls % self.PROBE_EVERY == 0:
-            i = self.counts.index(self.current)
-            near = [self.counts[j] for j in (i - 1, i + 1) if 0 <= j < len(self.counts)]
-            self._next = near[(self._calls // self.PROBE_EVERY) % len(near)]
-        return self._next
-
-    def record(self, ticks: float, steps: int) -> None:
-        """The last call's ticks for ``steps`` steps; switch if its count is faster."""
-        if not self.adaptive or steps <= 0:
-            return
-        cost = self._cost[self._next]
-        cost[0] = self.DECAY * cost[0] + ticks
-        cost[1] = self.DECAY * cost[1] + steps * self.beads
-        if self._next != self.current and self.rate(self._next) < self.rate(self.current):
-            self.current = self._next
-
-    def rate(self, count: int) -> float:
-        """Ticks per bead-update measured at ``count`` threads (inf: not yet)."""
-        ticks, work = self._cost[count]
-        return ticks / work if work > 0 else math.inf
+        set_num_threads(threads)
 
 
 @jit(inline="always")

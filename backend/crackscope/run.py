@@ -92,7 +92,7 @@ class RunResult:
     stat_err: float = field(default=math.nan, repr=False)  # V_err without the step's share
     #: with ``profile=True``: wall seconds of the run, of the compiled loop, of
     #: its accepted sweeps and of its steps with a break (``Simulation.profile``),
-    #: the bead-updates of its steps and the threads it ended on
+    #: the bead-updates of its steps and the threads it ran on
     profile: dict | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:

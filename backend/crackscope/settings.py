@@ -74,9 +74,6 @@ class Settings(BaseModel):
         "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
     trusted_hosts: list[str] | None = Field(None, description=(
         "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
-    adaptive_threads: bool = Field(True, description=(
-        "choose the kernels' thread count by measurement while a run goes (fewer "
-        "threads when other processes take the cores); off: all of numba's threads"))
     anchor_c: Path | None = Field(None, description=(
         "C source of the loop `crackscope bench --table` measures the kernel against"))
     lease_s: float = Field(30.0, gt=0, description=(

@@ -17,7 +17,6 @@ from . import kernels as K
 from .footprint import check_memory, check_numbers, state_columns
 from .lattice import elastic_energy, initial_state, set_grip_strain, shift_window
 from .params import RunParams
-from .settings import get_settings
 from .starts import StartField, cached_start_field, check_start
 from .window import Window
 
@@ -88,8 +87,6 @@ class Simulation:
         self.state.col_offset = offset
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
-        self._threads = K.ThreadChoice(self.state.buf[0].size,
-                                       adaptive=get_settings().adaptive_threads)
         self.start = start
         #: the field a ``steady`` or ``relaxed`` start began from (None: homogeneous)
         self.start_field: StartField | None = None
@@ -175,8 +172,8 @@ class Simulation:
 
     @property
     def threads(self) -> int:
-        """Threads the kernels run on now (``kernels.ThreadChoice``)."""
-        return self._threads.current
+        """Threads the kernels run on."""
+        return K.threads_for_beads(self.state.buf[0].size)
 
     @property
     def completed(self) -> bool:
@@ -231,9 +228,7 @@ class Simulation:
             local_stop = target
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
-            threads = self._threads.next()
-            ticks = s.fst[K.T_ALL]
-            with K.threads_for(s.buf[0].size, threads):
+            with K.threads_for(s.buf[0].size):
                 code, steps = K.advance(
                     s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                     self.hc, self.dt, self.mu, self.p.crack_row,
@@ -241,7 +236,6 @@ class Simulation:
                     max_steps - taken, t_stop, local_stop, stop_on_tip,
                     eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                     self.est, self.p.k, self.p.eta, eff.energy)
-            self._threads.record(s.fst[K.T_ALL] - ticks, steps)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:
