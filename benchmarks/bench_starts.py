@@ -8,7 +8,7 @@ Parts (default: all):
            start and from the paper's homogeneous start: wall s, compute s, steps,
            bead-updates, error against the exact steady solver
   slow     the slow point eps0 = 0.05 (1.7 x the lower bound), both starts, standard
-  curve    the 12-point curve eps0 = 0.05 ... 0.34 at standard on two worker processes
+  curve    the 12-point curve eps0 = 0.05 ... 0.34 (standard, quick) on two worker processes
            (the sweep's local pool does the same), both starts, and the real
            ``crackscope sweep`` command with the preset's start
   startup  interpreter start-up: ``import crackscope.cli``, ``crackscope run --help``,
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import multiprocessing
 import os
 import subprocess
 import sys
@@ -72,13 +73,17 @@ def _curve_point(eps0: float, preset: str, start: str) -> tuple[float, float, in
 def curve(preset: str, starts) -> None:
     for start in starts:
         t0 = time.perf_counter()
-        with cf.ProcessPoolExecutor(2) as pool:
+        # spawned workers, as the sweep's local pool: OpenMP does not survive a fork
+        with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
             rows = list(pool.map(_curve_point, CURVE, [preset] * 12, [start] * 12))
         wall = time.perf_counter() - t0
         slowest = max(rows, key=lambda r: r[1])
         print(f"12-point curve, {preset}, start {start}: {wall:.1f} s on 2 workers "
               f"(slowest point {slowest[1]:.1f} s, {sum(r[2] for r in rows)} steps in all)",
               flush=True)
+        errs = [r[0] / exact_V(RunParams(eps0=e)) - 1 for r, e in zip(rows, CURVE)]
+        print(f"  error against the steady solver: largest {max(errs, key=abs):+.3%} "
+              f"({' '.join(f'{e:+.3%}' for e in errs)})")
         if start == starts[0]:
             first = rows
         else:
@@ -114,6 +119,8 @@ def main(argv=None) -> int:
     ap.add_argument("--parts", nargs="+", default=["point", "slow", "curve", "startup"],
                     choices=["point", "slow", "curve", "startup"])
     ap.add_argument("--presets", nargs="+", default=list(PRESETS), choices=list(PRESETS))
+    ap.add_argument("--curve-presets", nargs="+", default=["standard", "quick"],
+                    choices=list(PRESETS), help="presets of the 12-point curve")
     ap.add_argument("--skip-homogeneous", action="store_true",
                     help="only the steady start (the homogeneous one is the slow baseline)")
     a = ap.parse_args(argv)
@@ -127,7 +134,8 @@ def main(argv=None) -> int:
         points(0.05, ["standard"], starts)
     if "curve" in a.parts:
         print()
-        curve("standard", starts)
+        for preset in a.curve_presets:
+            curve(preset, starts)
     if "startup" in a.parts:
         print()
         startup()
