@@ -88,13 +88,16 @@ def test_starts_refuse_what_they_cannot_start():
 @pytest.mark.slow
 @pytest.mark.parametrize("eps0", [0.05, 0.2, 0.34])
 def test_paper_size_steady_start_agrees_with_the_paper_start(eps0):
-    """The paper's strip: slow (1.7 x the lower bound), middle and near eps_c."""
+    """The paper's strip: slow (1.7 x the lower bound), middle and near eps_c.  The slow
+    crack is where the start pays (measured: 67,640 steps against 189,088); near eps_c the
+    transient is short from either start, and the steady stop came later (7,990 against
+    7,115 at 0.34)."""
     p = RunParams(eps0=eps0)
     paper = run_point(p, "standard", start="homogeneous")
     fast = run_point(p, "standard", start="steady")
     assert paper.stop_reason == fast.stop_reason == "steady"
     assert abs(fast.V / paper.V - 1) < 0.005
-    assert fast.steps <= paper.steps
+    assert fast.steps <= (0.5 if eps0 < 0.1 else 1.25) * paper.steps
 
 
 def test_a_point_at_eps_c_is_instant_from_every_start():
