@@ -30,10 +30,15 @@ import numpy as np
 from .accuracy import START_NAMES, StartName, check_start  # noqa: F401 (re-exported)
 from .jit import jit
 from .params import RunParams
+from .wiener_hopf import Quadrature
 
 #: The steady solver's root is wanted to this relative tolerance only: the start
 #: needs to be close to the steady crack, and V is measured by the time stepper.
 ROOT_RTOL = 1e-6
+#: The quadrature of the start's speed: c within 2e-7 of the default quadrature's from
+#: eps0 = 0.05 to 0.349 at L/d = 200 (measured), at a sixth of its cost (the first root
+#: of a process fills the quadrature's cache for its L/d: 1.8 s under load by default).
+START_QUADRATURE = Quadrature(periods=8, order=6, x_panel=1.0, ratio=1.8)
 #: The bond forces of the start are solved to this relative residual.
 GMRES_RTOL = 1e-10
 
@@ -54,7 +59,7 @@ def steady_speed(p: RunParams) -> tuple[float, float]:
     or below the lower bound; inf at and above eps_c."""
     from .steady import steady_for_G  # the exact solver is needed only by this start
 
-    r = steady_for_G(p, p.G_over_G0, rtol=ROOT_RTOL)
+    r = steady_for_G(p, p.G_over_G0, rtol=ROOT_RTOL, q=START_QUADRATURE)
     return float(r.c), float(r.V)
 
 
