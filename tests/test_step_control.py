@@ -33,9 +33,12 @@ def steady_V(ratio: float, L: float = 11) -> float:
 
 @pytest.mark.parametrize("ratio", [0.9, 0.97, 0.99])
 @pytest.mark.parametrize("preset", list(PRESETS))
-def test_presets_meet_their_bound_against_the_steady_solver(preset, ratio):
+@pytest.mark.parametrize("start", ["homogeneous", "steady"])
+def test_presets_meet_their_bound_against_the_steady_solver(preset, ratio, start):
+    """The paper's start owes nothing to the steady solver, so its agreement is the
+    independent check; the steady start (every preset's default) must hold the same."""
     acc = PRESETS[preset]
-    r = run_point(strip(ratio), acc)
+    r = run_point(strip(ratio), acc, start=start)
     assert r.stop_reason == "steady" and not r.step_limited
     assert abs(r.V / steady_V(ratio) - 1) <= acc.V_bound
     assert r.sites_per_step <= acc.sites_per_step
