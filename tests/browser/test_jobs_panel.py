@@ -94,7 +94,8 @@ def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
     theirs = chromium.new_page(viewport={"width": 390, "height": 844})
     try:
         mine.base = theirs.base = server
-        open_sweep_form(mine, "L=40&eps0=0.15&acc=precise", "0.15", "0.16", "2", "precise")
+        # slow cracks on a taller strip: the job must still be unfinished when the other browser looks
+        open_sweep_form(mine, "L=100&eps0=0.07&acc=precise", "0.07", "0.08", "2", "precise")
         mine.click("#jobs-panel button[type=submit]")
         mine.wait_for_selector("#jobs-panel ul.jobs-list:not(.jobs-others) li.job-mine button.job-cancel",
                                timeout=30_000)
