@@ -2,11 +2,12 @@
 from moving eps0 to the first drawn picture carrying it, with one or two live pages.
 
 Counts requestAnimationFrame draws of new frames in the page (``crackscope.drawn``), not
-messages received.  Targets at 1920x1080: one page >= 30 drawn/s and <= 150 ms; two pages
->= 25 and <= 300 ms.
+messages received, and prints the frame each screen size gets (cells, bytes: frames are
+sized to the canvas in device pixels).  Targets at 1920x1080: one page >= 30 drawn/s and
+<= 150 ms; two pages >= 25 and <= 300 ms.
 
     .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
-        [--width 1920 --height 1080] [--query "view=tip"]
+        [--sizes 1920x1080,1280x800,390x844] [--scale 1] [--query "view=tip"]
 """
 
 from __future__ import annotations
@@ -34,47 +35,64 @@ EPS0_TO_PICTURE = """async (eps0) => {
 }"""
 
 
+FRAME = """() => { const c = window.crackscope, f = c.view.frame;
+    return [f.gx, f.gy, f.bytes, c.view.canvas.width, c.view.canvas.height]; }"""
+
+
+def measure(browser, url: str, args, width: int, height: int) -> str:
+    pages = []
+    for _ in range(args.pages):
+        page = browser.new_page(viewport={"width": width, "height": height},
+                                device_scale_factor=args.scale)
+        page.goto(f"{url}/?{args.query}")
+        page.wait_for_function("window.crackscope && window.crackscope.frames > 10",
+                               timeout=60_000)
+        pages.append(page)
+    pages[0].wait_for_timeout(1500)
+    counts = "[window.crackscope.drawn, window.crackscope.frames, performance.now()]"
+    n0 = [pg.evaluate(counts) for pg in pages]
+    pages[0].wait_for_timeout(1000 * args.seconds)
+    n1 = [pg.evaluate(counts) for pg in pages]
+    drawn = [1000 * (b[0] - a[0]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
+    received = [1000 * (b[1] - a[1]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
+    gx, gy, nbytes, cw, ch = pages[0].evaluate(FRAME)
+    delays = []
+    for i in range(args.trials):
+        eps0 = round(0.2 + 0.005 * ((i % 2) + 1), 4)
+        d = pages[0].evaluate(EPS0_TO_PICTURE, eps0)
+        delays.append(float("inf") if d is None else d)
+        pages[0].wait_for_timeout(400)
+    for page in pages:
+        page.close()
+    return (f"| {width}x{height} (x{args.scale:g}) | {args.pages} | {cw}x{ch} | {gx}x{gy} | "
+            f"{nbytes / 1000:.0f} kB | {' / '.join(f'{x:.1f}' for x in drawn)} | "
+            f"{' / '.join(f'{x:.1f}' for x in received)} | "
+            f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pages", type=int, default=1)
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--trials", type=int, default=6)
-    ap.add_argument("--width", type=int, default=1920)
-    ap.add_argument("--height", type=int, default=1080)
+    ap.add_argument("--sizes", default="1920x1080", help="screen sizes, e.g. 1920x1080,390x844")
+    ap.add_argument("--scale", type=float, default=1.0, help="devicePixelRatio")
     ap.add_argument("--query", default="", help="extra URL setup, e.g. view=tip")
     args = ap.parse_args()
+    sizes = [tuple(int(x) for x in s.split("x")) for s in args.sizes.split(",")]
     from playwright.sync_api import sync_playwright
 
     with running_server(Settings(max_live=max(2, args.pages), warmup=True,
                                  db_path=".crackscope/bench-browser.db")) as (url, _), \
             sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-        pages = []
-        for _ in range(args.pages):
-            page = browser.new_page(viewport={"width": args.width, "height": args.height})
-            page.goto(f"{url}/?{args.query}")
-            page.wait_for_function("window.crackscope && window.crackscope.frames > 10", timeout=60_000)
-            pages.append(page)
-        pages[0].wait_for_timeout(1500)
-        n0 = [pg.evaluate("[window.crackscope.drawn, window.crackscope.frames, performance.now()]")
-              for pg in pages]
-        pages[0].wait_for_timeout(1000 * args.seconds)
-        n1 = [pg.evaluate("[window.crackscope.drawn, window.crackscope.frames, performance.now()]")
-              for pg in pages]
-        drawn = [1000 * (b[0] - a[0]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
-        received = [1000 * (b[1] - a[1]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
-        delays = []
-        for i in range(args.trials):
-            eps0 = round(0.2 + 0.005 * ((i % 2) + 1), 4)
-            d = pages[0].evaluate(EPS0_TO_PICTURE, eps0)
-            delays.append(float("inf") if d is None else d)
-            pages[0].wait_for_timeout(400)
+        rows = [measure(browser, url, args, w, h) for w, h in sizes]
         browser.close()
-    print(f"{args.pages} live page(s) at {args.width}x{args.height} {args.query or '(default view)'}")
-    print("| pages | drawn frames/s per page | received frames/s | eps0 -> picture: median / max |")
-    print(f"| {args.pages} | {' / '.join(f'{x:.1f}' for x in drawn)} | "
-          f"{' / '.join(f'{x:.1f}' for x in received)} | "
-          f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms |")
+    print(f"live pages in Chromium, {args.query or 'default view'}")
+    print("| screen | pages | canvas (device px) | frame cells | frame bytes "
+          "| drawn frames/s per page | received frames/s | eps0 -> picture: median / max |")
+    print("|---|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
 
 
 if __name__ == "__main__":

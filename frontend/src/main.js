@@ -40,7 +40,7 @@ const play = new PlayState((state, pending) => {
   cue.hidden = !(state === 'paused' && !everPlayed && !pending);
 });
 const app = {
-  frames: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
+  frames: 0, unacked: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
   points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, play,
 };
 window.crackscope = app; // for the browser tests and the curious
@@ -58,16 +58,17 @@ function syncView() {
   document.getElementById('caption').textContent = captionFor(setup.view, setup.zoom);
 }
 
-// what the server should send: 'lab' is drawn from the whole window; zoom asks for more samples
+// what the server should send, in device pixels: the lab and tip views get the columns
+// shown; zoom asks for more rows (the view then shows the middle of the strip)
 function viewport() {
   const vp = view.resize();
   const dpr = window.devicePixelRatio || 1;
-  const tip = setup.view === 'tip';
   const z = setup.zoom || 1;
   const cap = (x) => Math.max(8, Math.min(8192, Math.round(x)));
+  const whole = setup.view === 'window';
   return {
-    width: cap(vp.width * dpr * (tip ? 1 : z)), height: cap(vp.height * dpr * z),
-    mode: tip ? 'tip' : 'window', span: tip ? Math.max(8, Math.round(setup.span / z)) : setup.span,
+    width: cap(vp.width * dpr * (whole ? z : 1)), height: cap(vp.height * dpr * z),
+    mode: whole ? 'window' : setup.view, span: Math.max(8, Math.round(setup.span / z)),
   };
 }
 
@@ -95,6 +96,7 @@ socket.on('hello', (h) => {
   jobsMounted = true;
   if (h.watching) {
     app.watching = h.watching;
+    socket.send({ type: 'view', ...viewport() }); // frames of this canvas's size
     showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
     return;
   }
@@ -174,18 +176,16 @@ socket.on('stats', (s) => {
 });
 socket.on('frame', (f) => {
   app.frames++;
+  app.unacked++;
   view.setFrame(f);
-  if (app.watching) socket.send({ type: 'seen' }); // the server keeps two frames on their way
 });
 
 // controls -> server
-let eps0Timer = null;
-controls.bindEps0((eps0) => {
+controls.bindEps0((eps0) => { // sent at once: the server keeps only the latest waiting
   if (!(eps0 > 0) || eps0 >= setup.eps_c) return;
   persist();
   showMessage(headerLine(setup, null));
-  clearTimeout(eps0Timer);
-  eps0Timer = setTimeout(() => socket.send({ type: 'set_eps0', eps0 }), 30);
+  socket.send({ type: 'set_eps0', eps0 });
 });
 controls.bindScene((name) => {
   const sc = SCENES[name];
@@ -273,17 +273,30 @@ document.addEventListener('visibilitychange', () => {
 });
 
 // drawing decoupled from the stream: one requestAnimationFrame loop
-let lastPlots = 0;
+// a plotly redraw takes tens of ms on a slow machine: each plot at most this often, one
+// per tick, just after a new frame was drawn (so that it delays no frame), never stale
+const PLOT_EVERY_MS = { tip: 1000, vg: 500, profile: 500 };
+const plots = [['tip', tipPlot], ['vg', vgPlot], ['profile', profilePlot]].map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
+let plotTurn = 0;
+let lastNewDraw = 0;
 let fpsT = performance.now();
 let fpsN = 0;
 function frameLoop(now) {
-  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) { app.lastSeq = view.lastDrawnSeq; app.drawn++; }
+  let drewNew = false;
+  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) { app.lastSeq = view.lastDrawnSeq; app.drawn++; drewNew = true; lastNewDraw = now; }
+  // frames drawn or replaced unseen: the server keeps at most two on their way
+  for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });
   if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
-  if (now - lastPlots > 250) {
-    lastPlots = now;
-    tipPlot.draw();
-    vgPlot.draw();
-    profilePlot.draw();
+  if (drewNew || now - lastNewDraw > 100) {
+    for (let i = 0; i < plots.length; i++) {
+      const p = plots[(plotTurn + i) % plots.length];
+      if (p.plot.dirty && now - p.last >= p.every) {
+        p.last = now;
+        p.plot.draw();
+        plotTurn += i + 1;
+        break;
+      }
+    }
   }
   requestAnimationFrame(frameLoop);
 }

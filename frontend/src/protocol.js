@@ -15,7 +15,7 @@ export function decodeFrame(buf) {
     winNc: dv.getInt32(32, true), gx: dv.getUint16(36, true), gy: dv.getUint16(38, true),
     sx: dv.getUint16(40, true), sy: dv.getUint16(42, true), n: dv.getUint16(44, true),
     m: dv.getUint16(46, true), flags: dv.getUint16(48, true), quant: dv.getUint16(50, true),
-    uScale: dv.getFloat32(52, true),
+    uScale: dv.getFloat32(52, true), bytes: buf.byteLength,
   };
   const cells = f.gx * f.gy;
   let o = HEADER_SIZE;

@@ -94,3 +94,76 @@ def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(serv
         await late.close()
 
     asyncio.run(scenario())
+
+
+def test_viewers_get_frames_of_their_canvas_size_encoded_once_per_bucket(server):
+    """Each size bucket gets its own frame of the same instant; viewers of one bucket get the
+    same bytes; a viewer that says no size gets the presenter's."""
+    ws_url, _ = server
+    view = {"width": 1600, "height": 400, "mode": "window"}
+
+    async def frames_of(ws, n):
+        got = await until(ws, lambda k, m, c=[0]: k == "frame" and (c.__setitem__(0, c[0] + 1)
+                                                                      or c[0] >= n))
+        return [m for k, m in got if k == "frame"][-1]
+
+    async def scenario():
+        presenter = await websockets.connect(ws_url, max_size=1 << 24)
+        await until(presenter, lambda k, m: k == "hello")
+        await presenter.send(json.dumps({"type": "start", "params": SMALL, "viewport": view}))
+        await until(presenter, lambda k, m: k == "frame")
+        await presenter.send(json.dumps({"type": "share"}))
+        code = (await until(presenter, lambda k, m: k == "shared"))[-1][1]["code"]
+        phone = [await websockets.connect(f"{ws_url}?watch={code}", max_size=1 << 24)
+                 for _ in range(2)]
+        plain = await websockets.connect(f"{ws_url}?watch={code}", max_size=1 << 24)
+        for v in phone:
+            await until(v, lambda k, m: k == "hello")
+            await v.send(json.dumps({"type": "view", "width": 40, "height": 14,
+                                     "mode": "lab", "span": 50}))
+        # a bad size is refused with the field named, and the viewer keeps watching
+        await plain.send(json.dumps({"type": "view", "width": 2, "height": 12}))
+        err = await until(plain, lambda k, m: k == "error")
+        assert "width" in err[-1][1]["message"]
+        a, b, c = [await frames_of(v, 8) for v in (*phone, plain)]
+        own = await frames_of(presenter, 3)
+        assert own["gx"] == c["gx"] == 51 and own["sx"] == 1  # the presenter's size: every column
+        assert a["sx"] == 2 and a["gx"] == 26 and a["gy"] < 21  # the phone's bucket: 32 x 12
+        for v in phone:  # same bucket, same bytes of the same instants
+            await v.send(json.dumps({"type": "ping"}))
+        x, y = await frames_of(phone[0], 3), await frames_of(phone[1], 3)
+        assert abs(x["seq"] - y["seq"]) <= 3 and x["gx"] == y["gx"] and x["gy"] == y["gy"]
+        for ws in (*phone, plain, presenter):
+            await ws.close()
+
+    asyncio.run(scenario())
+
+
+def test_a_presenter_that_acknowledges_has_at_most_two_frames_on_their_way(server):
+    """A page acknowledges each frame it drew (``seen``): one that stops drawing gets no
+    more than two frames, and fresh ones again once it acknowledges."""
+    ws_url, _ = server
+
+    async def scenario():
+        ws = await websockets.connect(ws_url, max_size=1 << 24)
+        await until(ws, lambda k, m: k == "hello")
+        await ws.send(json.dumps({"type": "start", "params": SMALL, "viewport": VIEW}))
+        await until(ws, lambda k, m: k == "frame")
+        await ws.send(json.dumps({"type": "seen"}))  # from now on it acknowledges
+        frames, t0 = [], time.monotonic()
+        while time.monotonic() - t0 < 1.5:  # draws nothing for 1.5 s
+            try:
+                raw = await asyncio.wait_for(ws.recv(), 0.2)
+            except asyncio.TimeoutError:
+                continue
+            if isinstance(raw, bytes):
+                frames.append(decode_frame(raw)["seq"])
+        assert 1 <= len(frames) <= 2, frames
+        await ws.send(json.dumps({"type": "seen"}))
+        await ws.send(json.dumps({"type": "seen"}))
+        got = await until(ws, lambda k, m: k == "frame")
+        # the next frame is a fresh one: the frames made meanwhile replaced each other
+        assert [m for k, m in got if k == "frame"][-1]["seq"] > frames[-1] + 5
+        await ws.close()
+
+    asyncio.run(scenario())

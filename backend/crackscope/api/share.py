@@ -1,7 +1,8 @@
 """Shared live sessions: a presenter's run watched by many viewers.
 
 The presenter's socket sender hands every message it sends to its ``Share``, which fans
-it out: the same frame bytes (encoded once) go to every viewer, and text messages are
+it out: the same frame bytes go to every viewer of one canvas size bucket (the session
+encodes each instant once per bucket its viewers asked for), and text messages are
 passed on unchanged.  Each viewer has its own bounded queue and a one-slot frame buffer
 (a slow viewer skips frames; one that stops reading text messages is dropped), drained by
 its own task, so no viewer can slow the presenter or another viewer.  A late joiner gets
@@ -38,16 +39,33 @@ def _kind(text: str) -> str | None:
         return None
 
 
-IN_FLIGHT = 2  # frames sent but not yet acknowledged, for a viewer that acknowledges
+IN_FLIGHT = 2  # frames sent but not yet acknowledged, for a client that acknowledges
+
+
+class FrameFlow:
+    """At most ``IN_FLIGHT`` frames on their way to a client that acknowledges them
+    (``{"type": "seen"}`` once it has drawn or dropped each), so that a slow screen gets
+    fresh frames instead of a backlog in the socket buffers; a client that never
+    acknowledges is sent every frame its socket takes."""
+
+    def __init__(self) -> None:
+        self.acks = False
+        self.in_flight = 0
+
+    def ack(self) -> None:
+        self.acks = True
+        self.in_flight = max(0, self.in_flight - 1)
+
+    def may_send(self) -> bool:
+        return not (self.acks and self.in_flight >= IN_FLIGHT)
+
+    def sent(self) -> None:
+        self.in_flight += 1
 
 
 class Viewer:
-    """One watching socket: a bounded text queue and the latest frame.
-
-    A viewer that acknowledges frames (``{"type": "seen"}`` after each) has at most
-    ``IN_FLIGHT`` frames on their way, so a slow screen gets fresh frames instead of
-    a backlog in the socket buffers; one that never acknowledges is sent every frame
-    the socket takes."""
+    """One watching socket: a bounded text queue, the latest frame (of its size bucket:
+    ``size``, None until it says its canvas) and a ``FrameFlow``."""
 
     def __init__(self, send_text, send_bytes, *, limit: int):
         self._send_text, self._send_bytes = send_text, send_bytes
@@ -55,16 +73,15 @@ class Viewer:
         self._frame: bytes | None = None
         self._wake = asyncio.Event()
         self.limit = limit
+        self.size: tuple[int, int] | None = None
+        self.flow = FrameFlow()
         self.overflowed = False
         self.closed = False
         self.frames_sent = 0
         self.frames_skipped = 0
-        self.acks = False
-        self.in_flight = 0
 
     def ack(self) -> None:
-        self.acks = True
-        self.in_flight = max(0, self.in_flight - 1)
+        self.flow.ack()
         self._wake.set()
 
     def push_text(self, text: str) -> None:
@@ -95,9 +112,9 @@ class Viewer:
                 await self._send_text(self._texts.popleft())
             if self.closed:
                 return
-            if self._frame is not None and not (self.acks and self.in_flight >= IN_FLIGHT):
+            if self._frame is not None and self.flow.may_send():
                 data, self._frame = self._frame, None
-                self.in_flight += 1
+                self.flow.sent()
                 await self._send_bytes(data)
                 self.frames_sent += 1
 
@@ -107,14 +124,25 @@ class Share:
     one (so that a share published later has the latest messages for its first viewer);
     ``code`` is None until the hub publishes it."""
 
-    def __init__(self, *, max_viewers: int):
+    def __init__(self, *, max_viewers: int, on_sizes=lambda sizes: None):
         self.code: str | None = None
         self.max_viewers = max_viewers
         self.viewers: set[Viewer] = set()
         self.latest: dict[str, str] = {}
         self.points: deque[str] = deque(maxlen=POINTS_KEPT)
         self.last_frame: bytes | None = None
+        self.last_sized: dict[tuple[int, int], bytes] = {}
         self.ended = False
+        self._on_sizes = on_sizes  # tells the session which sizes to encode for
+
+    def sizes(self) -> set[tuple[int, int]]:
+        return {v.size for v in self.viewers if v.size is not None}
+
+    def set_size(self, viewer: Viewer, size: tuple[int, int]) -> None:
+        """A viewer's canvas size bucket: from the next frame on it gets frames of it."""
+        if viewer.size != size:
+            viewer.size = size
+            self._on_sizes(self.sizes())
 
     def relay_text(self, text: str) -> None:
         kind = _kind(text)
@@ -129,9 +157,18 @@ class Share:
             v.push_text(text)
 
     def relay_frame(self, data: bytes) -> None:
+        """The presenter's frame: for viewers of no size, or of a size not encoded yet."""
         self.last_frame = data
         for v in self.viewers:
-            v.push_frame(data)
+            if v.size not in self.last_sized:
+                v.push_frame(data)
+
+    def relay_sized(self, sized: dict[tuple[int, int], bytes]) -> None:
+        """The same instant encoded once per size bucket viewers asked for."""
+        self.last_sized = sized
+        for v in self.viewers:
+            if v.size in sized:
+                v.push_frame(sized[v.size])
 
     def add(self, viewer: Viewer) -> bool:
         if self.ended or len(self.viewers) >= self.max_viewers:
@@ -148,6 +185,8 @@ class Share:
 
     def discard(self, viewer: Viewer) -> None:
         self.viewers.discard(viewer)
+        if viewer.size is not None:
+            self._on_sizes(self.sizes())
 
     def end(self, text: str) -> None:
         """Say ``text`` to every viewer, then close them."""
@@ -165,8 +204,8 @@ class ShareHub:
         self.max_viewers = max_viewers
         self.shares: dict[str, Share] = {}
 
-    def new(self) -> Share:
-        return Share(max_viewers=self.max_viewers)
+    def new(self, on_sizes=lambda sizes: None) -> Share:
+        return Share(max_viewers=self.max_viewers, on_sizes=on_sizes)
 
     def publish(self, share: Share) -> bool:
         """Give the share a code (once); False when the server has its maximum of shares."""

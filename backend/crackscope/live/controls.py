@@ -11,7 +11,7 @@ import time
 
 from ..accuracy import PRESETS
 from ..lattice import rescale_strain
-from ..observers.frames import Viewport
+from ..observers.frames import LabWindow, Viewport
 from ..params import RunParams
 from ..scene import load_preset, scene_to_run
 from ..stepcontrol import StepController, prior_speed
@@ -60,6 +60,7 @@ class Controls:
 
     def _on_view(self, msg: M.SetView) -> bool:
         self.vp = Viewport(**msg.model_dump(exclude={"type"}))
+        self.lab = LabWindow()
         self._force_frame = True
         return False  # no ack: the next frame answers
 
@@ -119,6 +120,7 @@ class Controls:
         self.ctl = None if c is None else StepController(
             self.sim, c, dt_frac=self.acc.dt_frac, prior_V=prior_speed(p))
         self.p = p
+        self.lab = LabWindow()
         self.state = "paused" if paused else "running"
         self.step_left = 0
         self._breaks = []

@@ -4,7 +4,9 @@
   bounded FIFO: when it is full the simulation thread waits, so a client that
   stops reading pauses its own run instead of growing the server's memory;
 * replaceable messages (the latest stats and tip profile) in one slot per kind;
-* the latest binary frame in one slot: a newer frame replaces an unsent one.
+* the latest binary frame in one slot: a newer frame replaces an unsent one;
+  beside it, the same instant encoded for the sizes viewers of a shared session
+  asked for (one slot per size bucket, replaced together with the frame).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ class Outbox:
         self._must: deque[str] = deque()
         self._latest: dict[str, str] = {}
         self._frame: bytes | None = None
+        self._sized: dict[tuple[int, int], bytes] = {}
         self._wake = wake
         self._wake_pending = False
         self.limit = limit
@@ -56,11 +59,13 @@ class Outbox:
             self._latest[key] = text
             self._poke()
 
-    def put_frame(self, data: bytes) -> None:
+    def put_frame(self, data: bytes, sized: dict[tuple[int, int], bytes] | None = None) -> None:
+        """The latest frame, and the same instant for other size buckets (``sized``)."""
         with self._cv:
             if self._frame is not None:
                 self.frames_replaced += 1
             self._frame = data
+            self._sized = sized or {}
             self.frames_put += 1
             self._poke()
 
@@ -69,9 +74,11 @@ class Outbox:
         with self._cv:
             self._latest.clear()
             self._frame = None
+            self._sized = {}
 
-    def take(self) -> list[tuple[str, str | bytes]]:
-        """Everything waiting: must-arrive first (in order), then latest, then the frame."""
+    def take(self) -> list[tuple[str, str | bytes | dict]]:
+        """Everything waiting: must-arrive first (in order), then latest, then the frame
+        (``bytes``), then the frames for other sizes (``sized``: bucket -> bytes)."""
         with self._cv:
             out: list[tuple[str, str | bytes]] = [("text", t) for t in self._must]
             self._must.clear()
@@ -80,6 +87,9 @@ class Outbox:
             if self._frame is not None:
                 out.append(("bytes", self._frame))
                 self._frame = None
+            if self._sized:
+                out.append(("sized", self._sized))
+                self._sized = {}
             self._wake_pending = False
             self._cv.notify_all()
             return out

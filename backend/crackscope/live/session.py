@@ -19,7 +19,8 @@ import numpy as np
 
 from .. import kernels as K
 from ..accuracy import Accuracy
-from ..observers.frames import FLAG_ARRESTED, FLAG_PAUSED, Viewport, encode_frame
+from ..observers.frames import (FLAG_ARRESTED, FLAG_PAUSED, LabWindow, Viewport, encode_frame,
+                                size_bucket)
 from ..observers.shape import live_profile
 from ..observers.tip import tip_moves
 from ..params import RunParams
@@ -91,6 +92,8 @@ class LiveSession(Controls):
         self.off_line: OffLineBreaks | None = None  # breaks off the crack line, this segment
         self.state = "idle"       # idle | running | paused | arrested | stopped
         self.vp = Viewport()
+        self.lab = LabWindow()    # the lab view's still stretch, shared by every size
+        self.sizes: frozenset[tuple[int, int]] = frozenset()  # viewers' size buckets
         self.speed = 1.0
         self.step_left = 0
         self.step_deadline = 0.0
@@ -104,7 +107,7 @@ class LiveSession(Controls):
         self._chunk = 16
         self._steps_rate = 0.0
         self._force_frame = False
-        self._last_frame = self._last_stats = self._last_profile = 0.0
+        self._next_frame = self._last_stats = self._last_profile = 0.0
         self._last_fit = self._last_point = 0.0
         self._fps_t, self._fps_n = time.perf_counter(), 0
 
@@ -116,6 +119,11 @@ class LiveSession(Controls):
         """Queue a control message; False when the client is over its queue limit."""
         self._last_control = time.monotonic()
         return self.controls.put(msg)
+
+    def want_sizes(self, sizes) -> None:
+        """Frames also for these size buckets (a shared session's viewers; any thread)."""
+        self.sizes = frozenset(sizes)
+        self._force_frame = True
 
     def close(self) -> None:
         self._closed.set()
@@ -163,8 +171,7 @@ class LiveSession(Controls):
                 self._work()
             now = time.perf_counter()
             running = self._running()
-            if self.sim is not None and (self._force_frame or running and now - self._last_frame
-                                         >= 1.0 / self.frame_rate):
+            if self.sim is not None and (self._force_frame or running and now >= self._next_frame):
                 self._frame(now)  # a still run sends a frame only when asked (a control)
             if self.sim is not None and now - self._last_stats >= STATS_EVERY:
                 self._stats(now)
@@ -298,8 +305,16 @@ class LiveSession(Controls):
     def _frame(self, now: float) -> None:
         self.seq += 1
         flags = {"paused": FLAG_PAUSED, "arrested": FLAG_ARRESTED}.get(self.state, 0)
-        self.outbox.put_frame(encode_frame(self.sim, self.vp, seq=self.seq, flags=flags))
-        self._last_frame = now
+        own = encode_frame(self.sim, self.vp, seq=self.seq, flags=flags, lab=self.lab)
+        own_size = size_bucket(self.vp.width, self.vp.height)
+        sized = {size: own if size == own_size else encode_frame(
+                     self.sim, self.vp.model_copy(update={"width": size[0], "height": size[1]}),
+                     seq=self.seq, flags=flags, lab=self.lab)
+                 for size in self.sizes}
+        self.outbox.put_frame(own, sized)
+        period = 1.0 / self.frame_rate  # on a clock: a late frame does not delay the next
+        late = now - self._next_frame
+        self._next_frame = (self._next_frame if 0 <= late < period else now) + period
         self._force_frame = False
 
     def _stats(self, now: float) -> None:

@@ -1,4 +1,5 @@
-"""Frames of the live explorer: the window's field downsampled to the viewport.
+"""Frames of the live explorer: the shown columns of the window, downsampled to the
+client's canvas in device pixels (the compiled pass is ``framecells.frame_cells``).
 
 Binary frame layout (little endian)::
 
@@ -28,6 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .. import kernels as K
 from ..stepper import Simulation
+from .framecells import STRAIN_BROKEN, STRAIN_SCALE, frame_cells
 
 FRAME_MAGIC = b"CSF1"
 #: magic, seq, t, eps0, x0, tip, win0, win_nc, gx, gy, sx, sy, n, m, flags, quant, u_scale
@@ -35,18 +37,59 @@ FRAME_HEADER = struct.Struct("<4sIdfiiiiHHHHHHHHf")
 FRAME_HEADER_SIZE = FRAME_HEADER.size
 QUANT_FLOAT32, QUANT_UINT16 = 0, 1
 FLAG_PAUSED, FLAG_ARRESTED = 1, 2
-STRAIN_SCALE = 250  # code of a bond exactly at threshold
-STRAIN_BROKEN = 255
 
 
 class Viewport(BaseModel):
-    """What the client draws: the frame is downsampled to at most this."""
+    """What the client draws, in device pixels: the frame is downsampled to at most this."""
 
     model_config = ConfigDict(extra="forbid")
-    width: int = Field(800, ge=8, le=8192, description="pixels across")
-    height: int = Field(400, ge=8, le=8192, description="pixels down")
-    mode: Literal["tip", "window"] = Field("tip", description="follow the tip or show the window")
-    span: int = Field(240, ge=8, le=100_000, description="columns shown in the tip view")
+    width: int = Field(800, ge=8, le=8192, description="device pixels across")
+    height: int = Field(400, ge=8, le=8192, description="device pixels down")
+    mode: Literal["lab", "tip", "window"] = Field("tip", description=(
+        "lab: a still stretch of material the tip crosses (re-centred in jumps); "
+        "tip: follow the tip; window: the whole simulated window"))
+    span: int = Field(240, ge=8, le=100_000, description="columns shown (lab and tip views)")
+
+
+#: the canvas sizes (device pixels, across and down) frames of a shared session are made for
+SIZE_STEPS = tuple(sorted({8 << k for k in range(11)} | {12 << k for k in range(10)}))
+
+
+def size_bucket(width: int, height: int) -> tuple[int, int]:
+    """The largest size step within a canvas of ``width`` x ``height`` device pixels (a
+    bucket's frame has no more samples than such a canvas has pixels)."""
+    def down(x: int) -> int:
+        return max([s for s in SIZE_STEPS if s <= x] or [8])
+    return down(width), down(height)
+
+
+#: the lab view keeps its stretch while the tip is between these fractions of its width
+LAB_LEFT, LAB_RIGHT = 0.12, 0.88
+
+
+class LabWindow:
+    """The still stretch of the lab view, in global columns: it stays put while the tip
+    crosses it and jumps (tip back to ``LAB_LEFT``) once the tip passes ``LAB_RIGHT`` or
+    the stretch leaves the simulated window.  At a jump it reaches no further ahead of
+    the tip than the window does, so that it is still covered when the tip gets there."""
+
+    def __init__(self) -> None:
+        self.c0: int | None = None
+        self.cols = 0
+        self.jumps = 0
+
+    def columns(self, cover0: int, cover: int, tip: int, span: int) -> tuple[int, int]:
+        end = cover0 + cover
+        c0, cols = self.c0, self.cols
+        if (c0 is not None and c0 >= cover0 and c0 + cols <= end and cols <= span
+                and c0 <= tip <= c0 + LAB_RIGHT * cols):
+            return c0, cols
+        ahead = max(8, end - tip)
+        cols = max(8, min(span, cover, int(ahead / (1 - LAB_LEFT))))
+        c0_new = min(max(round(tip - LAB_LEFT * cols), cover0), end - cols)
+        self.jumps += self.c0 is not None and c0_new != self.c0
+        self.c0, self.cols = c0_new, cols
+        return c0_new, cols
 
 
 def _sample_rows(n: int, m: int, height: int) -> np.ndarray:
@@ -55,54 +98,48 @@ def _sample_rows(n: int, m: int, height: int) -> np.ndarray:
     return np.array(sorted(rows), dtype=np.intp)
 
 
+def shown_columns(sim: Simulation, vp: Viewport, lab: LabWindow | None = None
+                  ) -> tuple[int, int]:
+    """The window's local columns [c0, c1) a frame for ``vp`` covers."""
+    s = sim.state
+    nc = s.u.shape[0]
+    tip_local = int(s.ist[K.TIP]) - 1
+    span = min(vp.span, nc)
+    if vp.mode == "tip":
+        c0 = min(max(tip_local - int(0.6 * span), 0), nc - span)
+        return c0, c0 + span
+    if vp.mode == "lab":
+        lab = lab if lab is not None else LabWindow()
+        g0, cols = lab.columns(s.col_offset, nc, tip_local + s.col_offset, span)
+        return g0 - s.col_offset, g0 - s.col_offset + cols
+    return 0, nc
+
+
 def encode_frame(sim: Simulation, vp: Viewport, *, seq: int, flags: int = 0,
-                 quant: int = QUANT_UINT16) -> bytes:
-    """The window's field, downsampled to at most the viewport (see schemas)."""
+                 quant: int = QUANT_UINT16, lab: LabWindow | None = None) -> bytes:
+    """The shown columns of the window, downsampled to at most the viewport (see the
+    module doc); ``lab`` holds the lab view's stretch from frame to frame."""
     s, p = sim.state, sim.p
     u = s.u
-    nc, n1 = u.shape
+    n1 = u.shape[1]
     n, m = n1 - 1, p.crack_row
-    tip_local = int(s.ist[K.TIP]) - 1
-    if vp.mode == "tip":
-        span = min(vp.span, nc)
-        c0 = min(max(tip_local - int(0.6 * span), 0), nc - span)
-        c1 = c0 + span
-    else:
-        c0, c1 = 0, nc
+    c0, c1 = shown_columns(sim, vp, lab)
     sx = max(1, math.ceil((c1 - c0) / vp.width))
     rows = _sample_rows(n, m, vp.height)
-    cols = np.arange(c0, c1, sx)
-    gx, gy = len(cols), len(rows)
-    th = 1.0 / (p.eps_c * p.d)
-    ug = np.ascontiguousarray(u[c0:c1:sx][:, rows], dtype=np.float32)
-    if quant == QUANT_UINT16:
-        u_scale = max(float(np.max(ug)), s.eps0 * n * p.d, 1e-30) / 65535.0
-        ub = np.rint(np.clip(ug, 0.0, None) / u_scale).astype("<u2").tobytes()
-    else:
-        u_scale, ub = 0.0, ug.astype("<f4").tobytes()
-
-    ur = u[c0:c1]
-    # stretch bonds (c, j)-(c, j+1), j < n: intact where ws[c + 1, j] > 0
-    es = (ur[:, 1:] - ur[:, :-1]) * th
-    ws = s.ws[1 + c0:1 + c1, :n]
-    cs = np.where(ws > 0, np.rint(np.clip(es, 0.0, 1.0) * STRAIN_SCALE), STRAIN_BROKEN)
-    cs = np.concatenate([cs, np.zeros((c1 - c0, 1))], axis=1).astype(np.uint8)
-    # shear bonds (c, j)-(c + 1, j): intact where wh[c + 2, j] > 0
-    hi = min(c1 + 1, nc)
-    eh = (u[c0 + 1:hi] - u[c0:hi - 1]) * th
-    wh = s.wh[2 + c0:1 + hi]
-    ch = np.where(wh > 0, np.rint(np.clip(np.abs(eh), 0.0, 1.0) * STRAIN_SCALE),
-                  STRAIN_BROKEN).astype(np.uint8)
-    if ch.shape[0] < c1 - c0:
-        ch = np.concatenate([ch, np.zeros((c1 - c0 - ch.shape[0], n1), np.uint8)])
-    starts = np.arange(0, c1 - c0, sx)
-    cs = np.maximum.reduceat(np.maximum.reduceat(cs, starts, axis=0), rows, axis=1)
-    ch = np.maximum.reduceat(np.maximum.reduceat(ch, starts, axis=0), rows, axis=1)
+    gx, gy = math.ceil((c1 - c0) / sx), len(rows)
+    ucode = np.empty((gx, gy), "<u2")
+    uf = np.empty((gx, gy), "<f4")
+    cs = np.empty((gx, gy), np.uint8)
+    ch = np.empty((gx, gy), np.uint8)
+    u_scale = frame_cells(u, s.ws, s.wh, c0, c1, sx, rows, 1.0 / (p.eps_c * p.d),
+                          s.eps0 * n * p.d, quant == QUANT_UINT16, ucode, uf, cs, ch)
     header = FRAME_HEADER.pack(
         FRAME_MAGIC, seq & 0xFFFFFFFF, s.t, s.eps0, c0 + s.col_offset, sim.tip_count,
-        s.col_offset, nc, gx, gy, sx, int(np.max(np.diff(rows))) if gy > 1 else 1,
+        s.col_offset, u.shape[0], gx, gy, sx, int(np.max(np.diff(rows))) if gy > 1 else 1,
         n, m, flags, quant, u_scale)
-    return b"".join((header, ub, rows.astype("<u2").tobytes(), cs.tobytes(), ch.tobytes()))
+    ub = ucode if quant == QUANT_UINT16 else uf
+    return b"".join((header, ub.tobytes(), rows.astype("<u2").tobytes(), cs.tobytes(),
+                     ch.tobytes()))
 
 
 def decode_frame(data: bytes) -> dict:

@@ -42,7 +42,14 @@ export class VGPlot {
     this.dirty = true;
   }
 
-  setLive(g, v) { this.live = v > 0 ? { g, v } : null; this.dirty = true; }
+  // the marker moves when it would show: G changed, or V by more than 1 %
+  setLive(g, v) {
+    const next = v > 0 ? { g, v } : null;
+    const same = next && this.live && next.g === this.live.g && Math.abs(Math.log(next.v / this.live.v)) < 0.01;
+    if (same || (!next && !this.live)) return;
+    this.live = next;
+    this.dirty = true;
+  }
   list() { return [...this.points.values()].sort((a, b) => a.G_over_G0 - b.G_over_G0); }
 
   traces() {

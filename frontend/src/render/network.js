@@ -4,11 +4,12 @@
 // (zoomed in until a cell is 7 device pixels) drawn bead by bead and bond by bond.
 //
 // View modes: 'lab' keeps a stretch of material still while the tip crosses it and
-// jumps ahead when the tip nears the right edge; 'tip' follows the tip (tracer
-// columns stream past); 'window' shows the whole simulated window.
+// jumps ahead when the tip nears the right edge (the server picks the stretch and
+// sends only it); 'tip' follows the tip (tracer columns stream past); 'window' shows
+// the whole simulated window.
 import { STRAIN_BROKEN, STRAIN_SCALE } from '../protocol.js';
 import { codeLut, cssColor } from './colormap.js';
-import { labWindow, niceStep } from './viewframe.js';
+import { niceStep } from './viewframe.js';
 
 const BG = 0xff17110d; // #0d1117 as little-endian RGBA
 const BG_CSS = '#0d1117';
@@ -64,11 +65,10 @@ export class NetworkView {
   columns(f) {
     const cover0 = f.x0;
     const cover = f.gx * f.sx;
-    if (this.mode === 'lab') {
-      const next = labWindow(this.lab, { cover0, cover, tip: f.tip, span: this.span / this.zoom });
-      if (this.lab && next.c0 !== this.lab.c0) this.jumps++;
-      this.lab = next;
-      return next;
+    if (this.mode === 'lab') { // the server's still stretch: it jumps when x0 does
+      if (this.lab && cover0 !== this.lab.c0) this.jumps++;
+      this.lab = { c0: cover0, cols: cover };
+      return this.lab;
     }
     if (this.mode === 'tip' || this.zoom <= 1) return { c0: cover0, cols: cover }; // the server picked the columns
     const cols = Math.max(8, cover / this.zoom);
@@ -121,18 +121,24 @@ export class NetworkView {
     return [ca, cb];
   }
 
+  // one image pixel per frame column, as tall as the canvas, stretched across it
   drawRaster(f, g) {
     const { W, H } = g;
-    const img = this.ctx.createImageData(W, H);
-    const px = new Uint32Array(img.data.buffer);
+    const [ca, cb] = this.visibleCells(f, g);
+    const w = Math.max(1, cb - ca);
+    if (!this.raster || this.raster.width !== w || this.raster.height !== H) {
+      this.raster = document.createElement('canvas');
+      this.raster.width = w;
+      this.raster.height = H;
+      this.rasterCtx = this.raster.getContext('2d');
+      this.rasterImg = this.rasterCtx.createImageData(w, H);
+      this.rasterPx = new Uint32Array(this.rasterImg.data.buffer);
+    }
+    const px = this.rasterPx;
     px.fill(BG);
     const { gy, u, rows, stretch, shear } = f;
-    const [ca, cb] = this.visibleCells(f, g);
     for (let c = ca; c < cb; c++) {
-      const gcol = f.x0 + c * f.sx;
-      const xa = Math.max(0, Math.floor(g.px(gcol)));
-      const xb = Math.min(W, Math.max(xa + 1, Math.floor(g.px(gcol + f.sx))));
-      if (xb <= xa) continue;
+      const col = c - ca;
       const base = c * gy;
       let yLow = g.py(rows[0], u[base]);
       for (let r = 0; r < gy - 1; r++) {
@@ -140,16 +146,20 @@ export class NetworkView {
         const code = stretch[base + r];
         if (code !== STRAIN_BROKEN && yLow > 0 && yHigh < H) {
           const sh = shear[base + r];
-          const k = sh !== STRAIN_BROKEN && sh > code ? sh : code;
-          const colour = this.lut[k];
-          const y0 = Math.max(0, Math.floor(yHigh));
+          const colour = this.lut[sh !== STRAIN_BROKEN && sh > code ? sh : code];
           const y1 = Math.min(H, Math.ceil(yLow));
-          for (let y = y0; y < y1; y++) px.fill(colour, y * W + xa, y * W + xb);
+          for (let y = Math.max(0, Math.floor(yHigh)); y < y1; y++) px[y * w + col] = colour;
         }
         yLow = yHigh;
       }
     }
-    this.ctx.putImageData(img, 0, 0);
+    this.rasterCtx.putImageData(this.rasterImg, 0, 0);
+    const ctx = this.ctx;
+    ctx.fillStyle = BG_CSS;
+    ctx.fillRect(0, 0, W, H);
+    ctx.imageSmoothingEnabled = false;
+    const xa = g.px(f.x0 + ca * f.sx);
+    ctx.drawImage(this.raster, 0, 0, w, H, xa, 0, g.px(f.x0 + cb * f.sx) - xa, H);
   }
 
   drawBonds(f, g) {

@@ -16,12 +16,13 @@ from pydantic import ValidationError
 
 from ...accuracy import PRESETS
 from ...live import LiveSession
+from ...observers.frames import size_bucket
 from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..client import limit_key
 from ..settings import SettingsDep
-from ..share import Share, ShareHub, Viewer
+from ..share import FrameFlow, Share, ShareHub, Viewer
 from ..slots import LiveSlots
 
 router = APIRouter(tags=["live"])
@@ -33,10 +34,12 @@ POLICY_VIOLATION = 1008
 
 
 async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
-                  share: Share) -> None:
+                  share: Share, flow: FrameFlow) -> None:
     """Move the outbox to the socket and through its share (to its viewers, if it is
-    published); a slow socket makes frames replace each other.  Once the session's
-    thread has ended (idle, failed), send what it left and close."""
+    published); a slow socket, or a page that has not drawn its last frames (``flow``),
+    makes frames replace each other.  Once the session's thread has ended (idle,
+    failed), send what it left and close."""
+    frame = None
     while True:
         await wake.wait()
         wake.clear()
@@ -46,12 +49,18 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
         for kind, payload in session.outbox.take():
             if kind == "bytes":
                 share.relay_frame(payload)
-                await ws.send_bytes(payload)
-                session.frames_sent += 1
-                session.bytes_sent += len(payload)
+                frame = payload
+            elif kind == "sized":
+                share.relay_sized(payload)
             else:
                 share.relay_text(payload)
                 await ws.send_text(payload)
+        if frame is not None and flow.may_send():
+            flow.sent()
+            await ws.send_bytes(frame)
+            session.frames_sent += 1
+            session.bytes_sent += len(frame)
+            frame = None
         if ended is not None:
             await ws.close(code=1011 if ended == "failed" else 1000, reason=f"session {ended}")
             return
@@ -145,8 +154,9 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
         on_exit=lambda: slots.release(client))
     slots.sessions.add(session)
-    share = hub.new()  # published (given a code) when the presenter asks
-    sender = asyncio.create_task(_sender(ws, session, wake, share))
+    share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
+    flow = FrameFlow()
+    sender = asyncio.create_task(_sender(ws, session, wake, share, flow))
     try:
         session.start()  # from here the thread's end gives the slot back
         await ws.send_text(_hello(settings))
@@ -164,6 +174,10 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                                     f"{MAX_JSON_DEPTH} levels: refused"))
                 await _close_after_outbox(ws, session, "message too deeply nested")
                 break
+            if _kind(text) == "seen":  # the page drew (or dropped) a frame
+                flow.ack()
+                wake.set()
+                continue
             if _kind(text) == "share":
                 if hub.publish(share):
                     await _put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
@@ -231,9 +245,16 @@ async def _watch(ws: WebSocket, settings, code: str) -> None:
             msg = receive.result()
             if msg["type"] == "websocket.disconnect":
                 break
-            kind = _kind(msg.get("text") or "")
+            text = msg.get("text") or ""
+            kind = _kind(text)
             if kind == "seen":
                 viewer.ack()
+            elif kind == "view":  # its canvas: frames of its size bucket from now on
+                try:
+                    vp = S.SetView.model_validate_json(text)
+                    share.set_size(viewer, size_bucket(vp.width, vp.height))
+                except ValidationError as exc:
+                    viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
             elif kind != "ping":
                 viewer.push_text(refusal)
     except WebSocketDisconnect:

@@ -1,0 +1,105 @@
+"""The compiled frame encoder against a plain numpy twin, and the lab view's columns."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from crackscope import kernels as K
+from crackscope.observers.frames import (LAB_LEFT, LAB_RIGHT, QUANT_UINT16, STRAIN_BROKEN,
+                                         STRAIN_SCALE, LabWindow, Viewport, decode_frame,
+                                         encode_frame, shown_columns)
+from crackscope.params import RunParams
+from crackscope.stepper import Simulation, Window
+
+
+def numpy_cells(sim, c0, c1, sx, rows):
+    """The frame's grids by whole-array numpy operations (the encoder's first form)."""
+    s, p = sim.state, sim.p
+    u = s.u.astype(np.float64)
+    nc, n1 = u.shape
+    n = n1 - 1
+    th = 1.0 / (p.eps_c * p.d)
+    ug = u[c0:c1:sx][:, rows]
+    u_scale = max(float(np.max(ug)), s.eps0 * n * p.d, 1e-30) / 65535.0
+    ucode = np.rint(np.clip(ug, 0.0, None) / u_scale)
+    ur = u[c0:c1]
+    es = (ur[:, 1:] - ur[:, :-1]) * th
+    cs = np.where(s.ws[1 + c0:1 + c1, :n] > 0,
+                  np.rint(np.clip(es, 0.0, 1.0) * STRAIN_SCALE), STRAIN_BROKEN)
+    cs = np.concatenate([cs, np.zeros((c1 - c0, 1))], axis=1)
+    hi = min(c1 + 1, nc)
+    eh = (u[c0 + 1:hi] - u[c0:hi - 1]) * th
+    ch = np.where(s.wh[2 + c0:1 + hi] > 0, np.rint(np.clip(np.abs(eh), 0.0, 1.0) * STRAIN_SCALE),
+                  STRAIN_BROKEN)
+    if ch.shape[0] < c1 - c0:
+        ch = np.concatenate([ch, np.zeros((c1 - c0 - ch.shape[0], n1))])
+    starts = np.arange(0, c1 - c0, sx)
+    cs = np.maximum.reduceat(np.maximum.reduceat(cs, starts, axis=0), rows, axis=1)
+    ch = np.maximum.reduceat(np.maximum.reduceat(ch, starts, axis=0), rows, axis=1)
+    return ucode, u_scale, cs, ch
+
+
+@pytest.fixture(scope="module")
+def cracked():
+    """A running crack that has broken bonds (a few off its line too, by hand)."""
+    p = RunParams(L=20, W=160, a0=40, eps0=0.3)
+    sim = Simulation(p, window=Window(2.0, 1.0))
+    sim.advance(max_steps=4000)
+    s = sim.state
+    s.ws[30, 3] = 0.0   # a stretch bond and a shear bond broken off the crack line
+    s.wh[40, 15] = 0.0
+    return sim
+
+
+@pytest.mark.parametrize("vp", [
+    Viewport(width=1000, height=1000, mode="window"),   # every bead: sx = sy = 1
+    Viewport(width=37, height=9, mode="window"),        # coarse cells, a ragged last one
+    Viewport(width=50, height=12, mode="tip", span=120),
+    Viewport(width=64, height=30, mode="lab", span=90),
+])
+def test_compiled_cells_match_numpy(cracked, vp):
+    f = decode_frame(encode_frame(cracked, vp, seq=3, quant=QUANT_UINT16))
+    c0 = f["x0"] - f["win0"]
+    c1 = c0 + (shown_columns(cracked, vp)[1] - shown_columns(cracked, vp)[0])
+    ucode, u_scale, cs, ch = numpy_cells(cracked, c0, c1, f["sx"], f["rows"].astype(np.intp))
+    assert f["gx"] == math.ceil((c1 - c0) / f["sx"]) and f["gx"] <= vp.width
+    assert f["u_scale"] == pytest.approx(u_scale, rel=1e-6)
+    assert np.max(np.abs(f["u"] / f["u_scale"] - ucode)) <= 1.0 + 1e-3
+    # float32 strains may round the other way at a code's half: at most one code apart
+    for got, want in ((f["stretch"], cs), (f["shear"], ch)):
+        assert np.array_equal(got == STRAIN_BROKEN, want == STRAIN_BROKEN)
+        assert np.max(np.abs(got.astype(int) - want.astype(int))) <= 1
+    assert (f["stretch"] == STRAIN_BROKEN).sum() >= 1
+
+
+def test_frames_shrink_with_the_canvas(cracked):
+    sizes = [len(encode_frame(cracked, Viewport(width=w, height=h, mode="window"), seq=1))
+             for w, h in ((1000, 1000), (30, 14), (10, 8))]
+    assert sizes[0] > sizes[1] > sizes[2]
+
+
+def test_lab_window_holds_still_then_jumps():
+    lab = LabWindow()
+    c0, cols = lab.columns(cover0=100, cover=500, tip=300, span=240)
+    assert cols == 240 and c0 == round(300 - LAB_LEFT * 240)
+    for tip in range(300, int(c0 + LAB_RIGHT * cols) + 1, 7):   # the tip crosses it: still
+        assert lab.columns(100, 500, tip, 240) == (c0, cols)
+    later = lab.columns(150, 500, int(c0 + LAB_RIGHT * cols) + 1, 240)
+    assert later[0] > c0 and lab.jumps == 1
+    # never beyond what the window covers, however far ahead the tip is
+    c0, cols = lab.columns(150, 500, 640, 240)
+    assert 150 <= c0 and c0 + cols <= 650 and c0 <= 640
+
+
+def test_lab_frames_follow_the_stretch(cracked):
+    lab = LabWindow()
+    vp = Viewport(width=400, height=100, mode="lab", span=60)
+    a = decode_frame(encode_frame(cracked, vp, seq=1, lab=lab))
+    b = decode_frame(encode_frame(cracked, vp, seq=2, lab=lab))
+    assert a["x0"] == b["x0"] == lab.c0 and a["gx"] == lab.cols <= 60 and a["sx"] == 1
+    tip = cracked.tip_count
+    assert lab.c0 <= tip <= lab.c0 + LAB_RIGHT * 60
+    assert int(cracked.state.ist[K.TIP]) - 1 + cracked.state.col_offset == tip
