@@ -37,6 +37,8 @@ class Settings(BaseSettings):
     live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
     max_shares: int = Field(16, ge=0, description="shared live sessions at once")
     max_viewers: int = Field(100, ge=1, description="viewers of one shared session")
+    live_waiting: int = Field(64, ge=0, description=(
+        "clients kept in line for a live slot (beyond: told busy and closed)"))
     live_accuracy: str = Field("preview", description="accuracy preset of a live run "
                                "when the start message names none")
     max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")

@@ -18,6 +18,10 @@ const catalog = await fetch('/api/scenes').then((r) => r.json());
 const SCENES = Object.fromEntries(Object.entries(catalog.scenes).filter(([, sc]) => !sc.effects));
 catalog.scenes = SCENES;
 
+let setup = readSetup(catalog);
+const presenterBtn = document.getElementById('presenter');
+applyPresenter(setup.present); // before the plots: they take their size and type from it
+
 const canvas = document.getElementById('network');
 const view = new NetworkView(canvas);
 const tipPlot = new TipPlot(document.getElementById('tip-plot'));
@@ -28,10 +32,8 @@ const controls = new Controls(SCENES, catalog.accuracy);
 const watchCode = new URLSearchParams(location.search).get('watch');
 const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}` : undefined);
 const cue = document.getElementById('cue');
-const presenterBtn = document.getElementById('presenter');
 document.getElementById('legend-bar').style.background = gradientCss();
 
-let setup = readSetup(catalog);
 let started = null;
 let lastStats = null;
 let everPlayed = false;
@@ -48,7 +50,6 @@ window.crackscope = app; // for the browser tests and the curious
 controls.setEnabled(false);
 controls.set(setup);
 view.setExaggeration(setup.x);
-applyPresenter(setup.present);
 syncView();
 
 function persist() { if (watchCode) return; setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
@@ -109,19 +110,23 @@ socket.on('shared', (m) => {
   navigator.clipboard?.writeText(link).catch(() => {});
   app.shareCode = m.code;
 });
-socket.on('ended', (m) => {
+socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   socket.close();
   controls.setEnabled(false);
   play.reset('idle');
+  clearStats();
+  document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${m.message}.`, 'warn');
 });
 socket.on('busy', (m) => {
   controls.setEnabled(false);
   play.reset('idle');
-  const wait = Math.round(socket.retryMs / 1000);
-  showMessage(`Every live simulation on this server is in use (${m.message}). `
-    + `This page joins by itself when one frees: asking again every ${wait} s (try ${socket.attempts}).`
-    + (m.shared ? ` ${m.shared} shared session(s) running: ask the presenter for a code.` : ''), 'warn');
+  clearStats();
+  const place = m.position
+    ? `You are number ${m.position} of ${m.waiting} in line; this page joins by itself when a simulation frees.`
+    : `This page joins by itself when one frees: asking again every ${Math.round(socket.retryMs / 1000)} s (try ${socket.attempts}).`;
+  showMessage(`Every live simulation on this server is in use. ${place}`
+    + (m.shared ? ` ${m.shared} shared session(s) running: ask the presenter for a code and watch meanwhile.` : ''), 'warn');
   document.getElementById('watch-form').hidden = false; // a class can watch meanwhile
 });
 socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });
@@ -165,7 +170,7 @@ socket.on('stats', (s) => {
   lastStats = s;
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
-  showStats(s, started);
+  showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
   if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
     setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
     controls.set(setup);

@@ -1,6 +1,7 @@
 // The WebSocket to /ws/live: JSON control messages out, JSON events and binary frames in.
-// A server that is busy (all live simulations in use) is asked again every few seconds;
-// a dropped connection is reopened.
+// A server that is busy (all live simulations in use) keeps this socket in line and says
+// its place; one whose line is full closes it and is asked again every few seconds; a
+// dropped connection is reopened.
 import { decodeFrame } from './protocol.js';
 
 export const BUSY_RETRY_MS = 3000;
@@ -37,7 +38,7 @@ export class LiveSocket {
       if (typeof ev.data === 'string') {
         const msg = JSON.parse(ev.data);
         if (msg.type === 'busy') this.busy = true;
-        if (msg.type === 'hello') this.attempts = 0;
+        if (msg.type === 'hello') { this.attempts = 0; this.busy = false; }
         this.emit(msg.type, msg);
         this.emit('message', msg);
       } else {

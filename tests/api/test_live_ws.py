@@ -161,16 +161,49 @@ def test_busy_cap_holds_and_disconnect_frees_the_slot():
     with TestClient(app) as c:
         with c.websocket_connect("/ws/live") as first:
             assert first.receive_json()["type"] == "hello"
-            with c.websocket_connect("/ws/live") as second:
+            with c.websocket_connect("/ws/live") as second:  # in line, told its place
                 busy = second.receive_json()
                 assert busy["type"] == "busy" and busy["max_live"] == 1
-                assert second.receive()["type"] == "websocket.close"
+                assert (busy["position"], busy["waiting"]) == (1, 1)
             assert c.get("/api/health").json()["live"]["active"] == 1
         t0 = time.monotonic()
         while c.get("/api/health").json()["live"]["active"] and time.monotonic() - t0 < 2:
             time.sleep(0.01)
         with c.websocket_connect("/ws/live") as third:
             assert third.receive_json()["type"] == "hello"
+
+
+def test_the_first_in_line_takes_the_slot_that_frees():
+    app = create_app(Settings(max_live=1, warmup=False))
+
+    def until(ws, pred):
+        while not pred(msg := ws.receive_json()):
+            pass
+        return msg
+
+    with TestClient(app) as c:
+        first = c.websocket_connect("/ws/live")
+        assert first.__enter__().receive_json()["type"] == "hello"
+        with c.websocket_connect("/ws/live") as second, c.websocket_connect("/ws/live") as third:
+            assert second.receive_json()["position"] == 1
+            assert third.receive_json()["position"] == 2
+            until(second, lambda m: m.get("waiting") == 2)  # told that one more waits
+            first.__exit__(None, None, None)
+            assert until(second, lambda m: m["type"] != "busy")["type"] == "hello"
+            assert until(third, lambda m: m.get("waiting") == 1)["position"] == 1
+
+
+def test_a_full_line_is_told_busy_and_closed():
+    app = create_app(Settings(max_live=1, live_waiting=1, warmup=False))
+    with TestClient(app) as c:
+        with c.websocket_connect("/ws/live") as first, c.websocket_connect("/ws/live") as second:
+            assert first.receive_json()["type"] == "hello"
+            assert second.receive_json()["position"] == 1
+            with c.websocket_connect("/ws/live") as third:
+                busy = third.receive_json()
+                assert busy["type"] == "busy" and busy["position"] is None
+                assert "line is full" in busy["message"]
+                assert third.receive()["type"] == "websocket.close"
 
 
 def _rss_mb() -> float:

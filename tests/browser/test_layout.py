@@ -16,9 +16,24 @@ SETTLED = ("document.querySelector('#vg-plot .xtick text') && document.querySele
            " && document.querySelector('#profile-plot .xtick text')")
 
 
+#: every control of the jobs panel, scrolled into view, is the topmost element at its centre
+#: (the sticky controls column must not cover it)
+UNCOVERED_JS = """() => {
+  const out = [];
+  for (const el of document.querySelectorAll('#jobs-panel button, #jobs-panel input, #jobs-panel select')) {
+    el.scrollIntoView({ block: 'center' });
+    const r = el.getBoundingClientRect();
+    const top = document.elementFromPoint(r.left + r.width / 2, r.top + r.height / 2);
+    if (top !== el && !el.contains(top)) out.push(`${el.id || el.textContent}: covered by ${top && (top.id || top.tagName)}`);
+  }
+  window.scrollTo(0, 0);
+  return out;
+}"""
+
+
 def settle(page):
     page.wait_for_function(SETTLED, timeout=20_000)
-    page.wait_for_timeout(400)  # the next redraw of the plots (every 250 ms)
+    page.wait_for_timeout(1200)  # the next redraw of every plot (each at most once a second)
 
 
 def test_nothing_cut_off_at_three_sizes_and_presenter_mode_is_large(live_server, chromium, artifacts):
@@ -34,6 +49,7 @@ def test_nothing_cut_off_at_three_sizes_and_presenter_mode_is_large(live_server,
             page.screenshot(path=str(artifacts / f"layout-{w}x{h}{'-presenter' if presenter else ''}.png"))
             assert page.evaluate(CUT_OFF_JS) == [], where
             assert page.evaluate(OVERLAP_JS) == [], where
+            assert page.evaluate(UNCOVERED_JS) == [], where
             if not presenter:
                 normal_tick = page.evaluate(TICK_PX)
                 continue
@@ -42,11 +58,16 @@ def test_nothing_cut_off_at_three_sizes_and_presenter_mode_is_large(live_server,
             assert tick >= 1.15 * normal_tick and tick >= 0.75 * page_text, (where, tick, normal_tick, page_text)
             # each plot fits on the screen, and on a wide screen sits beside the others
             boxes = page.evaluate("""['tip-plot', 'vg-plot', 'profile-plot'].map(id => {
-                const r = document.getElementById(id).getBoundingClientRect(); return [r.width, r.height]; })""")
-            for bw, bh in boxes:
+                const r = document.getElementById(id).getBoundingClientRect(); return [r.width, r.height, r.bottom]; })""")
+            for bw, bh, _ in boxes:
                 assert bh <= h and bh >= 0.3 * h, (where, boxes)
-            if w >= 1800:
-                assert all(bw > 0.28 * w for bw, _ in boxes), boxes
+            if w >= 1280:  # a projector's screen holds the canvas, read-outs and plots at once
+                assert all(bottom <= h for _, _, bottom in boxes), (where, boxes)
+                for sel in ("#play", "#eps0", "#share", "#export-png"):
+                    box = page.locator(sel).bounding_box()
+                    assert box and box["y"] + box["height"] <= h, (where, sel, box)
+            if w >= 1800:  # three side by side, beside the controls column
+                assert all(bw > 0.24 * w for bw, _, _ in boxes), boxes
         page.click("#presenter")  # back to normal for the next size
     page.close()
     assert not problems, problems

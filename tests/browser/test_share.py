@@ -1,5 +1,5 @@
 """A presenter shares its run; a viewer tab follows its eps0, cannot drive, and is told
-when the presenter leaves."""
+when the presenter leaves (its read-out then says "ended", never "running")."""
 
 from __future__ import annotations
 
@@ -41,6 +41,12 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
     presenter.close()
     viewer.wait_for_function(
         "document.getElementById('message').textContent.includes('presenter left')", timeout=10_000)
+    # nothing runs any more, and the read-out says so
+    assert viewer.text_content("#stat-state") == "ended"
+    assert viewer.is_disabled("#play")
+    n = viewer.evaluate("window.crackscope.frames")
+    viewer.wait_for_timeout(500)
+    assert viewer.evaluate("window.crackscope.frames") == n
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems

@@ -32,17 +32,20 @@ def test_points_carry_their_provenance(live_server, chromium):
         vg.upsert({ segment: 'job:abc123:0', source: 'job', job: 'abc123', accuracy: 'standard', dt: 0.1,
             eps0: 0.3, G_over_G0: (0.3 / 0.35) ** 2, V: 3, V_err: 0.02, V_over_V0: 2.4, arrested: false,
             step_limited: true, params: params(100, 0.3) });
+        vg.setLive(0.2, 0.5);  // the run now: its own mark and legend entry, never hollow
         vg.draw();
-        const traces = div.data.filter(t => t.mode === 'markers' && t.x.length);
+        const now = div.data.find(t => t.name.startsWith('now'));
+        const traces = div.data.filter(t => t.mode === 'markers' && t.x.length && t !== now);
         const bounds = div.data.filter(t => (t.text || '').toString().startsWith('lower bound'));
         return { n: vg.list().length, merged: vg.list().map(p => p.merged),
                  names: traces.map(t => t.name), symbols: traces.map(t => t.marker.symbol),
                  colours: traces.map(t => t.marker.color), bounds: bounds.map(t => t.x[0]),
-                 legend: [...div.querySelectorAll('.legendtext')].map(e => e.textContent), csv: vg.csv() };
+                 legend: [...div.querySelectorAll('.legendtext')].map(e => e.textContent), csv: vg.csv(),
+                 now: [now.name, now.marker.symbol] };
     }""")
     assert out["n"] == 3 and out["merged"] == [2, 1, 1]
     assert "this run · L/d 40 · preview" in out["names"]
-    assert "job abc123 · L/d 100 · standard · step-limited" in out["names"]
+    assert "job abc123 · L/d 100 · standard · step-limited (hollow)" in out["names"]
     assert out["legend"][:2] == out["names"][:2]
     live_i = out["names"].index("this run · L/d 40 · preview")
     job_i = 1 - live_i
@@ -50,6 +53,10 @@ def test_points_carry_their_provenance(live_server, chromium):
     assert all(s.endswith("-open") for s in out["symbols"][job_i])       # step-limited: hollow
     assert not any(s.endswith("-open") for s in out["symbols"][live_i])
     assert out["symbols"][live_i][0] != out["symbols"][job_i][0].removesuffix("-open")  # L/d
+    now_name, now_symbol = out["now"]
+    assert now_name in out["legend"] and "not yet a point" in now_name
+    assert not now_symbol.endswith("-open") and now_symbol not in {
+        s.removesuffix("-open") for syms in out["symbols"] for s in syms}
     assert sorted(out["bounds"]) == [pytest.approx(2.4 / 100), pytest.approx(2.4 / 40)]
     rows = [r.split(",") for r in out["csv"].strip().splitlines()]
     head = rows[0]

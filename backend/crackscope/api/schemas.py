@@ -40,6 +40,8 @@ class Busy(Msg):
     message: str
     max_live: int
     shared: int = Field(0, description="shared sessions one may watch meanwhile")
+    position: int | None = Field(None, description="place in line for a slot (1: next)")
+    waiting: int | None = Field(None, description="clients in line")
 
 
 class Share(Msg):

@@ -7,6 +7,11 @@ export function fontScale() {
   return root / 16;
 }
 
+// x ticks that fit the plot's width with room between labels ("1,500" at the plot's type)
+export function xTicksFor(el) {
+  return Math.max(4, Math.min(6, Math.floor((el.clientWidth || 400) / (5 * 13 * fontScale()))));
+}
+
 export function baseLayout(extra = {}) {
   const s = fontScale();
   return {
@@ -15,7 +20,7 @@ export function baseLayout(extra = {}) {
     paper_bgcolor: '#ffffff', plot_bgcolor: '#ffffff',
     showlegend: true,
     legend: { x: 0.01, y: 0.99, xanchor: 'left', yanchor: 'top', bgcolor: 'rgba(255,255,255,0.8)',
-      borderwidth: 0, font: { size: 11 * s }, tracegroupgap: 0, itemsizing: 'constant' },
+      borderwidth: 0, font: { size: 12 * s }, tracegroupgap: 0, itemsizing: 'constant' },
     ...extra,
     xaxis: { automargin: true, nticks: 6, ...(extra.xaxis || {}) },
     yaxis: { automargin: true, nticks: 8, ...(extra.yaxis || {}) },

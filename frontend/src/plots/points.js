@@ -18,6 +18,6 @@ export function groupOf(p) {
   const ratio = p.params.L / p.params.d;
   const limited = isStepLimited(p);
   const src = p.source === 'live' ? 'this run' : `job ${String(p.job).slice(0, 6)}`;
-  const name = `${src} · L/d ${ratio} · ${p.accuracy || '?'}${limited ? ' · step-limited' : ''}`;
+  const name = `${src} · L/d ${ratio} · ${p.accuracy || '?'}${limited ? ' · step-limited (hollow)' : ''}`;
   return { key: [p.source, p.job ?? '', ratio, p.accuracy, limited].join('|'), name, ratio, limited };
 }

@@ -2,7 +2,7 @@
 // break, in units of eps_c d, with the paper's two references: a parabola
 // (slow cracks; opening^2 linear in the distance behind the tip) and two
 // parallel faces eps_c d apart (fast cracks).
-import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
+import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor } from './common.js';
 
 export class ProfilePlot {
   constructor(el) {
@@ -45,10 +45,10 @@ export class ProfilePlot {
   layout() {
     return baseLayout({
       title: { text: 'Crack-tip opening', font: { size: 15 * fontScale() } },
-      xaxis: { title: { text: 'column − tip (d)' } },
+      xaxis: { title: { text: 'column − tip (d)' }, nticks: xTicksFor(this.el) },
       yaxis: { title: { text: 'opening / (εc d)' }, rangemode: 'tozero' },
       legend: { x: 0.99, xanchor: 'right', y: 0.99, yanchor: 'top', bgcolor: 'rgba(255,255,255,0.8)',
-        font: { size: 11 * fontScale() } },
+        font: { size: 12 * fontScale() } },
     });
   }
 

@@ -1,5 +1,5 @@
 // x_tip(t): the tip position of this run in x_tip/d against t/τ (slope = V/V0).
-import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
+import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor } from './common.js';
 
 const MAX_POINTS = 6000;
 
@@ -33,8 +33,8 @@ export class TipPlot {
 
   layout() {
     return baseLayout({ title: { text: 'Tip position x_tip(t)', font: { size: 15 * fontScale() } }, showlegend: false,
-      xaxis: { title: { text: 't / τ   (τ = η/E)' }, exponentformat: 'power' },
-      yaxis: { title: { text: 'x_tip / d' }, exponentformat: 'power' } });
+      xaxis: { title: { text: 't / τ   (τ = η/E)' }, exponentformat: 'none', separatethousands: true, nticks: xTicksFor(this.el) },
+      yaxis: { title: { text: 'x_tip / d' }, exponentformat: 'none', separatethousands: true } });
   }
 
   draw() {

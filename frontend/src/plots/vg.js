@@ -82,8 +82,9 @@ export class VGPlot {
         text: g.pts.map((p) => hover(p)), hoverinfo: 'text',
       });
     }
-    out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (not yet steady)',
-      marker: { size: 12 * fontScale(), symbol: 'circle-open', color: '#e67700', line: { width: 2 } }, hoverinfo: 'x+y' });
+    // the run now: a filled four-point star, a mark no point uses (hollow means step-limited)
+    out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (live, not yet a point)',
+      marker: { size: 15 * fontScale(), symbol: 'star-diamond', color: '#e67700', line: { width: 1, color: '#1b1f24' } }, hoverinfo: 'x+y' });
     out.push({ x: [1e-3, 1], y: [1e-3, 1], mode: 'lines', name: 'slope 1', showlegend: false, hoverinfo: 'skip',
       line: { color: '#6e7781', dash: 'dash', width: 1 } });
     for (const r of ratios) {
@@ -101,19 +102,19 @@ export class VGPlot {
     const s = fontScale();
     const notes = (this.ratios || [1 / this.dOverL]).map((r) => ({
       x: Math.log10(K1 / r), y: 1, yref: 'paper', yanchor: 'top', xanchor: 'left', showarrow: false,
-      text: `2.4 d/L<br>(L/d ${r})`, font: { size: 10 * s, color: '#b3261e' }, align: 'left',
+      text: `2.4 d/L<br>(L/d ${r})`, font: { size: 11.5 * s, color: '#b3261e' }, align: 'left',
     }));
     notes.push({ x: 0, y: 1, yref: 'paper', yanchor: 'top', xanchor: 'right', showarrow: false,
-      text: 'G = G0', font: { size: 10 * s, color: '#8250df' } });
+      text: 'G = G0', font: { size: 11.5 * s, color: '#8250df' } });
     notes.push({ x: Math.log10(0.002), y: Math.log10(0.002), yanchor: 'bottom', showarrow: false, textangle: -28,
-      text: 'slope 1', font: { size: 10 * s, color: '#6e7781' } });
+      text: 'slope 1', font: { size: 11.5 * s, color: '#6e7781' } });
     return baseLayout({
       title: { text: 'V/V0 against G/G0', font: { size: 15 * s } },
       xaxis: { type: 'log', title: { text: 'G/G0 = (ε0/εc)²' }, range: [-3, 0.15], exponentformat: 'power', dtick: 1 },
       yaxis: { type: 'log', title: { text: 'V/V0  (V0 = dE/η)' }, range: [-4.3, 2], exponentformat: 'power', dtick: 1 },
       annotations: notes,
       legend: { x: 0.99, xanchor: 'right', y: 0.02, yanchor: 'bottom', bgcolor: 'rgba(255,255,255,0.85)',
-        font: { size: 11 * s }, itemsizing: 'constant' },
+        font: { size: 12 * s }, itemsizing: 'constant' },
     });
   }
 

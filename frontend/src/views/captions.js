@@ -10,12 +10,15 @@ export function captionFor(mode, zoom = 1) {
     + (zoom > 1 ? ` Zoomed ×${zoom} on the tip.` : '');
 }
 
+// eps0 as the page shows it: four significant digits (a preset's may have many)
+export const showEps0 = (e) => String(Number(Number(e).toPrecision(4)));
+
 export function headerLine(s, scene) {
   const g = (s.eps0 / s.eps_c) ** 2;
   const lb = (2.4 * s.d) / s.L;
   const where = g < lb ? 'below the lower bound: the crack should stop'
     : g > 0.98 ? 'near the upper bound: V grows without bound' : 'between the bounds: a steady crack';
-  return `${scene ? `${scene.label}: ` : ''}ε0 = ${s.eps0}, G/G0 = ${g.toFixed(4)} (lower bound 2.4 d/L = ${lb.toFixed(4)}; ${where})`;
+  return `${scene ? `${scene.label}: ` : ''}ε0 = ${showEps0(s.eps0)}, G/G0 = ${g.toFixed(4)} (lower bound 2.4 d/L = ${lb.toFixed(4)}; ${where})`;
 }
 
 export function figureLines(s, started, stats) {

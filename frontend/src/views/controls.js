@@ -2,6 +2,8 @@
 // and never touches the simulation or the socket itself.  `scenes` are the presets
 // the page offers and `accuracies` the accuracy presets (from GET /api/scenes).
 
+import { showEps0 } from './captions.js';
+
 const $ = (id) => document.getElementById(id);
 const PARAMS = ['E', 'eta', 'eps_c', 'd', 'L'];
 
@@ -44,7 +46,7 @@ export class Controls {
     for (const k of PARAMS) $(k).value = s[k];
     this.syncEpsRange();
     this.el.eps0.value = s.eps0;
-    this.el.eps0Num.value = s.eps0;
+    this.el.eps0Num.value = showEps0(s.eps0);
     this.el.acc.value = s.acc;
     for (const r of this.el.view) r.checked = r.value === s.view;
     this.el.x.value = s.x; this.el.xOut.textContent = `×${Number(s.x).toFixed(1)}`;
@@ -63,10 +65,12 @@ export class Controls {
     this.el.eps0Num.max = max;
   }
 
+  // every G/G0 on the page follows the slider at once (the server's stats confirm it)
   readout() {
     const g = (Number(this.el.eps0.value) / this.num('eps_c')) ** 2;
     const lb = (2.4 * this.num('d')) / this.num('L');
     this.el.gRead.textContent = `G/G0 = ${g.toFixed(4)}` + (g < lb ? ' (below 2.4 d/L)' : '');
+    $('stat-g').textContent = g.toPrecision(3);
   }
 
   // the server's state; `pending` while a play/pause is on its way (button disabled)
@@ -132,7 +136,9 @@ export class Controls {
 }
 
 // the read-out strip under the canvas
-export function showStats(s, started) {
+// `g`: the G/G0 of the page's slider when it drives the run (a stats message sent before
+// the slider moved must not put the old value back); null: the server's
+export function showStats(s, started, g = null) {
   const fmt = (v, p = 4) => (v === null || v === undefined ? '–' : Number(v).toPrecision(p));
   $('stat-state').textContent = s.state;
   const p = started ? started.params : { d: 1, E: 1, eta: 1 };
@@ -140,7 +146,7 @@ export function showStats(s, started) {
   $('stat-x').textContent = fmt(s.x_tip / p.d, 5);
   $('stat-v').textContent = s.V_over_V0 === null ? '–' : fmt(s.V_over_V0, 3);
   $('stat-v-note').textContent = s.V_over_V0 === null ? '' : s.steady ? '· steady' : '· not yet steady';
-  $('stat-g').textContent = fmt(s.G_over_G0, 3);
+  $('stat-g').textContent = fmt(g ?? s.G_over_G0, 3);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
   if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;

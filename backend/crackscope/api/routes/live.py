@@ -24,6 +24,7 @@ from ..client import limit_key
 from ..settings import SettingsDep
 from ..share import FrameFlow, Share, ShareHub, Viewer
 from ..slots import LiveSlots
+from ..waiting import refuse, wait_in_line
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
@@ -134,15 +135,12 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     hub: ShareHub = ws.app.state.shares
     await ws.accept()
     client = limit_key(ws)
-    refused = slots.acquire(client)
+    refused = "busy" if len(ws.app.state.waiting) else slots.acquire(client)
+    if refused == "busy":
+        refused = await wait_in_line(ws, slots, ws.app.state.waiting, client)
     if refused is not None:
-        message = (f"all {slots.max_live} live simulations are in use; try again when one "
-                   "is free" if refused == "busy" else
-                   f"this client has {slots.per_client} live sessions already "
-                   "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
-        await ws.send_text(S.Busy(message=message, max_live=slots.max_live,
-                                  shared=len(hub.shares)).model_dump_json())
-        await ws.close(code=1013, reason="busy")
+        if refused != "gone":
+            await refuse(ws, slots, refused)
         return
     loop = asyncio.get_running_loop()
     wake = asyncio.Event()
