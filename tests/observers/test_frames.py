@@ -10,7 +10,8 @@ import pytest
 from crackscope import kernels as K
 from crackscope.observers.frames import (LAB_LEFT, LAB_RIGHT, QUANT_UINT16, STRAIN_BROKEN,
                                          STRAIN_SCALE, LabWindow, Viewport, decode_frame,
-                                         encode_frame, shown_columns)
+                                         encode_frame, encode_frames, shown_columns,
+                                         size_bucket)
 from crackscope.params import RunParams
 from crackscope.stepper import Simulation, Window
 
@@ -103,3 +104,13 @@ def test_lab_frames_follow_the_stretch(cracked):
     tip = cracked.tip_count
     assert lab.c0 <= tip <= lab.c0 + LAB_RIGHT * 60
     assert int(cracked.state.ist[K.TIP]) - 1 + cracked.state.col_offset == tip
+
+
+def test_one_encoding_per_size_bucket(cracked):
+    vp = Viewport(width=1000, height=1000, mode="window")
+    own, sized = encode_frames(cracked, vp, {(768, 768), (16, 12), (8, 8)}, seq=4)
+    assert sized[(768, 768)] is own  # the presenter's own bucket: its bytes again
+    small = decode_frame(sized[(16, 12)])
+    assert small["gx"] <= 16 and small["gy"] <= 12 and small["seq"] == 4
+    assert len(sized[(8, 8)]) < len(sized[(16, 12)]) < len(own)
+    assert size_bucket(1494, 605) == (1024, 512) and size_bucket(7, 3000) == (8, 2048)

@@ -20,7 +20,7 @@ import numpy as np
 from .. import kernels as K
 from ..accuracy import Accuracy
 from ..observers.frames import (FLAG_ARRESTED, FLAG_PAUSED, LabWindow, Viewport, encode_frame,
-                                size_bucket)
+                                encode_frames)
 from ..observers.shape import live_profile
 from ..observers.tip import tip_moves
 from ..params import RunParams
@@ -306,13 +306,8 @@ class LiveSession(Controls):
     def _frame(self, now: float) -> None:
         self.seq += 1
         flags = {"paused": FLAG_PAUSED, "arrested": FLAG_ARRESTED}.get(self.state, 0)
-        own = encode_frame(self.sim, self.vp, seq=self.seq, flags=flags, lab=self.lab)
-        own_size = size_bucket(self.vp.width, self.vp.height)
-        sized = {size: own if size == own_size else encode_frame(
-                     self.sim, self.vp.model_copy(update={"width": size[0], "height": size[1]}),
-                     seq=self.seq, flags=flags, lab=self.lab)
-                 for size in self.sizes}
-        self.outbox.put_frame(own, sized)
+        self.outbox.put_frame(*encode_frames(self.sim, self.vp, self.sizes, seq=self.seq,
+                                             flags=flags, lab=self.lab))
         period = 1.0 / self.frame_rate  # on a clock: a late frame does not delay the next
         late = now - self._next_frame
         self._next_frame = (self._next_frame if 0 <= late < period else now) + period

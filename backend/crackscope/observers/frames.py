@@ -142,6 +142,17 @@ def encode_frame(sim: Simulation, vp: Viewport, *, seq: int, flags: int = 0,
                      ch.tobytes()))
 
 
+def encode_frames(sim: Simulation, vp: Viewport, sizes, *, seq: int, flags: int = 0,
+                  lab: LabWindow | None = None) -> tuple[bytes, dict[tuple[int, int], bytes]]:
+    """The frame for ``vp`` and the same instant for each size bucket in ``sizes`` (the
+    viewers of a shared session): encoded once per bucket, ``vp``'s own reused for its."""
+    own = encode_frame(sim, vp, seq=seq, flags=flags, lab=lab)
+    own_size = size_bucket(vp.width, vp.height)
+    return own, {size: own if size == own_size else encode_frame(
+        sim, vp.model_copy(update={"width": size[0], "height": size[1]}), seq=seq,
+        flags=flags, lab=lab) for size in sizes}
+
+
 def decode_frame(data: bytes) -> dict:
     """The inverse of ``encode_frame`` (tests and the live benchmark)."""
     h = FRAME_HEADER.unpack_from(data)
