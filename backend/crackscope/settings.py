@@ -47,6 +47,8 @@ class Settings(BaseModel):
     max_viewers: int = Field(100, ge=1, description="viewers of one shared session")
     max_connections: int = Field(512, ge=8, description=(
         "open connections (HTTP and WebSocket) before new ones get 503 (docs/limits.md)"))
+    live_waiting: int = Field(64, ge=0, description=(
+        "clients kept in line for a live slot (beyond: told busy and closed)"))
     live_accuracy: str = Field("preview", description="accuracy preset of a live run "
                                "when the start message names none")
     max_points_per_job: int = Field(200, ge=1, description="points one sweep job may hold")

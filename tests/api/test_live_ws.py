@@ -161,12 +161,10 @@ def test_busy_cap_holds_and_disconnect_frees_the_slot():
     with TestClient(app) as c:
         with c.websocket_connect("/ws/live") as first:
             assert first.receive_json()["type"] == "hello"
-            first.send_json({"type": "start", "params": {"L": 8, "W": 40, "a0": 8}})
-            recv(first, lambda k, p: k == "started")
-            with c.websocket_connect("/ws/live") as second:
+            with c.websocket_connect("/ws/live") as second:  # in line, told its place
                 busy = second.receive_json()
                 assert busy["type"] == "busy" and busy["max_live"] == 1
-                assert second.receive()["type"] == "websocket.close"
+                assert (busy["position"], busy["waiting"]) == (1, 1)
             assert c.get("/api/health").json()["live"]["active"] == 1
         t0 = time.monotonic()
         while c.get("/api/health").json()["live"]["active"] and time.monotonic() - t0 < 2:
@@ -175,30 +173,37 @@ def test_busy_cap_holds_and_disconnect_frees_the_slot():
             assert third.receive_json()["type"] == "hello"
 
 
-def test_a_connection_without_start_holds_no_slot():
-    """The slot is taken by the simulation thread, at the first start: an idle connection
-    leaves it to the next client, and its own start then hears busy."""
+def test_the_first_in_line_takes_the_slot_that_frees():
     app = create_app(Settings(max_live=1, warmup=False))
-    tiny = {"type": "start", "params": {"L": 8, "W": 40, "a0": 8}}
+
+    def until(ws, pred):
+        while not pred(msg := ws.receive_json()):
+            pass
+        return msg
+
     with TestClient(app) as c:
-        with c.websocket_connect("/ws/live") as idle:
-            assert idle.receive_json()["type"] == "hello"
-            idle.send_json({"type": "ping"})
-            assert idle.receive_json() == {"type": "ack", "of": "ping", "state": "idle"}
-            idle.send_json({"type": "pause"})
-            assert "send 'start' first" in idle.receive_json()["message"]
-            health = c.get("/api/health").json()["live"]
-            assert health["active"] == 0 and health["threads"] == 0
-            with c.websocket_connect("/ws/live") as runner:
-                assert runner.receive_json()["type"] == "hello"
-                runner.send_json(tiny)
-                recv(runner, lambda k, p: k == "started")
-                assert c.get("/api/health").json()["live"]["active"] == 1
-                idle.send_json(tiny)
-                busy = idle.receive_json()
-                assert busy["type"] == "busy" and busy["max_live"] == 1
-                assert idle.receive()["type"] == "websocket.close"
-                assert c.get("/api/health").json()["live"]["threads"] == 1
+        first = c.websocket_connect("/ws/live")
+        assert first.__enter__().receive_json()["type"] == "hello"
+        with c.websocket_connect("/ws/live") as second, c.websocket_connect("/ws/live") as third:
+            assert second.receive_json()["position"] == 1
+            assert third.receive_json()["position"] == 2
+            until(second, lambda m: m.get("waiting") == 2)  # told that one more waits
+            first.__exit__(None, None, None)
+            assert until(second, lambda m: m["type"] != "busy")["type"] == "hello"
+            assert until(third, lambda m: m.get("waiting") == 1)["position"] == 1
+
+
+def test_a_full_line_is_told_busy_and_closed():
+    app = create_app(Settings(max_live=1, live_waiting=1, warmup=False))
+    with TestClient(app) as c:
+        with c.websocket_connect("/ws/live") as first, c.websocket_connect("/ws/live") as second:
+            assert first.receive_json()["type"] == "hello"
+            assert second.receive_json()["position"] == 1
+            with c.websocket_connect("/ws/live") as third:
+                busy = third.receive_json()
+                assert busy["type"] == "busy" and busy["position"] is None
+                assert "line is full" in busy["message"]
+                assert third.receive()["type"] == "websocket.close"
 
 
 def _rss_mb() -> float:

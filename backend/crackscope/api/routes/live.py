@@ -16,15 +16,15 @@ from pydantic import ValidationError
 
 from ...accuracy import PRESETS
 from ...live import LiveSession
-from ...live.controls import needs_simulation
-from ...live.session import idle_error
+from ...observers.frames import size_bucket
 from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..client import limit_key
 from ..settings import SettingsDep
-from ..share import Share, ShareHub, Viewer
+from ..share import FrameFlow, Share, ShareHub, Viewer
 from ..slots import LiveSlots
+from ..waiting import refuse, wait_in_line
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
@@ -35,10 +35,12 @@ POLICY_VIOLATION = 1008
 
 
 async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
-                  share: Share) -> None:
+                  share: Share, flow: FrameFlow) -> None:
     """Move the outbox to the socket and through its share (to its viewers, if it is
-    published); a slow socket makes frames replace each other.  Once the session's
-    thread has ended (idle, failed), send what it left and close."""
+    published); a slow socket, or a page that has not drawn its last frames (``flow``),
+    makes frames replace each other.  Once the session's thread has ended (idle,
+    failed), send what it left and close."""
+    frame = None
     while True:
         await wake.wait()
         wake.clear()
@@ -48,42 +50,29 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
         for kind, payload in session.outbox.take():
             if kind == "bytes":
                 share.relay_frame(payload)
-                await ws.send_bytes(payload)
-                session.frames_sent += 1
-                session.bytes_sent += len(payload)
+                frame = payload
+            elif kind == "sized":
+                share.relay_sized(payload)
             else:
                 share.relay_text(payload)
                 await ws.send_text(payload)
+        if frame is not None and flow.may_send():
+            flow.sent()
+            await ws.send_bytes(frame)
+            session.frames_sent += 1
+            session.bytes_sent += len(frame)
+            frame = None
         if ended is not None:
             await ws.close(code=1011 if ended == "failed" else 1000, reason=f"session {ended}")
             return
 
 
-async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str,
-                              code: int = POLICY_VIOLATION) -> None:
-    """Send what waits (the error saying why), then close (policy violation by default)."""
+async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str) -> None:
+    """Send what waits (the error saying why), then close with policy violation."""
     for kind, payload in session.outbox.take():
         if kind == "text":
             await ws.send_text(payload)
-    await ws.close(code=code, reason=reason)
-
-
-async def _busy(ws: WebSocket, slots: LiveSlots, hub: ShareHub, refused: str) -> None:
-    message = (f"all {slots.max_live} live simulations are in use; try again when one "
-               "is free" if refused == "busy" else
-               f"this client has {slots.per_client} live sessions already "
-               "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
-    await ws.send_text(S.Busy(message=message, max_live=slots.max_live,
-                              shared=len(hub.shares)).model_dump_json())
-    await ws.close(code=1013, reason="busy")
-
-
-async def _receive(ws: WebSocket, timeout: float | None):
-    """The next ASGI message, or None when none came within ``timeout`` s."""
-    try:
-        return await asyncio.wait_for(ws.receive(), timeout)
-    except asyncio.TimeoutError:
-        return None
+    await ws.close(code=POLICY_VIOLATION, reason=reason)
 
 
 def origin_allowed(ws: WebSocket, allowed: list[str]) -> bool:
@@ -146,9 +135,12 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     hub: ShareHub = ws.app.state.shares
     await ws.accept()
     client = limit_key(ws)
-    refused = slots.check(client)  # full now: say so at once (a page asks again later)
+    refused = "busy" if len(ws.app.state.waiting) else slots.acquire(client)
+    if refused == "busy":
+        refused = await wait_in_line(ws, slots, ws.app.state.waiting, client)
     if refused is not None:
-        await _busy(ws, slots, hub, refused)
+        if refused != "gone":
+            await refuse(ws, slots, refused)
         return
     loop = asyncio.get_running_loop()
     wake = asyncio.Event()
@@ -160,16 +152,14 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
         on_exit=lambda: slots.release(client))
     slots.sessions.add(session)
-    share = hub.new()  # published (given a code) when the presenter asks
-    sender = asyncio.create_task(_sender(ws, session, wake, share))
+    share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
+    flow = FrameFlow()
+    sender = asyncio.create_task(_sender(ws, session, wake, share, flow))
     try:
+        session.start()  # from here the thread's end gives the slot back
         await ws.send_text(_hello(settings))
         while True:
-            msg = await _receive(ws, None if session.started else settings.live_idle_s)
-            if msg is None:  # no start, and no message for live_idle_s
-                await _put(session, idle_error(settings.live_idle_s))
-                await _close_after_outbox(ws, session, "idle", code=1000)
-                break
+            msg = await ws.receive()
             if msg["type"] == "websocket.disconnect":
                 break
             text = msg.get("text")
@@ -182,6 +172,10 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                                     f"{MAX_JSON_DEPTH} levels: refused"))
                 await _close_after_outbox(ws, session, "message too deeply nested")
                 break
+            if _kind(text) == "seen":  # the page drew (or dropped) a frame
+                flow.ack()
+                wake.set()
+                continue
             if _kind(text) == "share":
                 if hub.publish(share):
                     await _put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
@@ -199,21 +193,6 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                f"{', '.join(S.CONNECTION_TYPES)}")
                 await _put(session, S.Error(message=message, detail=detail))
                 continue
-            if not session.started:  # no simulation thread (and no slot) before a start
-                if parsed.type == "ping":
-                    await _put(session, S.Ack(of="ping", state="idle"))
-                    continue
-                if parsed.type != "start":
-                    why = needs_simulation(parsed.type)
-                    if why is not None:
-                        await _put(session, S.Error(message=why))
-                        continue
-                else:
-                    refused = slots.acquire(client)
-                    if refused is not None:
-                        await _busy(ws, slots, hub, refused)
-                        break
-                    session.start()  # from here the thread's end gives the slot back
             if not session.submit(parsed):
                 await _put(session, S.Error(message=(
                     f"more than {settings.live_controls} control messages waiting: this "
@@ -225,6 +204,8 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     finally:
         hub.end(share, S.Ended(message=(
             "the presenter left: this shared session has ended")).model_dump_json())
+        if not session.alive and session.ended is None and not session.started:
+            slots.release(client)  # the thread never ran
         slots.sessions.discard(session)
         session.close()
         sender.cancel()
@@ -262,9 +243,16 @@ async def _watch(ws: WebSocket, settings, code: str) -> None:
             msg = receive.result()
             if msg["type"] == "websocket.disconnect":
                 break
-            kind = _kind(msg.get("text") or "")
+            text = msg.get("text") or ""
+            kind = _kind(text)
             if kind == "seen":
                 viewer.ack()
+            elif kind == "view":  # its canvas: frames of its size bucket from now on
+                try:
+                    vp = S.SetView.model_validate_json(text)
+                    share.set_size(viewer, size_bucket(vp.width, vp.height))
+                except ValidationError as exc:
+                    viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
             elif kind != "ping":
                 viewer.push_text(refusal)
     except WebSocketDisconnect:
