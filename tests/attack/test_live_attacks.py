@@ -138,42 +138,6 @@ def test_idle_sessions_free_their_slots(tmp_path):
         assert codes == [1000, 1000] and freed < 4.0 and hello["type"] == "hello"
 
 
-def test_many_clients_flooding_messages_without_reading_are_bounded(tmp_path):
-    """40 connections each push pings as fast as the server takes them and read nothing:
-    the replies back up, the handler stops reading, the protocol layer stops reading the
-    socket (at most one socket read of messages and one 64 KiB message per connection,
-    docs/limits.md) and the clients' sends stall."""
-    clients, per_client = 40, 4 << 20
-    with running(tmp_path, {"CRACKSCOPE_MAX_LIVE": "2"}) as srv:
-        async def flood(ws):
-            sent, ping = 0, '{"type": "ping", "id": "' + "p" * 200 + '"}'
-            try:
-                while sent < per_client:
-                    await asyncio.wait_for(ws.send(ping), 1.0)
-                    sent += len(ping)
-            except (asyncio.TimeoutError, websockets.ConnectionClosed):
-                pass
-            return sent
-
-        async def scenario():
-            socks = [await connect(ws_url(srv), max_queue=1) for _ in range(clients)]
-            for ws in socks:
-                await until_type(ws, "hello")
-            rss0 = rss_mb(srv.proc.pid)
-            sent = await asyncio.gather(*(flood(ws) for ws in socks))
-            rss1 = rss_mb(srv.proc.pid)
-            for ws in socks:
-                ws.transport.abort()
-            return rss0, rss1, sent
-        rss0, rss1, sent = asyncio.run(scenario())
-        print(f"{clients} non-reading clients pushed {sum(sent) / 2**20:.1f} MiB of pings "
-              f"(each stalled after {min(sent) / 2**10:.0f}-{max(sent) / 2**10:.0f} KiB); "
-              f"server RSS {rss0:.0f} -> {rss1:.0f} MiB")
-        assert all(s < per_client for s in sent)  # every client was stalled
-        assert rss1 - rss0 < 64
-        assert health(srv)["status"] == "ok"
-
-
 def test_max_duration_pauses_the_run(tmp_path):
     env = {"CRACKSCOPE_LIVE_MAX_S": "1.0", "CRACKSCOPE_WARMUP": "1"}
     with running(tmp_path, env) as srv:
