@@ -1,7 +1,8 @@
 """The cap on simultaneous live sessions, in all and per client, and the sessions holding a
-slot.  A slot is taken when the session's simulation thread starts (at its first
-``start``) and given back when that thread has ended (not when the socket closes), so the
-cap counts simulation threads: a connection that never sends ``start`` holds none."""
+slot.  A slot is taken when a connection is accepted, just before its session's thread
+starts, and given back when that thread has ended (not when the socket closes), so the cap
+counts simulation threads.  A connection that never sends ``start`` holds its slot until
+the idle limit ends its session."""
 
 from __future__ import annotations
 
@@ -29,11 +30,6 @@ class LiveSlots:
                 and self._by_client[client] >= self.per_client):
             return "client"
         return None
-
-    def check(self, client: str | None = None) -> str | None:
-        """Why a slot could not be taken now (``"busy"`` or ``"client"``), or None."""
-        with self._lock:
-            return self._refusal(client)
 
     def acquire(self, client: str | None = None) -> str | None:
         """Take a slot; None, or why not (``"busy"`` or ``"client"``)."""
