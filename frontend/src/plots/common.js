@@ -7,9 +7,12 @@ export function fontScale() {
   return root / 16;
 }
 
-// x ticks that fit the plot's width with room between labels ("1,500" at the plot's type)
+// x ticks that fit the plot area (the width less the side margins) with room between
+// labels as wide as "10,000" at the plot's type
 export function xTicksFor(el) {
-  return Math.max(4, Math.min(6, Math.floor((el.clientWidth || 400) / (5 * 13 * fontScale()))));
+  const s = fontScale();
+  const area = (el.clientWidth || 400) - 68 * s;
+  return Math.max(3, Math.min(6, Math.floor(area / (6 * 13 * s))));
 }
 
 export function baseLayout(extra = {}) {
