@@ -37,7 +37,8 @@ class Settings(BaseModel):
     port: int = Field(8000, ge=0, le=65535)
     max_live: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=0,
                           description="simultaneous live simulations")
-    frame_rate: float = Field(30.0, gt=0, le=240, description="frames per second cap")
+    frame_rate: float = Field(60.0, gt=0, le=240, description=(
+        "frames per second at most (a page that acknowledges its frames sets the rate below it)"))
     db_path: Path = Path(".crackscope/crackscope.db")
     dask_address: str | None = None
     frontend_dir: Path = REPO_ROOT / "frontend"

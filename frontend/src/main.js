@@ -43,7 +43,7 @@ const play = new PlayState((state, pending) => {
 });
 const app = {
   frames: 0, unacked: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
-  points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, play,
+  points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, tipPlot, profilePlot, play,
 };
 window.crackscope = app; // for the browser tests and the curious
 
@@ -278,9 +278,11 @@ document.addEventListener('visibilitychange', () => {
 });
 
 // drawing decoupled from the stream: one requestAnimationFrame loop
-// a plotly redraw takes tens of ms on a slow machine: each plot at most this often, one
-// per tick, just after a new frame was drawn (so that it delays no frame), never stale
-const PLOT_EVERY_MS = { tip: 1000, vg: 500, profile: 500 };
+// a plotly redraw takes 30-150 ms of the main thread on a slow machine, and each one costs
+// the canvas a frame or two: each plot at most this often (the x_tip history and the tip
+// opening change slowly; the V-G plot's points are rare, its "now" mark moves with V), one
+// per tick, just after a new frame was drawn, never stale
+const PLOT_EVERY_MS = { tip: 2500, vg: 1000, profile: 2000 };
 const plots = [['tip', tipPlot], ['vg', vgPlot], ['profile', profilePlot]].map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
 let plotTurn = 0;
 let lastNewDraw = 0;

@@ -11,7 +11,7 @@ from crackscope import kernels as K
 from crackscope.observers.frames import (LAB_LEFT, LAB_RIGHT, QUANT_UINT16, STRAIN_BROKEN,
                                          STRAIN_SCALE, LabWindow, Viewport, decode_frame,
                                          encode_frame, encode_frames, shown_columns,
-                                         size_bucket)
+                                         size_bucket, grid_caps, PX_PER_CELL)
 from crackscope.params import RunParams
 from crackscope.stepper import Simulation, Window
 
@@ -108,9 +108,29 @@ def test_lab_frames_follow_the_stretch(cracked):
 
 def test_one_encoding_per_size_bucket(cracked):
     vp = Viewport(width=1000, height=1000, mode="window")
-    own, sized = encode_frames(cracked, vp, {(768, 768), (16, 12), (8, 8)}, seq=4)
+    own, sized = encode_frames(cracked, vp, {(768, 768), (64, 48), (16, 12)}, seq=4)
     assert sized[(768, 768)] is own  # the presenter's own bucket: its bytes again
     small = decode_frame(sized[(16, 12)])
     assert small["gx"] <= 16 and small["gy"] <= 12 and small["seq"] == 4
-    assert len(sized[(8, 8)]) < len(sized[(16, 12)]) < len(own)
+    assert len(sized[(16, 12)]) < len(sized[(64, 48)]) < len(own)
     assert size_bucket(1494, 605) == (1024, 512) and size_bucket(7, 3000) == (8, 2048)
+
+
+def test_a_frames_cells_follow_the_canvas_area():
+    """Columns and rows within the canvas's device pixels, cells within its area / 8: a
+    laptop's canvas keeps every bead of the default view, a phone's gets proportionally fewer."""
+    laptop, phone = Viewport(width=922, height=448), Viewport(width=375, height=354)
+    assert grid_caps(240, 201, laptop) == (240, 201)
+    gx, gy = grid_caps(240, 201, phone)
+    assert gx * gy <= 375 * 354 / PX_PER_CELL and gx <= 375 and gy <= 350
+    assert gx / gy == pytest.approx(240 / 201, rel=0.03)  # both shrunk alike
+    gx, gy = grid_caps(5000, 201, laptop)  # the whole window: the budget binds
+    assert gx * gy <= 922 * 448 / PX_PER_CELL and gx * gy > 0.95 * 922 * 448 / PX_PER_CELL
+    p = RunParams(L=200, W=800, a0=100, eps0=0.25)
+    sim = Simulation(p, window=Window(2.0, 1.0))
+    sizes = {}
+    for vp in (Viewport(width=1494, height=605, mode="lab"), laptop, phone):
+        f = decode_frame(data := encode_frame(sim, vp, seq=1, lab=LabWindow()))
+        sizes[vp.width] = len(data)
+        assert f["gx"] * f["gy"] <= max(240 * 203, vp.width * vp.height / PX_PER_CELL), vp
+    assert sizes[1494] == sizes[922] > 2.5 * sizes[375]

@@ -1,5 +1,6 @@
 """Frames of the live explorer: the shown columns of the window, downsampled to the
-client's canvas in device pixels (the compiled pass is ``framecells.frame_cells``).
+client's canvas in device pixels, with a budget of cells in proportion to the canvas's
+area (the compiled pass is ``framecells.frame_cells``).
 
 Binary frame layout (little endian)::
 
@@ -92,8 +93,22 @@ class LabWindow:
         return c0_new, cols
 
 
-def _sample_rows(n: int, m: int, height: int) -> np.ndarray:
-    sy = max(1, math.ceil((n + 1) / max(1, height - 4)))
+#: device pixels of canvas per frame cell, at least: a frame's cells are within its canvas's
+#: area / PX_PER_CELL (a 922 x 448 canvas still gets 240 x 201 cells, a 375 x 354 phone fewer)
+PX_PER_CELL = 8
+
+
+def grid_caps(cols: int, rows: int, vp: Viewport) -> tuple[int, int]:
+    """The most frame columns and rows for ``cols`` x ``rows`` shown beads on ``vp``: each
+    capped by the canvas's device pixels, both shrunk alike to the budget of
+    ``vp.width * vp.height / PX_PER_CELL`` cells."""
+    gx, gy = min(cols, vp.width), min(rows, max(1, vp.height - 4))
+    shrink = min(1.0, math.sqrt(vp.width * vp.height / PX_PER_CELL / (gx * gy)))
+    return max(8, int(gx * shrink)), max(4, int(gy * shrink))
+
+
+def _sample_rows(n: int, m: int, max_rows: int) -> np.ndarray:
+    sy = max(1, math.ceil((n + 1) / max_rows))
     rows = set(range(m, -1, -sy)) | set(range(m + 1, n + 1, sy)) | {0, n}
     return np.array(sorted(rows), dtype=np.intp)
 
@@ -124,8 +139,9 @@ def encode_frame(sim: Simulation, vp: Viewport, *, seq: int, flags: int = 0,
     n1 = u.shape[1]
     n, m = n1 - 1, p.crack_row
     c0, c1 = shown_columns(sim, vp, lab)
-    sx = max(1, math.ceil((c1 - c0) / vp.width))
-    rows = _sample_rows(n, m, vp.height)
+    max_cols, max_rows = grid_caps(c1 - c0, n1, vp)
+    sx = max(1, math.ceil((c1 - c0) / max_cols))
+    rows = _sample_rows(n, m, max_rows)
     gx, gy = math.ceil((c1 - c0) / sx), len(rows)
     ucode = np.empty((gx, gy), "<u2")
     uf = np.empty((gx, gy), "<f4")
