@@ -5,7 +5,7 @@ import { gradientCss } from './render/colormap.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
-import { Controls, showStats, clearStats, showMessage } from './views/controls.js';
+import { Controls, showStats, showFrameStats, clearStats, showMessage } from './views/controls.js';
 import { readSetup, writeSetup, runParams } from './urlstate.js';
 import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
@@ -52,12 +52,18 @@ controls.set(setup);
 view.setExaggeration(setup.x);
 syncView();
 
+// the preset a run's parameters are (a presenter's page starts presets as plain parameters)
+const presetOf = (p) => Object.keys(SCENES).find((name) => Object.entries(SCENES[name].params)
+  .every(([k, v]) => Math.abs(p[k] - v) <= 1e-9 * Math.abs(v))) || '';
+const sentence = (text) => text.charAt(0).toUpperCase() + text.slice(1);
+
 function persist() { if (watchCode) return; setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
 
 function syncView() {
   view.setView({ mode: setup.view, span: setup.span, zoom: setup.zoom });
-  document.getElementById('caption').textContent = captionFor(setup.view, setup.zoom);
+  showCaption();
 }
+function showCaption(text = captionFor(setup.view, setup.zoom)) { document.getElementById('caption').textContent = text; }
 
 // what the server should send, in device pixels: the lab and tip views get the columns
 // shown; zoom asks for more rows (the view then shows the middle of the strip)
@@ -74,6 +80,7 @@ function viewport() {
 }
 
 function clearPanels() {
+  document.getElementById('events').textContent = '';
   tipPlot.clear();
   profilePlot.clear();
   vgPlot.setLive(0, 0);
@@ -116,12 +123,14 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   play.reset('idle');
   clearStats();
   document.getElementById('stat-state').textContent = 'ended';
-  showMessage(`${m.message}.`, 'warn');
+  showMessage(`${sentence(m.message)}.`, 'warn');
 });
 socket.on('busy', (m) => {
   controls.setEnabled(false);
   play.reset('idle');
   clearStats();
+  view.clear();
+  showCaption('Nothing runs on this page yet: it waits for a free simulation, and the canvas and read-outs stay empty until then.');
   const place = m.position
     ? `You are number ${m.position} of ${m.waiting} in line; this page joins by itself when a simulation frees.`
     : `This page joins by itself when one frees: asking again every ${Math.round(socket.retryMs / 1000)} s (try ${socket.attempts}).`;
@@ -138,6 +147,7 @@ socket.on('close', () => {
 });
 socket.on('started', (m) => {
   document.getElementById('watch-form').hidden = true;
+  showCaption();
   started = m;
   app.runs++;
   clearPanels();
@@ -145,8 +155,9 @@ socket.on('started', (m) => {
   vgPlot.setLattice(m.params);
   tipPlot.setLattice(m.params);
   if (app.watching) { // show the presenter's parameters in the (disabled) controls
-    setup = { ...setup, ...m.params, acc: m.accuracy, scene: m.scene || '' };
+    setup = { ...setup, ...m.params, acc: m.accuracy, scene: m.scene || presetOf(m.params) };
     controls.set(setup);
+    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
     play.finish('running');
     return;
   }
@@ -156,9 +167,15 @@ socket.on('started', (m) => {
   showMessage(headerLine(setup, sc));
 });
 socket.on('ack', (m) => play.ack(m.of, m.state));
+// the tip passed intact crack-layer bonds: said under the read-outs (the run goes on, and
+// the header keeps saying what runs)
+socket.on('ligament', (m) => {
+  const tau = started ? started.params.eta / started.params.E : 1;
+  document.getElementById('events').textContent = `At t/τ = ${(m.t / tau).toPrecision(5)}: ${m.message}.`;
+});
 socket.on('stopped', (m) => { // arrested, shattered (bonds off the crack line broke), non-finite
   play.reset(m.reason === 'arrested' || m.reason === 'shattered' ? m.reason : 'stopped');
-  showMessage(m.reason === 'shattered' ? `Shattered — no V–G point: ${m.message}` : m.message,
+  showMessage(m.reason === 'shattered' ? `Shattered — no V–G point: ${m.message}` : sentence(m.message),
     m.reason === 'arrested' ? 'warn' : 'error');
 });
 socket.on('point', (p) => {
@@ -186,10 +203,10 @@ socket.on('frame', (f) => {
 });
 
 // controls -> server
-controls.bindEps0((eps0) => { // sent at once: the server keeps only the latest waiting
+controls.bindEps0((eps0, note) => { // sent at once: the server keeps only the latest waiting
   if (!(eps0 > 0) || eps0 >= setup.eps_c) return;
   persist();
-  showMessage(headerLine(setup, null));
+  showMessage(note ? `${note}. ${headerLine(setup, null)}` : headerLine(setup, null), note ? 'warn' : 'info');
   socket.send({ type: 'set_eps0', eps0 });
 });
 controls.bindScene((name) => {
@@ -290,7 +307,10 @@ let fpsT = performance.now();
 let fpsN = 0;
 function frameLoop(now) {
   let drewNew = false;
-  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) { app.lastSeq = view.lastDrawnSeq; app.drawn++; drewNew = true; lastNewDraw = now; }
+  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) {
+    app.lastSeq = view.lastDrawnSeq; app.drawn++; drewNew = true; lastNewDraw = now;
+    if (started) showFrameStats(view.drawnFrame, started);
+  }
   // frames drawn or replaced unseen: the server keeps at most two on their way
   for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });
   if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }

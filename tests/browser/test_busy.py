@@ -42,6 +42,10 @@ def test_busy_pages_wait_in_line_disabled_then_join_by_themselves(chromium, tmp_
             assert second.is_disabled(sel), sel
         assert second.evaluate("window.crackscope.frames") == 0
         assert second.is_visible("#watch-form")  # it offers to watch a shared session meanwhile
+        # nothing describes a run that is not there
+        assert "waits for a free simulation" in second.text_content("#caption")
+        for stat in ("#stat-state", "#stat-g", "#stat-window", "#stat-x", "#stat-v"):
+            assert second.text_content(stat) == "–", stat
 
         first.close()  # its slot frees: the first in line takes it without a click
         second.wait_for_function(READY + " && !document.getElementById('play').disabled", timeout=20_000)
@@ -50,6 +54,8 @@ def test_busy_pages_wait_in_line_disabled_then_join_by_themselves(chromium, tmp_
         for sel in DRIVING:
             assert second.is_enabled(sel), sel
         assert second.is_hidden("#watch-form")
+        assert "Lattice held still" not in second.text_content("#caption")  # view=window's own
+        assert "whole simulated window" in second.text_content("#caption")
         # the other moves up, still waiting
         third.wait_for_function(
             "document.getElementById('message').textContent.includes('number 1 of 1 in line')",

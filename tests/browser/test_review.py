@@ -56,3 +56,57 @@ def test_tick_labels_are_plain_numbers(live_server, chromium):
     assert ticks and not any("×" in t or "10" in t and "\u2070" <= t[-1] <= "\u2079" for t in ticks), ticks
     page.close()
     assert not problems, problems
+
+
+def test_a_typed_eps0_past_eps_c_is_clamped_with_the_rule_named(live_server, chromium):
+    page, problems = open_page(chromium, f"{live_server}/?L=40&eps0=0.2&acc=preview", 1280, 800)
+    page.wait_for_function("!document.getElementById('eps0-value').disabled", timeout=20_000)
+    page.fill("#eps0-value", "0.5")
+    page.press("#eps0-value", "Enter")
+    box = float(page.input_value("#eps0-value"))
+    readout = page.text_content("#g-readout")
+    header = page.text_content("#message")
+    assert box < 0.35 and readout == f"G/G0 = {(box / 0.35) ** 2:.4f}", (box, readout)
+    assert f"ε0 = {box:g}," in header and "ε0 < εc" in header, header
+    assert page.evaluate("document.getElementById('message').dataset.kind") == "warn"
+    page.wait_for_function(f"Math.abs(window.crackscope.view.drawnFrame.eps0 - {box}) < 1e-6",
+                           timeout=10_000)
+    page.close()
+    assert not problems, problems
+
+
+def test_one_g_for_a_preset_and_no_steadiness_beside_arrested(live_server, chromium):
+    page, problems = open_page(chromium, f"{live_server}/?scene=arrest", 1280, 800)
+    page.wait_for_function("document.getElementById('stat-state').textContent === 'arrested'",
+                           timeout=60_000)
+    exact = page.evaluate("window.crackscope.started().params.eps0")
+    g = (exact / 0.35) ** 2
+    assert page.text_content("#g-readout").startswith(f"G/G0 = {g:.4f}")  # 0.0150, not 0.0151
+    assert float(page.text_content("#stat-g")) == pytest.approx(g, rel=1e-3)
+    assert f"G/G0={g:.4g}" in page.text_content("#message")  # the arrest, said by the server
+    assert page.text_content("#stat-v") == "0"
+    assert "steady" not in page.text_content("#stat-v-note")
+    page.close()
+    assert not problems, problems
+
+
+def test_canvas_lettering_agrees_with_the_read_outs(live_server, chromium):
+    """The lab view shows the columns asked for, the x_tip read-out is the drawn frame's tip,
+    and every column number on the canvas is drawn whole."""
+    page, problems = open_page(chromium, f"{live_server}/?eps0=0.25&acc=preview&span=240", 1280, 800)
+    page.wait_for_function("window.crackscope.lastStats() && window.crackscope.lastStats().x_tip > 450",
+                           timeout=60_000)
+    for _ in range(5):
+        got = page.evaluate("""() => new Promise((done) => requestAnimationFrame(() => {
+            const v = window.crackscope.view;
+            done({ tip: v.drawnFrame.tip, readout: document.getElementById('stat-x').textContent,
+                   cols: v.lastGeom.cols, width: v.canvas.width, labels: v.columnLabels });
+        }))""")
+        assert got["readout"] == str(got["tip"]), got
+        assert got["cols"] == 240, got
+        assert got["labels"], got
+        for text, left, right in got["labels"]:
+            assert 0 <= left and right <= got["width"] and int(text) % 5 == 0, got
+        page.wait_for_timeout(300)
+    page.close()
+    assert not problems, problems

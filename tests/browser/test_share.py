@@ -38,9 +38,17 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
         f" && Math.abs(Number(document.getElementById('eps0').value) - {eps0}) < 1e-6", timeout=10_000)
     assert viewer.evaluate("window.crackscope.socket.ready")
 
+    # a preset change: the viewer's header names the new run, not the old one
+    presenter.select_option("#scene", "arrest")
+    label = presenter.evaluate("document.querySelector('#scene option[value=arrest]').textContent")
+    viewer.wait_for_function(f"document.getElementById('message').textContent.includes({label!r})",
+                             timeout=20_000)
+    assert "ε0 = 0.04287" in viewer.text_content("#message")
+
     presenter.close()
     viewer.wait_for_function(
         "document.getElementById('message').textContent.includes('presenter left')", timeout=10_000)
+    assert viewer.text_content("#message").startswith("The presenter left")
     # nothing runs any more, and the read-out says so
     assert viewer.text_content("#stat-state") == "ended"
     assert viewer.is_disabled("#play")

@@ -256,8 +256,8 @@ class LiveSession(Controls):
         self._point(final=True)
         self.segment.steady = False
         self._send(M.Stopped(reason="arrested", message=(
-            f"no tip advance for {idle:.4g} time units "
-            f"({ARREST_RELAXATION_TIMES:g} strip relaxation "
+            f"no tip advance for t/τ = {idle * self.p.E / self.p.eta:.4g} (τ = η/E; "
+            f"{ARREST_RELAXATION_TIMES:g} strip relaxation "
             f"time{'' if ARREST_RELAXATION_TIMES == 1 else 's'}): the crack arrested at "
             f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))

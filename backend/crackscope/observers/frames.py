@@ -69,10 +69,11 @@ LAB_LEFT, LAB_RIGHT = 0.12, 0.88
 
 
 class LabWindow:
-    """The still stretch of the lab view, in global columns: it stays put while the tip
-    crosses it and jumps (tip back to ``LAB_LEFT``) once the tip passes ``LAB_RIGHT`` or
-    the stretch leaves the simulated window.  At a jump it reaches no further ahead of
-    the tip than the window does, so that it is still covered when the tip gets there."""
+    """The still stretch of the lab view, in global columns: ``span`` of them (the whole
+    window if it is narrower); it stays put while the tip crosses it and jumps (tip back
+    to ``LAB_LEFT``) once the tip passes ``LAB_RIGHT`` or the stretch leaves the simulated
+    window.  At a jump it reaches no further ahead of the tip than the window does (the
+    tip then sits further right than ``LAB_LEFT``), so it is covered where it is shown."""
 
     def __init__(self) -> None:
         self.c0: int | None = None
@@ -85,8 +86,7 @@ class LabWindow:
         if (c0 is not None and c0 >= cover0 and c0 + cols <= end and cols <= span
                 and c0 <= tip <= c0 + LAB_RIGHT * cols):
             return c0, cols
-        ahead = max(8, end - tip)
-        cols = max(8, min(span, cover, int(ahead / (1 - LAB_LEFT))))
+        cols = max(8, min(span, cover))
         c0_new = min(max(round(tip - LAB_LEFT * cols), cover0), end - cols)
         self.jumps += self.c0 is not None and c0_new != self.c0
         self.c0, self.cols = c0_new, cols

@@ -30,4 +30,6 @@ export function baseLayout(extra = {}) {
   };
 }
 
-export const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ['lasso2d', 'select2d'] };
+// on a phone the toolbar would sit over the plot's title: none there
+export const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ['lasso2d', 'select2d'],
+  displayModeBar: window.matchMedia('(max-width: 800px)').matches ? false : 'hover' };

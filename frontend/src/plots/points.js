@@ -11,13 +11,13 @@ export function isStepLimited(p) {
 
 export function pointKey(p) {
   const params = PARAMS.map((k) => (p.params && p.params[k] !== undefined ? Number(p.params[k]).toPrecision(10) : ''));
-  return [p.source === 'live' ? 'live' : 'job', p.accuracy || '', ...params].join('|');
+  return [p.source === 'live' ? 'live' : `job ${p.job}`, p.accuracy || '', ...params].join('|'); // one job's point never hides another's
 }
 
 export function groupOf(p) {
   const ratio = p.params.L / p.params.d;
   const limited = isStepLimited(p);
-  const src = p.source === 'live' ? 'this run' : `job ${String(p.job).slice(0, 6)}`;
+  const src = p.source === 'live' ? 'this run' : (p.jobName || `job ${String(p.job).slice(0, 6)}`);
   const name = `${src} · L/d ${ratio} · ${p.accuracy || '?'}${limited ? ' · step-limited (hollow)' : ''}`;
   return { key: [p.source, p.job ?? '', ratio, p.accuracy, limited].join('|'), name, ratio, limited };
 }

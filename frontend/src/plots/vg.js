@@ -138,7 +138,7 @@ export class VGPlot {
 }
 
 function hover(p) {
-  const src = p.source === 'live' ? 'this run' : `job ${p.job}`;
+  const src = p.source === 'live' ? 'this run' : p.jobName ? `${p.jobName} (job ${p.job})` : `job ${p.job}`;
   const v = p.arrested ? 'arrested (V = 0)' : `V/V0 = ${Number(p.V_over_V0).toPrecision(4)} ± ${(p.V_err / (p.V / p.V_over_V0 || 1)).toPrecision(2)}`;
   return `${src}<br>G/G0 = ${Number(p.G_over_G0).toPrecision(4)} (ε0 = ${p.eps0})<br>${v}` +
     `<br>L/d = ${p.params.L / p.params.d}, ${p.accuracy || '?'}${p.dt ? `, dt = ${Number(p.dt).toPrecision(3)}` : ''}` +

@@ -11,6 +11,7 @@ import { STRAIN_BROKEN, STRAIN_SCALE } from '../protocol.js';
 import { codeLut, cssColor } from './colormap.js';
 import { niceStep } from './viewframe.js';
 
+
 const BG = 0xff17110d; // #0d1117 as little-endian RGBA
 const BG_CSS = '#0d1117';
 const BUCKETS = 16;
@@ -48,8 +49,13 @@ export class NetworkView {
     this.ctx.fillRect(0, 0, this.canvas.width, this.canvas.height); }
   setFrame(f) { this.frame = f; this.dirty = true; }
 
+  // canvas lettering in device pixels: the page's type (larger in presenter mode and on
+  // wide screens) times the device pixel ratio (read at each resize)
+  letterPx(css) { return css * this.letterScale; }
+
   resize() {
     const dpr = window.devicePixelRatio || 1;
+    this.letterScale = ((parseFloat(getComputedStyle(document.documentElement).fontSize) || 16) / 16) * dpr;
     const r = this.canvas.getBoundingClientRect();
     const w = Math.max(16, Math.round(r.width * dpr));
     const h = Math.max(16, Math.round(r.height * dpr));
@@ -222,8 +228,10 @@ export class NetworkView {
     ctx.strokeStyle = 'rgba(255,255,255,0.38)';
     ctx.lineWidth = 1.5 * dpr;
     ctx.fillStyle = 'rgba(230,237,243,0.9)';
-    ctx.font = `${12 * dpr}px system-ui, sans-serif`;
+    ctx.font = `${this.letterPx(12)}px system-ui, sans-serif`;
     ctx.textAlign = 'center';
+    const edge = 2 * dpr;
+    this.columnLabels = []; // [text, left, right] in device pixels, as drawn
     for (let gcol = Math.ceil(g.c0 / step) * step; gcol < g.c0 + g.cols; gcol += step) {
       const c = Math.round((gcol - f.x0) / f.sx);
       if (c < 0 || c >= f.gx) continue;
@@ -239,7 +247,12 @@ export class NetworkView {
         }
       }
       ctx.stroke();
-      ctx.fillText(String(gcol), x, g.H - 4 * dpr);
+      const text = String(gcol);
+      const half = ctx.measureText(text).width / 2;
+      if (x - half >= edge && x + half <= g.W - edge) { // whole or not at all
+        ctx.fillText(text, x, g.H - 4 * dpr);
+        this.columnLabels.push([text, x - half, x + half]);
+      }
     }
     ctx.restore();
   }
@@ -277,12 +290,13 @@ export class NetworkView {
         ctx.closePath(); ctx.stroke(); ctx.fill();
       }
     }
-    ctx.font = `${13 * dpr}px system-ui, sans-serif`;
+    const size = this.letterPx(13);
+    ctx.font = `${size}px system-ui, sans-serif`;
     ctx.fillStyle = 'rgba(230,237,243,0.92)';
     const a = Math.round(g.c0);
     const label = `columns ${a}–${Math.round(g.c0 + g.cols) - 1}` + (f.sx > 1 ? ` (every ${f.sx})` : '') +
       ` · tip at column ${f.tip}` + (this.zoom > 1 ? ` · zoom ×${this.zoom}` : '');
-    ctx.fillText(label, 8 * dpr, 18 * dpr);
+    ctx.fillText(label, 8 * dpr, 5 * dpr + size);
     ctx.restore();
   }
 }

@@ -21,8 +21,21 @@ export class Controls {
     const option = (value, text) => Object.assign(document.createElement('option'), { value, textContent: text });
     for (const [name, sc] of Object.entries(scenes)) this.el.scene.appendChild(option(name, sc.label));
     for (const name of accuracies) this.el.acc.appendChild(option(name, name));
-    this.el.eps0.addEventListener('input', () => { this.el.eps0Num.value = this.el.eps0.value; this.readout(); });
-    this.el.eps0Num.addEventListener('input', () => { this.el.eps0.value = this.el.eps0Num.value; this.readout(); });
+    // the exact eps0 (a preset's has more digits than the slider's steps): one value for
+    // the box, the read-outs and the run
+    this.eps0 = Number(this.el.eps0.value);
+    this.el.eps0.addEventListener('input', () => {
+      this.eps0 = Number(this.el.eps0.value);
+      this.el.eps0Num.value = this.el.eps0.value;
+      this.readout();
+    });
+    this.el.eps0Num.addEventListener('input', () => {
+      const v = Number(this.el.eps0Num.value);
+      if (!(v >= Number(this.el.eps0Num.min) && v <= Number(this.el.eps0Num.max))) return; // said on change
+      this.eps0 = v;
+      this.el.eps0.value = v;
+      this.readout();
+    });
     $('eps_c').addEventListener('input', () => this.syncEpsRange());
   }
 
@@ -31,7 +44,7 @@ export class Controls {
   get() {
     const s = {};
     for (const k of PARAMS) s[k] = this.num(k);
-    s.eps0 = Number(this.el.eps0.value);
+    s.eps0 = this.eps0;
     s.acc = this.el.acc.value;
     s.view = [...this.el.view].find((r) => r.checked).value;
     s.x = Number(this.el.x.value);
@@ -45,6 +58,7 @@ export class Controls {
   set(s) {
     for (const k of PARAMS) $(k).value = s[k];
     this.syncEpsRange();
+    this.eps0 = Number(s.eps0);
     this.el.eps0.value = s.eps0;
     this.el.eps0Num.value = showEps0(s.eps0);
     this.el.acc.value = s.acc;
@@ -67,7 +81,7 @@ export class Controls {
 
   // every G/G0 on the page follows the slider at once (the server's stats confirm it)
   readout() {
-    const g = (Number(this.el.eps0.value) / this.num('eps_c')) ** 2;
+    const g = (this.eps0 / this.num('eps_c')) ** 2;
     const lb = (2.4 * this.num('d')) / this.num('L');
     this.el.gRead.textContent = `G/G0 = ${g.toFixed(4)}` + (g < lb ? ' (below 2.4 d/L)' : '');
     $('stat-g').textContent = g.toPrecision(3);
@@ -92,9 +106,24 @@ export class Controls {
     $('controls').classList.toggle('inactive', !on);
   }
 
+  // fn(eps0, note): a typed value outside the slider's range is set to its nearest end,
+  // and `note` says so and why
   bindEps0(fn) {
-    this.el.eps0.addEventListener('input', () => fn(Number(this.el.eps0.value)));
-    this.el.eps0Num.addEventListener('change', () => fn(Number(this.el.eps0Num.value)));
+    this.el.eps0.addEventListener('input', () => fn(this.eps0, null));
+    this.el.eps0Num.addEventListener('change', () => {
+      const typed = Number(this.el.eps0Num.value);
+      const lo = Number(this.el.eps0Num.min);
+      const hi = Number(this.el.eps0Num.max);
+      const eps0 = Number.isFinite(typed) ? Math.min(hi, Math.max(lo, typed)) : this.eps0;
+      const note = eps0 === typed ? null : typed > hi
+        ? `ε0 = ${this.el.eps0Num.value} is not below εc = ${this.num('eps_c')} (the rule ε0 < εc, G/G0 < 1: at εc every crack-layer bond breaks at once); set to ${showEps0(eps0)}`
+        : `ε0 = ${this.el.eps0Num.value} is not a strain from ${lo} to ${hi}; set to ${showEps0(eps0)}`;
+      this.eps0 = eps0;
+      this.el.eps0.value = eps0;
+      this.el.eps0Num.value = showEps0(eps0);
+      this.readout();
+      fn(eps0, note);
+    });
   }
   bindScene(fn) {
     this.el.scene.addEventListener('change', () => {
@@ -142,18 +171,24 @@ export function showStats(s, started, g = null) {
   const fmt = (v, p = 4) => (v === null || v === undefined ? '–' : Number(v).toPrecision(p));
   $('stat-state').textContent = s.state;
   const p = started ? started.params : { d: 1, E: 1, eta: 1 };
-  $('stat-t').textContent = fmt(s.t / (p.eta / p.E), 5);
-  $('stat-x').textContent = fmt(s.x_tip / p.d, 5);
-  $('stat-v').textContent = s.V_over_V0 === null ? '–' : fmt(s.V_over_V0, 3);
-  $('stat-v-note').textContent = s.V_over_V0 === null ? '' : s.steady ? '· steady' : '· not yet steady';
+  if (!started) $('stat-t').textContent = fmt(s.t / (p.eta / p.E), 5); // else from the drawn frame
+  const arrested = s.state === 'arrested';
+  $('stat-v').textContent = arrested ? '0' : s.V_over_V0 === null ? '–' : fmt(s.V_over_V0, 3);
+  $('stat-v-note').textContent = arrested ? '· arrested' : s.V_over_V0 === null ? '' : s.steady ? '· steady' : '· not yet steady';
   $('stat-g').textContent = fmt(g ?? s.G_over_G0, 3);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
   if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
 }
 
+// the time and the tip of the frame on the canvas, so that they agree with its lettering
+export function showFrameStats(f, started) {
+  $('stat-t').textContent = Number(f.t / (started.params.eta / started.params.E)).toPrecision(5);
+  $('stat-x').textContent = String(f.tip);
+}
+
 export function clearStats() {
-  for (const id of ['stat-state', 'stat-t', 'stat-x', 'stat-v', 'stat-g', 'stat-breaks', 'stat-fps']) {
+  for (const id of ['stat-state', 'stat-t', 'stat-x', 'stat-v', 'stat-g', 'stat-breaks', 'stat-fps', 'stat-window']) {
     $(id).textContent = '–';
   }
   $('stat-v-note').textContent = '';

@@ -87,7 +87,7 @@ export function pointForPlot(job, p) {
   const r = p.result || {};
   const V = typeof r.V === 'number' ? r.V : NaN;
   return {
-    segment: `job:${job.id}:${p.index}`, source: 'job', job: job.id,
+    segment: `job:${job.id}:${p.index}`, source: 'job', job: job.id, jobName: job.name || undefined,
     G_over_G0: r.G_over_G0, V_over_V0: r.V_over_V0, V, V_err: r.V_err ?? 0,
     arrested: r.stop_reason === 'arrested', stop_reason: r.stop_reason,
     step_limited: r.step_limited, limited_by: r.limited_by,
@@ -137,6 +137,16 @@ export async function mountJobsPanel(container, api = {}) {
     return { refresh: async () => {}, stop: () => {} };
   }
 
+  let announced = null; // the job the message is about: it follows that job to its end
+  function follow(jobs) {
+    const job = jobs.find((j) => j.id === announced);
+    if (!job || ACTIVE.has(job.status)) return;
+    announced = null;
+    const pr = job.progress;
+    say(`Job ${job.name || job.id} ${job.status}: ${pr.done} of ${pr.total} points done`
+      + `${pr.failed ? `, ${pr.failed} failed` : ''}.`, job.status === 'done' ? 'ok' : 'error');
+  }
+
   function say(text, kind = '') {
     message.textContent = text;
     message.dataset.kind = kind;
@@ -168,6 +178,7 @@ export async function mountJobsPanel(container, api = {}) {
     try {
       const r = await call('', { method: 'POST', body: JSON.stringify(sp) });
       if (r.status === 201 || r.status === 200) {
+        announced = r.body.id;
         say(r.status === 201 ? `Job ${r.body.id} queued (${r.body.progress.total} points).`
           : `Same sweep as job ${r.body.id}: showing it.`, 'ok');
         await refresh();
@@ -210,7 +221,8 @@ export async function mountJobsPanel(container, api = {}) {
       el('span', { class: 'job-name' }, job.name || job.id), ' ',
       el('span', { class: 'job-what' }, `${what}, ${spec.accuracy}`), ' ',
       bar, ' ',
-      el('span', { class: 'job-status' }, `${job.status} · ${pr.done}/${pr.total}${pr.failed ? ` · ${pr.failed} failed` : ''}`), ' ',
+      el('span', { class: 'job-status' }, `${job.status} · ${pr.done}/${pr.total}${pr.failed ? ` · ${pr.failed} failed` : ''}`
+        + (job.status === 'running' && pr.fraction === 0 ? ' · starting (the first run of a server compiles its kernels: up to a few minutes)…' : '')), ' ',
       el('a', { href: `${base}/${encodeURIComponent(job.id)}/results.csv`, download: `crackscope-${job.id}.csv` }, 'CSV'));
     const instant = (job.points || []).filter((p) => p.result && p.result.stop_reason === 'instant').length;
     if (instant) li.append(' ', el('span', { class: 'job-note' }, `${instant} point(s) ε0 ≥ εc stopped at once: not on the plot`));
@@ -245,6 +257,7 @@ export async function mountJobsPanel(container, api = {}) {
         return f.ok ? f.body : j;
       }));
       full.forEach(plotJob);
+      follow(full);
       const mine = full.filter((j) => j.mine);
       const rest = full.filter((j) => !j.mine);
       list.replaceChildren(...(mine.length ? mine.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs from this browser yet.')]));
