@@ -1,4 +1,5 @@
 import shutil
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,15 +39,31 @@ def chromium():
         browser.close()
 
 
-@pytest.fixture(scope="session", autouse=True)
-def warm_kernels():
-    """The compiled kernels in numba's disk cache before any test starts: pool workers, Dask
-    workers and CLI subprocesses then load them instead of compiling them at the same time
-    (processes compiling one function at once can leave a cache index pointing at another
-    signature's code: a segfault on every later load), and no timed section pays a compile."""
-    from crackscope.bench import warm_up_seconds
+_WARM_UP_S: list[float] = []
 
-    return warm_up_seconds()
+
+def pytest_sessionstart(session):
+    """The compiled kernels in numba's disk cache before any test starts: pool workers, Dask
+    workers, servers and CLI subprocesses then load them instead of compiling them at the
+    same time (processes compiling one function at once can leave a cache index pointing at
+    another signature's code: a segfault on every later load), and no timed section pays a
+    compile.  Here, not in a fixture: on a fresh clone the compile takes minutes on a loaded
+    machine, and a fixture's would count against the first test's timeout."""
+    if session.config.option.collectonly:
+        return
+    from crackscope.bench import warm_up_seconds
+    from crackscope.live.session import warm_up
+
+    t0 = time.perf_counter()
+    warm_up_seconds()
+    warm_up()  # the live dtypes and the frame encoder
+    _WARM_UP_S.append(time.perf_counter() - t0)
+
+
+@pytest.fixture(scope="session")
+def warm_kernels() -> float:
+    """Seconds the session's warm-up took (the kernels are warm before any test)."""
+    return _WARM_UP_S[0] if _WARM_UP_S else 0.0
 
 
 @pytest.fixture

@@ -15,6 +15,38 @@ export function xTicksFor(el) {
   return Math.max(3, Math.min(6, Math.floor(area / (6 * 13 * s))));
 }
 
+// a projected or small plot (presenter mode, a phone) keeps its area for the data: its
+// legend goes under it, into the figure's caption, as one compact line
+export function compactLegend(el) {
+  return document.body.classList.contains('presenter') || (el.clientWidth || 400) < 420 || (el.clientHeight || 300) < 300;
+}
+
+const GLYPHS = { circle: '●', square: '■', diamond: '◆', 'triangle-up': '▲', pentagon: '⬟', star: '★',
+  hexagon: '⬢', cross: '✚', 'star-diamond': '✦', x: '✕' };
+
+// the legend entries of `traces` as a line of the figure's caption (or none: `on` false)
+export function showKey(el, traces, on) {
+  const fig = el.closest('figure');
+  if (!fig) return;
+  let key = fig.querySelector('.plot-key');
+  if (!on) { if (key) key.remove(); return; }
+  if (!key) {
+    key = document.createElement('span');
+    key.className = 'plot-key';
+    (fig.querySelector('figcaption') || fig).prepend(key);
+  }
+  key.replaceChildren(...traces.filter((t) => t.name && t.showlegend !== false).map((t) => {
+    const item = document.createElement('span');
+    const glyph = document.createElement('i');
+    const sym = t.marker && [t.marker.symbol].flat()[0];
+    glyph.textContent = t.mode === 'lines' ? (t.line && t.line.dash ? '┄' : '—')
+      : GLYPHS[String(sym || 'circle').replace(/-open$/, '')] || '●';
+    glyph.style.color = (t.marker && t.marker.color) || (t.line && t.line.color) || '#1b1f24';
+    item.append(glyph, ` ${t.name}`);
+    return item;
+  }));
+}
+
 export function baseLayout(extra = {}) {
   const s = fontScale();
   return {

@@ -2,7 +2,7 @@
 // break, in units of eps_c d, with the paper's two references: a parabola
 // (slow cracks; opening^2 linear in the distance behind the tip) and two
 // parallel faces eps_c d apart (fast cracks).
-import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor } from './common.js';
+import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor, compactLegend, showKey } from './common.js';
 
 export class ProfilePlot {
   constructor(el) {
@@ -45,6 +45,7 @@ export class ProfilePlot {
   layout() {
     return baseLayout({
       title: { text: 'Crack-tip opening', font: { size: 15 * fontScale() } },
+      showlegend: !compactLegend(this.el),
       xaxis: { title: { text: 'column − tip (d)' }, nticks: xTicksFor(this.el) },
       yaxis: { title: { text: 'opening / (εc d)' }, rangemode: 'tozero' },
       legend: { x: 0.99, xanchor: 'right', y: 0.99, yanchor: 'top', bgcolor: 'rgba(255,255,255,0.8)',
@@ -55,6 +56,9 @@ export class ProfilePlot {
   draw() {
     if (!this.dirty) return;
     this.dirty = false;
-    Plotly().react(this.el, this.traces(), this.layout(), CONFIG);
+    const traces = this.traces();
+    const layout = this.layout();
+    Plotly().react(this.el, traces, layout, CONFIG);
+    showKey(this.el, traces, !layout.showlegend);
   }
 }

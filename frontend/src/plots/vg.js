@@ -1,6 +1,6 @@
 // log-log V/V0 against G/G0: every point with its source (this run or a job), L/d,
 // accuracy and step; one lower bound per L/d on the plot, slope 1, the upper bound.
-import { Plotly, baseLayout, CONFIG, fontScale } from './common.js';
+import { Plotly, baseLayout, CONFIG, fontScale, compactLegend, showKey } from './common.js';
 import { pointKey, isStepLimited, groupOf, SOURCE_COLOURS, LIVE_COLOUR } from './points.js';
 
 const K1 = 2.4;
@@ -100,18 +100,22 @@ export class VGPlot {
 
   layout() {
     const s = fontScale();
-    const notes = (this.ratios || [1 / this.dOverL]).map((r) => ({
-      x: Math.log10(K1 / r), y: 1, yref: 'paper', yanchor: 'top', xanchor: 'left', showarrow: false,
+    const notes = (this.ratios || [1 / this.dOverL]).map((r, i) => ({ // one under the other
+      x: Math.log10(K1 / r), y: 1, yshift: -i * 3.2 * 11.5 * s, yref: 'paper', yanchor: 'top', xanchor: 'left', showarrow: false,
       text: `2.4 d/L<br>(L/d ${r})`, font: { size: 11.5 * s, color: '#b3261e' }, align: 'left',
     }));
-    notes.push({ x: 0, y: 1, yref: 'paper', yanchor: 'top', xanchor: 'right', showarrow: false,
+    notes.push({ x: 0, y: 0.5, yref: 'paper', xanchor: 'right', showarrow: false, textangle: -90, // along its line
       text: 'G = G0', font: { size: 11.5 * s, color: '#8250df' } });
     notes.push({ x: Math.log10(0.002), y: Math.log10(0.002), yanchor: 'bottom', showarrow: false, textangle: -28,
       text: 'slope 1', font: { size: 11.5 * s, color: '#6e7781' } });
+    // a decade of V per label while labels have room, else every other one
+    const area = (this.el.clientHeight || 350) - 80 * s;
+    const dtickY = area / 6.3 < 2.4 * 13 * s ? 2 : 1;
     return baseLayout({
       title: { text: 'V/V0 against G/G0', font: { size: 15 * s } },
+      showlegend: !compactLegend(this.el),
       xaxis: { type: 'log', title: { text: 'G/G0 = (ε0/εc)²' }, range: [-3, 0.15], exponentformat: 'power', dtick: 1 },
-      yaxis: { type: 'log', title: { text: 'V/V0  (V0 = dE/η)' }, range: [-4.3, 2], exponentformat: 'power', dtick: 1 },
+      yaxis: { type: 'log', title: { text: 'V/V0  (V0 = dE/η)' }, range: [-4.3, 2], exponentformat: 'power', dtick: dtickY },
       annotations: notes,
       legend: { x: 0.99, xanchor: 'right', y: 0.02, yanchor: 'bottom', bgcolor: 'rgba(255,255,255,0.85)',
         font: { size: 12 * s }, itemsizing: 'constant' },
@@ -122,7 +126,9 @@ export class VGPlot {
     if (!this.dirty) return;
     this.dirty = false;
     const traces = this.traces();
-    Plotly().react(this.el, traces, this.layout(), CONFIG);
+    const layout = this.layout();
+    Plotly().react(this.el, traces, layout, CONFIG);
+    showKey(this.el, traces, !layout.showlegend);
   }
 
   csv() {

@@ -178,7 +178,7 @@ export function showStats(s, started, g = null) {
   $('stat-g').textContent = fmt(g ?? s.G_over_G0, 3);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
-  if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
+  if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
 }
 
 // the time and the tip of the frame on the canvas, so that they agree with its lettering
@@ -197,5 +197,6 @@ export function clearStats() {
 export function showMessage(text, kind = 'info') {
   const el = $('message');
   el.textContent = text;
+  el.title = text; // whole, where presenter mode cuts it to one line
   el.dataset.kind = kind;
 }
