@@ -8,12 +8,18 @@ sized to the canvas in device pixels).  Targets at 1920x1080: one page >= 30 dra
 
     .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
         [--sizes 1920x1080,1280x800,390x844] [--scale 1] [--query "view=tip"]
+        [--frame-rate 60] [--frontend DIR]
+
+The last column is the machine's 1-minute load average at the end of the row (the figures
+depend on what else runs).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+from pathlib import Path
 
 from crackscope.api.testing import running_server
 from crackscope.settings import Settings
@@ -67,7 +73,7 @@ def measure(browser, url: str, args, width: int, height: int) -> str:
     return (f"| {width}x{height} (x{args.scale:g}) | {args.pages} | {cw}x{ch} | {gx}x{gy} | "
             f"{nbytes / 1000:.0f} kB | {' / '.join(f'{x:.1f}' for x in drawn)} | "
             f"{' / '.join(f'{x:.1f}' for x in received)} | "
-            f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms |")
+            f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms | {os.getloadavg()[0]:.1f} |")
 
 
 def main() -> None:
@@ -78,20 +84,27 @@ def main() -> None:
     ap.add_argument("--sizes", default="1920x1080", help="screen sizes, e.g. 1920x1080,390x844")
     ap.add_argument("--scale", type=float, default=1.0, help="devicePixelRatio")
     ap.add_argument("--query", default="", help="extra URL setup, e.g. view=tip")
+    ap.add_argument("--frame-rate", type=float, default=None,
+                    help="the server's frame clock (CRACKSCOPE_FRAME_RATE; default: the setting's)")
+    ap.add_argument("--frontend", type=Path, default=None, help="serve this frontend directory")
     args = ap.parse_args()
     sizes = [tuple(int(x) for x in s.split("x")) for s in args.sizes.split(",")]
     from playwright.sync_api import sync_playwright
 
-    with running_server(Settings(max_live=max(2, args.pages), warmup=True,
-                                 db_path=".crackscope/bench-browser.db")) as (url, _), \
+    extra = {k: v for k, v in (("frame_rate", args.frame_rate), ("frontend_dir", args.frontend))
+             if v is not None}
+    settings = Settings(max_live=max(2, args.pages), warmup=True,
+                        db_path=".crackscope/bench-browser.db", **extra)
+    with running_server(settings) as (url, _), \
             sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
         rows = [measure(browser, url, args, w, h) for w, h in sizes]
         browser.close()
-    print(f"live pages in Chromium, {args.query or 'default view'}")
+    print(f"live pages in Chromium, {args.query or 'default view'}, frame clock "
+          f"{settings.frame_rate:g}/s")
     print("| screen | pages | canvas (device px) | frame cells | frame bytes "
-          "| drawn frames/s per page | received frames/s | eps0 -> picture: median / max |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| drawn frames/s per page | received frames/s | eps0 -> picture: median / max | load |")
+    print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
 
 

@@ -49,6 +49,12 @@ def test_submit_watch_and_download(page):
     page.wait_for_selector("#jobs-panel li.job-done", timeout=60_000)
     text = page.inner_text("#jobs-panel li.job-done")
     assert "from the browser" in text and "2/2" in text
+    # the submit message follows its job to the end, and the plot's legend names it by label
+    page.wait_for_function(
+        "document.querySelector('#jobs-panel .jobs-message').textContent.includes(': done, ')")
+    assert page.text_content("#jobs-panel .jobs-message") == "Job from the browser: done, 2 of 2 points."
+    page.wait_for_function("""[...document.querySelectorAll('#vg-plot .legendtext')]
+        .some((e) => e.textContent.startsWith('from the browser · L/d 20 · preview'))""", timeout=10_000)
     href = page.get_attribute("#jobs-panel li.job-done a", "href")
     csv = httpx.get(page.base + href).text.splitlines()
     assert len(csv) == 3

@@ -143,8 +143,8 @@ export async function mountJobsPanel(container, api = {}) {
     if (!job || ACTIVE.has(job.status)) return;
     announced = null;
     const pr = job.progress;
-    say(`Job ${job.name || job.id} ${job.status}: ${pr.done} of ${pr.total} points done`
-      + `${pr.failed ? `, ${pr.failed} failed` : ''}.`, job.status === 'done' ? 'ok' : 'error');
+    say(`Job ${job.name || job.id}: ${job.status}, ${pr.done} of ${pr.total} points`
+      + `${pr.failed ? ` (${pr.failed} failed)` : ''}.`, job.status === 'done' ? 'ok' : 'error');
   }
 
   function say(text, kind = '') {
