@@ -65,3 +65,34 @@ def test_points_carry_their_provenance(live_server, chromium):
     assert job_row["step_limited"] == "true" and job_row["L_over_d"] == "100" and job_row["dt"] == "0.1"
     page.close()
     assert not problems, problems
+
+
+def test_two_jobs_at_one_point_both_show_by_label(live_server, chromium):
+    """Repeats merge within a source; two jobs that computed the same point keep a point
+    each, named by their labels."""
+    page = chromium.new_page(viewport={"width": 1280, "height": 800})
+    problems = watch(page)
+    page.goto(f"{live_server}/?L=40&paused=1")
+    page.wait_for_function("window.Plotly && document.querySelector('#vg-plot .main-svg')")
+    out = page.evaluate("""async () => {
+        const { VGPlot } = await import('/src/plots/vg.js');
+        const div = document.createElement('div');
+        div.style.width = '600px'; div.style.height = '400px';
+        document.body.append(div);
+        const vg = new VGPlot(div);
+        const params = { E: 100, eta: 80, eps_c: 0.35, d: 1, L: 40, W: 320, a0: 80, eps0: 0.2 };
+        const job = (id, name, i) => ({ segment: `job:${id}:${i}`, source: 'job', job: id, jobName: name,
+            accuracy: 'preview', eps0: 0.2, G_over_G0: 0.3265, V: 0.6, V_err: 0.01, V_over_V0: 0.48,
+            arrested: false, params });
+        vg.upsert(job('aaa111', 'morning class', 0));
+        vg.upsert(job('bbb222', 'afternoon class', 0));
+        vg.upsert(job('bbb222', 'afternoon class', 1));  // the same point twice in one job: merged
+        vg.draw();
+        return { merged: vg.list().map((p) => [p.jobName, p.merged]),
+                 legend: [...div.querySelectorAll('.legendtext')].map((e) => e.textContent) };
+    }""")
+    assert sorted(out["merged"]) == [["afternoon class", 2], ["morning class", 1]]
+    assert any(t.startswith("morning class · L/d 40") for t in out["legend"]), out
+    assert any(t.startswith("afternoon class · L/d 40") for t in out["legend"]), out
+    page.close()
+    assert not problems, problems
