@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import EV_COL, EV_KIND, EV_ROW
+from .kernels import EV_COL, EV_KIND, EV_ROW, LIGAMENT_MAX
 from .params import RunParams
 
 #: |dV/V| <= STEP_ERROR_PER_SITE * V dt/d for one run (measured: 0.25 at the slow
@@ -34,6 +34,11 @@ MAX_REFINE = 2
 #: Bonds broken off the crack line after which a run stops as "shattered", in
 #: units of L/d (a column's worth of bonds, four times over).
 SHATTER_COLUMNS = 4.0
+#: A tip idle this many of its expected intervals (d over the prior speed), after
+#: bonds broke off its line or ahead of it, has been left behind: the lattice shattered.
+STALL_TIP_INTERVALS = 50.0
+#: ... but never sooner than this many bead relaxation times eta/k.
+STALL_BEAD_TIMES = 20.0
 
 
 def is_step_limited(sites_per_step: float, acc) -> bool:
@@ -95,11 +100,22 @@ class OffLineBreaks:
     def __init__(self, p: RunParams):
         self.row = p.crack_row
         self.d = p.d
+        self.L = p.L
         self.limit = max(16, int(SHATTER_COLUMNS * p.n))
+        self.forget()
+
+    def forget(self) -> None:
         self.count = 0
         self.front = -math.inf    # the furthest column with a broken bond
         self._cols = [math.inf, -math.inf]
         self._rows = [math.inf, -math.inf]
+
+    def forget_behind(self, x_tip: float) -> None:
+        """Forget what broke once the tip has run on an ``L`` past all of it: the crack
+        went through that damage (a live run is endless; its eps0 may change)."""
+        if (self.front + 1) * self.d <= x_tip and (
+                self.count == 0 or (self._cols[1] + 1) * self.d + self.L < x_tip):
+            self.forget()
 
     def add(self, new: np.ndarray) -> None:
         """Count the off-line breaks among new break events."""
@@ -113,6 +129,20 @@ class OffLineBreaks:
             self._rows = [min(self._rows[0], off[:, EV_ROW].min()),
                           max(self._rows[1], off[:, EV_ROW].max())]
 
+    def left_the_line(self, x_tip: float) -> bool:
+        """Bonds broke off the crack line, or on it further ahead of the tip than
+        the tip can jump (``kernels.LIGAMENT_MAX``)."""
+        return self.count > 0 or (self.front + 1) * self.d > x_tip + LIGAMENT_MAX * self.d
+
+    def verdict(self, x_tip: float, idle: float, stall_after: float,
+                arrest_after: float) -> str | None:
+        """"shattered", "arrested" or None (still running), for a tip at ``x_tip``
+        that has not moved for ``idle`` time units."""
+        left = self.left_the_line(x_tip)
+        if self.count >= self.limit or left and idle > min(stall_after, arrest_after):
+            return "shattered"
+        return "arrested" if idle > arrest_after else None
+
     def describe(self, x_tip: float) -> str:
         parts = []
         if self.count:
@@ -123,3 +153,9 @@ class OffLineBreaks:
         if front > x_tip + self.d:
             parts.append(f"breaks reached x = {front:g}, {front - x_tip:g} ahead of the tip")
         return ", ".join(parts + [f"with the tip at x = {x_tip:g}"])
+
+
+def stall_time(p: RunParams, prior_V: float) -> float:
+    """How long a tip may stay put, once the lattice broke off its line or ahead of
+    it, before the run is reported as shattered (see ``STALL_TIP_INTERVALS``)."""
+    return max(STALL_TIP_INTERVALS * p.d / prior_V, STALL_BEAD_TIMES * p.eta / p.k)

@@ -15,7 +15,8 @@ from ..observers.frames import LabWindow, Viewport
 from ..params import RunParams
 from ..scene import load_preset, scene_to_run
 from ..stepcontrol import StepController, prior_speed
-from ..steperror import OffLineBreaks, is_step_limited, single_run_sites_per_step
+from ..steperror import (OffLineBreaks, is_step_limited, single_run_sites_per_step,
+                         stall_time)
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
 from .segment import Segment
@@ -134,6 +135,7 @@ class Controls:
         self._breaks = []
         self._prev_tip = self.sim.tip_count
         self._chunk = 16
+        self.off_line = OffLineBreaks(p)  # the lattice's damage outlives a change of eps0
         self._new_segment()
         self._force_frame = True
         self._last_profile = time.perf_counter()
@@ -154,7 +156,7 @@ class Controls:
         self.segments += 1
         self.segment = Segment(self.segments, self.p, self.sim.t, self.sim.x_tip,
                                self.acc.steady_tol)
-        self.off_line = OffLineBreaks(self.p)
+        self.stall_after = stall_time(self.p, prior_speed(self.p))
         self._last_fit = 0.0
 
     def _end_segment(self) -> None:

@@ -95,7 +95,8 @@ class LiveSession(Controls):
         self.scene: str | None = None
         self.effects = Effects()
         self.ctl: StepController | None = None   # the step follows the crack
-        self.off_line: OffLineBreaks | None = None  # breaks off the crack line, this segment
+        self.off_line: OffLineBreaks | None = None  # breaks off the crack line near the tip
+        self.stall_after = math.inf  # tip idle time after which a broken-off lattice shattered
         self.state = "idle"       # idle | running | paused | arrested | stopped
         self.vp = Viewport()
         self.lab = LabWindow()    # the lab view's still stretch, shared by every size
@@ -222,7 +223,7 @@ class LiveSession(Controls):
         if self.ctl is not None and self.ctl.look():
             self.segment.restart(sim.t, sim.x_tip)
         if code == K.STOP_AHEAD:  # a branch ran ahead of the tip, further than the window follows
-            self._shatter()
+            self._shatter(sim.t - self.segment.t_last_tip)
             return
         if code == K.STOP_NONFINITE:
             self.state = "stopped"
@@ -233,14 +234,10 @@ class LiveSession(Controls):
             self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
             self._force_frame = self._force_frame or self.step_left == 0
         idle = sim.t - self.segment.t_last_tip
-        if self.off_line.count >= self.off_line.limit:
-            self._shatter()
-            return
-        if idle > ARREST_RELAXATION_TIMES * self.p.relaxation_time:
-            if self.off_line.count:  # the tip stopped after bonds broke off its line
-                self._shatter()
-            else:
-                self._arrest(idle)
+        verdict = self.off_line.verdict(sim.x_tip, idle, self.stall_after,
+                                        ARREST_RELAXATION_TIMES * self.p.relaxation_time)
+        if verdict is not None:
+            (self._shatter if verdict == "shattered" else self._arrest)(idle)
             return
         now = time.perf_counter()
         if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
@@ -262,14 +259,15 @@ class LiveSession(Controls):
             f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))
 
-    def _shatter(self) -> None:
+    def _shatter(self, idle: float) -> None:
         """Bonds broke off the crack line: no V-G point, the stop says what and where."""
         self.state = "stopped"
         self.step_left = 0
         self.segment.steady = False
         self._send(M.Stopped(reason="shattered", message=(
             f"the lattice broke off the crack line at G/G0={self.p.G_over_G0:.4g}: "
-            f"{self.off_line.describe(self.sim.x_tip)}")))
+            f"{self.off_line.describe(self.sim.x_tip)}, where it stayed for "
+            f"{idle:.4g} time units")))
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
@@ -287,6 +285,7 @@ class LiveSession(Controls):
         if len(t):
             self.segment.add(t.copy(), tips * self.p.d)
             self._prev_tip = int(tips[-1])
+            self.off_line.forget_behind(self.sim.x_tip)
         rows = ev[:, [K.EV_T, K.EV_KIND, K.EV_COL, K.EV_ROW, K.EV_TIP]]
         self._breaks.extend(rows.tolist())
         if len(self._breaks) >= BREAKS_FLUSH:
