@@ -1,7 +1,8 @@
 // The WebSocket to /ws/live: JSON control messages out, JSON events and binary frames in.
-// A server that is busy (all live simulations in use) keeps this socket in line and says
-// its place; one whose line is full closes it and is asked again every few seconds; a
-// dropped connection is reopened.
+// A server that is busy (all live simulations in use) keeps this socket in line after its
+// start and says its place, and the run starts (`started`) when a simulation frees; one
+// whose line is full closes it and is asked again every few seconds; a dropped connection
+// is reopened.
 import { decodeFrame } from './protocol.js';
 
 export const BUSY_RETRY_MS = 3000;
@@ -39,6 +40,7 @@ export class LiveSocket {
         const msg = JSON.parse(ev.data);
         if (msg.type === 'busy') this.busy = true;
         if (msg.type === 'hello') { this.attempts = 0; this.busy = false; }
+        if (msg.type === 'started') this.busy = false; // its turn in line came
         this.emit(msg.type, msg);
         this.emit('message', msg);
       } else {

@@ -156,50 +156,87 @@ def test_scene_start_and_controls(client):
         assert recv(ws, lambda k, p: k == "ack" and p["of"] == "pause")["ack"][-1]["state"] == "paused"
 
 
-def test_busy_cap_holds_and_disconnect_frees_the_slot():
+def until(ws, pred):
+    while not pred(msg := ws.receive_json()):
+        pass
+    return msg
+
+
+def start(ws, **extra) -> None:
+    ws.send_json({"type": "start", "params": SMALL, "paused": True, **extra})
+
+
+def test_a_slot_is_taken_by_start_and_disconnect_frees_it():
     app = create_app(Settings(max_live=1, warmup=False))
     with TestClient(app) as c:
         with c.websocket_connect("/ws/live") as first:
             assert first.receive_json()["type"] == "hello"
-            with c.websocket_connect("/ws/live") as second:  # in line, told its place
-                busy = second.receive_json()
-                assert busy["type"] == "busy" and busy["max_live"] == 1
-                assert (busy["position"], busy["waiting"]) == (1, 1)
-            assert c.get("/api/health").json()["live"]["active"] == 1
+            with c.websocket_connect("/ws/live") as idle:  # connected, no start: no slot
+                assert idle.receive_json()["type"] == "hello"
+                idle.send_json({"type": "ping"})
+                assert idle.receive_json() == {"type": "ack", "of": "ping", "state": "idle"}
+                idle.send_json({"type": "pause"})
+                assert "send 'start' first" in idle.receive_json()["message"]
+                assert c.get("/api/health").json()["live"]["active"] == 0
+                start(first)
+                assert until(first, lambda m: m["type"] == "started")
+                assert c.get("/api/health").json()["live"]["active"] == 1
+                with c.websocket_connect("/ws/live") as second:  # in line, told its place
+                    assert second.receive_json()["type"] == "hello"
+                    start(second)
+                    busy = second.receive_json()
+                    assert busy["type"] == "busy" and busy["max_live"] == 1
+                    assert (busy["position"], busy["waiting"]) == (1, 1)
+                    second.send_json({"type": "ping"})  # answered in line
+                    assert second.receive_json()["state"] == "waiting"
+                    h = c.get("/api/health").json()["live"]
+                    assert (h["active"], h["threads"], h["waiting"]) == (1, 1, 1)
         t0 = time.monotonic()
         while c.get("/api/health").json()["live"]["active"] and time.monotonic() - t0 < 2:
             time.sleep(0.01)
+        h = c.get("/api/health").json()["live"]
+        assert (h["active"], h["threads"], h["waiting"]) == (0, 0, 0)
         with c.websocket_connect("/ws/live") as third:
             assert third.receive_json()["type"] == "hello"
+            start(third)
+            assert until(third, lambda m: m["type"] in ("started", "busy"))["type"] == "started"
 
 
 def test_the_first_in_line_takes_the_slot_that_frees():
     app = create_app(Settings(max_live=1, warmup=False))
-
-    def until(ws, pred):
-        while not pred(msg := ws.receive_json()):
-            pass
-        return msg
-
     with TestClient(app) as c:
         first = c.websocket_connect("/ws/live")
         assert first.__enter__().receive_json()["type"] == "hello"
+        start(first)
+        until(first, lambda m: m["type"] == "started")
         with c.websocket_connect("/ws/live") as second, c.websocket_connect("/ws/live") as third:
-            assert second.receive_json()["position"] == 1
-            assert third.receive_json()["position"] == 2
+            for ws in (second, third):
+                assert ws.receive_json()["type"] == "hello"
+                start(ws)
+                ws.send_json({"type": "speed", "factor": 0.5})  # kept for its run, in order
+            assert until(second, lambda m: m["type"] == "busy")["position"] == 1
+            assert until(third, lambda m: m["type"] == "busy")["position"] == 2
             until(second, lambda m: m.get("waiting") == 2)  # told that one more waits
             first.__exit__(None, None, None)
-            assert until(second, lambda m: m["type"] != "busy")["type"] == "hello"
+            got = until(second, lambda m: m["type"] not in ("busy", "stats"))
+            assert got["type"] == "started" and got["params"]["L"] == SMALL["L"]
+            assert until(second, lambda m: m["type"] == "ack" and m["of"] != "start")["of"] == "speed"
             assert until(third, lambda m: m.get("waiting") == 1)["position"] == 1
+            assert c.get("/api/health").json()["live"]["threads"] == 1
 
 
 def test_a_full_line_is_told_busy_and_closed():
     app = create_app(Settings(max_live=1, live_waiting=1, warmup=False))
     with TestClient(app) as c:
         with c.websocket_connect("/ws/live") as first, c.websocket_connect("/ws/live") as second:
-            assert first.receive_json()["type"] == "hello"
-            assert second.receive_json()["position"] == 1
+            for ws in (first, second):
+                assert ws.receive_json()["type"] == "hello"
+                start(ws)
+            until(first, lambda m: m["type"] == "started")
+            assert until(second, lambda m: m["type"] == "busy")["position"] == 1
             with c.websocket_connect("/ws/live") as third:
+                assert third.receive_json()["type"] == "hello"
+                start(third)
                 busy = third.receive_json()
                 assert busy["type"] == "busy" and busy["position"] is None
                 assert "line is full" in busy["message"]

@@ -83,7 +83,7 @@ def test_non_reading_flooder_is_bounded_then_closed(tmp_path):
 def test_connect_start_close_storms_never_exceed_the_cap(tmp_path):
     env = {"CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_MAX_LIVE_PER_CLIENT": "100"}
     with running(tmp_path, env) as srv:
-        peak, stop = [0, 0], threading.Event()
+        peak, stop = [0, 0, 0], threading.Event()
 
         def watch():
             with httpx.Client(base_url=srv.url, timeout=10) as c:
@@ -91,12 +91,16 @@ def test_connect_start_close_storms_never_exceed_the_cap(tmp_path):
                     h = c.get("/api/health").json()["live"]
                     peak[0] = max(peak[0], h["threads"])
                     peak[1] = max(peak[1], h["active"])
+                    peak[2] = max(peak[2], h["waiting"])
                     time.sleep(0.01)
 
         async def one(i):
             try:
                 async with connect(ws_url(srv)) as ws:
-                    for _ in range(5):
+                    if i % 5 == 4:  # connects and never starts
+                        await asyncio.sleep(0.2)
+                        return
+                    for _ in range(5):  # over the cap: in line, the starts kept for its turn
                         await ws.send(json.dumps({"type": "start", "params": RUN}))
                     if i % 3 == 0:
                         await asyncio.sleep(0.2)
@@ -113,29 +117,62 @@ def test_connect_start_close_storms_never_exceed_the_cap(tmp_path):
         settle = wait_until(lambda: health(srv)["live"]["threads"] == 0, 10)
         stop.set()
         w.join(5)
-        print(f"150 clients x 5 starts: peak {peak[0]} threads, {peak[1]} slots (cap 2); "
+        print(f"150 clients (120 x 5 starts, 30 never starting): peak {peak[0]} threads, "
+              f"{peak[1]} slots (cap 2), up to {peak[2]} in line; "
               f"all gone {settle:.2f} s after the last close")
         assert peak[0] <= 2 and peak[1] <= 2
-        assert health(srv)["live"]["active"] == 0
+        h = health(srv)["live"]
+        assert h["active"] == 0 and h["waiting"] == 0
 
 
-def test_idle_sessions_free_their_slots(tmp_path):
-    env = {"CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_LIVE_IDLE_S": "1.5"}
+def test_connections_without_start_hold_no_slot_and_idle_sessions_free_theirs(tmp_path):
+    """Cap-many connections that never send ``start`` do not delay a third client's run;
+    they are closed after the idle limit.  Two runs left paused fill the cap; a third
+    client waits in line and starts by itself when the idle limit ends one of them."""
+    env = {"CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_LIVE_IDLE_S": "1.5",
+           "CRACKSCOPE_MAX_LIVE_PER_CLIENT": "10"}
     with running(tmp_path, env) as srv:
         async def scenario():
-            a = await connect(ws_url(srv))
-            b = await connect(ws_url(srv))
-            await until_type(a, "hello")
-            await until_type(b, "hello")
-            t0 = time.monotonic()
-            codes = await asyncio.gather(close_code(a), close_code(b))
-            freed = time.monotonic() - t0
+            idle = [await connect(ws_url(srv)) for _ in range(2)]
+            for ws in idle:
+                await until_type(ws, "hello")
+            hello_at = time.monotonic()
             async with connect(ws_url(srv)) as c:
-                hello = await until_type(c, "hello")
-            return codes, freed, hello
-        codes, freed, hello = asyncio.run(scenario())
-        print(f"two idle connections closed {freed:.2f} s after hello (idle limit 1.5 s)")
-        assert codes == [1000, 1000] and freed < 4.0 and hello["type"] == "hello"
+                await until_type(c, "hello")
+                t0 = time.monotonic()
+                await c.send(json.dumps({"type": "start", "params": RUN, "paused": True}))
+                first = json.loads(await c.recv())
+                ran_after = time.monotonic() - t0
+            codes = await asyncio.gather(*(close_code(ws) for ws in idle))
+            closed_after = time.monotonic() - hello_at
+            paused = [await connect(ws_url(srv)) for _ in range(2)]
+            for ws in paused:
+                await until_type(ws, "hello")
+                await ws.send(json.dumps({"type": "start", "params": RUN, "paused": True}))
+                await until_type(ws, "started")
+            async with connect(ws_url(srv)) as late:
+                await until_type(late, "hello")
+                await late.send(json.dumps({"type": "start", "params": RUN}))
+                busy = await until_type(late, "busy")
+                t0 = time.monotonic()
+                started = await until_type(late, "started", 10)
+                joined_after = time.monotonic() - t0
+                h = health(srv)["live"]
+            paused_codes = await asyncio.gather(*(close_code(ws) for ws in paused))
+            return first, ran_after, codes, closed_after, busy, started, joined_after, h, \
+                paused_codes
+        (first, ran_after, codes, closed_after, busy, started, joined_after, h,
+         paused_codes) = asyncio.run(scenario())
+        print(f"with 2 connections that never start (cap 2), a third start answered in "
+              f"{ran_after * 1000:.0f} ms; the idle ones closed {closed_after:.2f} s after hello "
+              f"(limit 1.5 s); behind 2 paused runs a client waited {joined_after:.2f} s in "
+              "line and started by itself")
+        assert first["type"] == "started" and ran_after < 2.0
+        assert codes == [1000, 1000] and closed_after < 4.0
+        assert (busy["position"], busy["waiting"]) == (1, 1)
+        assert started["type"] == "started" and joined_after < 4.0
+        assert h["threads"] <= 2 and h["active"] <= 2
+        assert paused_codes == [1000, 1000]  # the idle limit ended both paused runs
 
 
 def test_max_duration_pauses_the_run(tmp_path):
@@ -246,8 +283,11 @@ def test_a_session_that_dies_tells_its_client_and_frees_its_slot(monkeypatch):
             assert m["code"] == 1011
             assert any(g["type"] == "error" and "injected failure" in g["message"] for g in got)
         wait_until(lambda: c.get("/api/health").json()["live"]["active"] == 0, 5)
-        with c.websocket_connect("/ws/live") as ws:
-            assert ws.receive_json()["type"] == "hello"  # the one slot is free again
+        monkeypatch.setattr(Simulation, "advance", real)
+        with c.websocket_connect("/ws/live") as ws:  # the one slot is free again
+            assert ws.receive_json()["type"] == "hello"
+            ws.send_json({"type": "start", "params": {"L": 20, "W": 80, "a0": 20}})
+            assert ws.receive_json()["type"] == "started"
 
 
 def test_per_client_live_cap(tmp_path):
@@ -262,6 +302,8 @@ def test_per_client_live_cap(tmp_path):
                 await ws.send(json.dumps({"type": "start", "params": RUN, "paused": True}))
                 await until_type(ws, "started")
             async with connect(ws_url(srv), additional_headers=me) as third:
+                await until_type(third, "hello")  # connecting takes no slot: starting does
+                await third.send(json.dumps({"type": "start", "params": RUN}))
                 busy = await until_type(third, "busy")
                 code = await close_code(third)
             other_id = {"X-Crackscope-Client": "bob-browser-1"}

@@ -64,7 +64,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
     app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
     app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
-    app.state.waiting = WaitingLine(settings.live_waiting)
+    app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs

@@ -1,8 +1,8 @@
-"""The cap on simultaneous live sessions, in all and per client, and the sessions holding a
-slot.  A slot is taken when a connection is accepted, just before its session's thread
-starts, and given back when that thread has ended (not when the socket closes), so the cap
-counts simulation threads.  A connection that never sends ``start`` holds its slot until
-the idle limit ends its session."""
+"""The cap on simultaneous live sessions, in all and per client, and the open sessions.
+A slot is taken when a session's simulation thread starts (its connection's first
+``start``, or its turn in the waiting line) and given back once that thread has ended (not
+when the socket closes), so the cap counts simulation threads.  A connection that never
+sends ``start`` holds no slot."""
 
 from __future__ import annotations
 

@@ -1,94 +1,119 @@
 """Clients waiting for a live slot: first come, first served, bounded.
 
-A client over the cap stays connected and in line: it is told its place whenever it
-changes and takes the slot that frees when it is first (a newcomer joins the line while
-anyone waits, so nobody is passed over).  Only when the line is full is it told busy
-and closed, to ask again later.
+A connection asks for a slot with its first ``start``.  Over the cap it stays connected
+and in line: it is told its place whenever it changes, and the line hands each slot that
+frees to the first in line (a newcomer joins the line while anyone waits, so nobody is
+passed over), starting its simulation with the ``start`` it sent.  The line, not the
+waiting connection, does the handing out, so a client in line that stops reading holds up
+nobody behind it.  Only when the line is full is a client told busy and closed, to ask
+again later.  Everything here runs on the server's event loop.
 """
 
 from __future__ import annotations
 
 import asyncio
+import logging
 from collections import deque
-
-from fastapi import WebSocket, WebSocketDisconnect
+from typing import TYPE_CHECKING, Callable
 
 from . import schemas as S
 
+if TYPE_CHECKING:
+    from .slots import LiveSlots
+
+log = logging.getLogger("crackscope.live")
+
+
+class Seat:
+    """One connection's claim on a live slot: nothing yet, a place in line, or the slot.
+
+    ``begin`` starts the connection's simulation thread on a slot taken for it; ``tell``
+    gets ``(place, waiting)`` whenever its place in line changes.  ``turned`` is done
+    when it leaves the line: with None (it has the slot) or ``"client"`` (turned away:
+    its client holds its cap)."""
+
+    def __init__(self, client: str, begin: Callable[[], None],
+                 tell: Callable[[int, int], None]):
+        self.client = client
+        self._begin, self._tell = begin, tell
+        self.waiting = False
+        self._told: tuple[int, int] | None = None
+        self.turned: asyncio.Future = asyncio.get_running_loop().create_future()
+
+    def _turn(self, refused: str | None) -> None:
+        self.waiting = False
+        try:
+            if refused is None:
+                self._begin()
+        finally:
+            if not self.turned.done():
+                self.turned.set_result(refused)
+
+    def _place(self, place: int, waiting: int) -> None:
+        if (place, waiting) != self._told:
+            self._told = (place, waiting)
+            self._tell(place, waiting)
+
 
 class WaitingLine:
-    def __init__(self, limit: int):
+    def __init__(self, limit: int, slots: LiveSlots):
         self.limit = limit
-        self._line: deque[object] = deque()
+        self.slots = slots
+        self._line: deque[Seat] = deque()
 
-    def join(self) -> object | None:
-        """A ticket at the end of the line; None when the line is full."""
+    def ask(self, seat: Seat) -> str | None:
+        """At a connection's first ``start``: None (the slot is taken: start its thread),
+        ``"line"`` (in line now; the line starts it when its turn comes), or why not:
+        ``"busy"`` (the line is full) or ``"client"`` (its client's cap)."""
+        if not self._line:
+            refused = self.slots.acquire(seat.client)
+            if refused != "busy":
+                return refused
         if len(self._line) >= self.limit:
-            return None
-        ticket = object()
-        self._line.append(ticket)
-        return ticket
+            return "busy"
+        seat.waiting = True
+        self._line.append(seat)
+        self.hand_out()
+        return "line"
 
-    def position(self, ticket: object) -> int:
-        """1 for the first in line."""
-        return self._line.index(ticket) + 1
+    def hand_out(self) -> None:
+        """Free slots to the first in line, in order; then tell everyone their place."""
+        while self._line:
+            refused = self.slots.acquire(self._line[0].client)
+            if refused == "busy":
+                break
+            seat = self._line.popleft()
+            try:
+                seat._turn(refused)
+            except Exception:  # its thread could not start: it gave the slot back
+                log.exception("a live session from the line did not start")
+        for place, seat in enumerate(self._line, 1):
+            seat._place(place, len(self._line))
 
-    def leave(self, ticket: object) -> None:
-        try:
-            self._line.remove(ticket)
-        except ValueError:
-            pass
+    def leave(self, seat: Seat) -> None:
+        if seat.waiting:
+            seat.waiting = False
+            self._line.remove(seat)
+            self.hand_out()  # the places behind it move up
 
     def __len__(self) -> int:
         return len(self._line)
 
 
-WAIT_POLL = 0.25  # s between looks for a free slot while in line
+def busy(slots: LiveSlots, shared: int, message: str, **place) -> S.Busy:
+    return S.Busy(message=message, max_live=slots.max_live, shared=shared, **place)
 
 
-def _busy(slots, hub, message: str, **place) -> str:
-    return S.Busy(message=message, max_live=slots.max_live, shared=len(hub.shares),
-                  **place).model_dump_json()
+def place_message(slots: LiveSlots, shared: int, place: int, waiting: int) -> S.Busy:
+    return busy(slots, shared, (
+        f"all {slots.max_live} live simulations are in use; number {place} of "
+        f"{waiting} in line for the next free one"), position=place, waiting=waiting)
 
 
-async def refuse(ws: WebSocket, slots, refused: str) -> None:
-    message = (f"all {slots.max_live} live simulations are in use and the line is full; "
-               "try again when one is free" if refused == "busy" else
-               f"this client has {slots.per_client} live sessions already "
-               "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)")
-    await ws.send_text(_busy(slots, ws.app.state.shares, message))
-    await ws.close(code=1013, reason="busy")
-
-
-async def wait_in_line(ws: WebSocket, slots, line, client: str) -> str | None:
-    """Keep a client over the cap in line, told its place, until it is first and a slot
-    frees (None: it has one), it leaves (``"gone"``) or the line is full (``"busy"``)."""
-    ticket = line.join()
-    if ticket is None:
-        return "busy"
-    receive = asyncio.ensure_future(ws.receive())
-    told = None
-    try:
-        while True:
-            place = line.position(ticket)
-            if place == 1:
-                refused = slots.acquire(client)
-                if refused != "busy":
-                    return refused
-            if (place, len(line)) != told:
-                told = (place, len(line))
-                await ws.send_text(_busy(slots, ws.app.state.shares, (
-                    f"all {slots.max_live} live simulations are in use; number {place} of "
-                    f"{len(line)} in line for the next free one"), position=place,
-                    waiting=len(line)))
-            done, _ = await asyncio.wait({receive}, timeout=WAIT_POLL)
-            if receive in done:  # what a client in line says is not acted on
-                if receive.result()["type"] == "websocket.disconnect":
-                    return "gone"
-                receive = asyncio.ensure_future(ws.receive())
-    except (WebSocketDisconnect, RuntimeError, OSError):
-        return "gone"
-    finally:
-        line.leave(ticket)
-        if not receive.done():
-            receive.cancel()
+def refusal(slots: LiveSlots, shared: int, refused: str) -> S.Busy:
+    """The ``busy`` message of a client turned away (then closed with 1013)."""
+    return busy(slots, shared, (
+        f"all {slots.max_live} live simulations are in use and the line is full; "
+        "try again when one is free" if refused == "busy" else
+        f"this client has {slots.per_client} live sessions already "
+        "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)"))

@@ -19,7 +19,8 @@ async def health(request: Request, settings: SettingsDep,
                  jobs: Annotated[JobService | None, Depends(get_jobs)]) -> dict:
     live = request.app.state.live
     return {"status": "ok", "version": __version__,
-            "live": {"active": live.active, "max": live.max_live, "threads": live.threads()},
+            "live": {"active": live.active, "max": live.max_live, "threads": live.threads(),
+                     "waiting": len(request.app.state.waiting)},
             "frame_rate": settings.frame_rate,
             "jobs": jobs is not None,
             "jobs_service": _jobs_state(jobs)}

@@ -16,6 +16,8 @@ from pydantic import ValidationError
 
 from ...accuracy import PRESETS
 from ...live import LiveSession
+from ...live.controls import needs_simulation
+from ...live.session import idle_error
 from ...observers.frames import size_bucket
 from ...scene import preset_catalog
 from ...sweeps.spec import SWEEPABLE
@@ -24,7 +26,7 @@ from ..client import limit_key
 from ..settings import SettingsDep
 from ..share import FrameFlow, Share, ShareHub, Viewer
 from ..slots import LiveSlots
-from ..waiting import refuse, wait_in_line
+from ..waiting import Seat, WaitingLine, place_message, refusal
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
@@ -32,6 +34,7 @@ log = logging.getLogger("crackscope.live")
 #: Nesting of a control message's JSON beyond which it is refused (and the socket closed).
 MAX_JSON_DEPTH = 32
 POLICY_VIOLATION = 1008
+TRY_AGAIN_LATER = 1013
 
 
 async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
@@ -67,12 +70,13 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
             return
 
 
-async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str) -> None:
-    """Send what waits (the error saying why), then close with policy violation."""
+async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str,
+                              code: int = POLICY_VIOLATION) -> None:
+    """Send what waits (the message saying why), then close (policy violation by default)."""
     for kind, payload in session.outbox.take():
         if kind == "text":
             await ws.send_text(payload)
-    await ws.close(code=POLICY_VIOLATION, reason=reason)
+    await ws.close(code=code, reason=reason)
 
 
 def origin_allowed(ws: WebSocket, allowed: list[str]) -> bool:
@@ -133,15 +137,9 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         return
     slots: LiveSlots = ws.app.state.live
     hub: ShareHub = ws.app.state.shares
+    line: WaitingLine = ws.app.state.waiting
     await ws.accept()
     client = limit_key(ws)
-    refused = "busy" if len(ws.app.state.waiting) else slots.acquire(client)
-    if refused == "busy":
-        refused = await wait_in_line(ws, slots, ws.app.state.waiting, client)
-    if refused is not None:
-        if refused != "gone":
-            await refuse(ws, slots, refused)
-        return
     loop = asyncio.get_running_loop()
     wake = asyncio.Event()
     session = LiveSession(
@@ -150,16 +148,33 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         wake=lambda: loop.call_soon_threadsafe(wake.set),
         control_limit=settings.live_controls, idle_s=settings.live_idle_s,
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
-        on_exit=lambda: slots.release(client))
+        on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
+    seat = Seat(client, begin=lambda: _begin(session, slots, client),
+                tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
+                    "busy", place_message(slots, len(hub.shares), place, waiting).model_dump_json()))
     slots.sessions.add(session)
     share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
     flow = FrameFlow()
     sender = asyncio.create_task(_sender(ws, session, wake, share, flow))
+    receive: asyncio.Future | None = None
     try:
-        session.start()  # from here the thread's end gives the slot back
         await ws.send_text(_hello(settings))
         while True:
-            msg = await ws.receive()
+            if receive is None:
+                receive = asyncio.ensure_future(ws.receive())
+            timeout = None if session.started or seat.waiting else settings.live_idle_s
+            done, _ = await asyncio.wait({receive, seat.turned} if seat.waiting else {receive},
+                                         timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
+            if seat.turned.done() and seat.turned.result() is not None:  # its client's cap
+                await _turn_away(ws, session, slots, hub, seat.turned.result())
+                break
+            if not done:  # no start, and no message for live_idle_s
+                await _put(session, idle_error(settings.live_idle_s))
+                await _close_after_outbox(ws, session, "idle", code=1000)
+                break
+            if receive not in done:
+                continue
+            msg, receive = receive.result(), None
             if msg["type"] == "websocket.disconnect":
                 break
             text = msg.get("text")
@@ -193,19 +208,38 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                                f"{', '.join(S.CONNECTION_TYPES)}")
                 await _put(session, S.Error(message=message, detail=detail))
                 continue
-            if not session.submit(parsed):
+            first_start = False
+            if not session.started:  # no simulation thread and no slot (yet)
+                if parsed.type == "ping":
+                    await _put(session, S.Ack(of="ping",
+                                              state="waiting" if seat.waiting else "idle"))
+                    continue
+                why = None if seat.waiting else needs_simulation(parsed.type)
+                if why is not None:
+                    await _put(session, S.Error(message=why))
+                    continue
+                first_start = parsed.type == "start" and not seat.waiting
+            if not session.submit(parsed):  # before a slot: kept for the thread, in order
                 await _put(session, S.Error(message=(
                     f"more than {settings.live_controls} control messages waiting: this "
                     "client sends faster than its session works (CRACKSCOPE_LIVE_CONTROLS)")))
                 await _close_after_outbox(ws, session, "too many control messages")
                 break
+            if first_start:
+                refused = line.ask(seat)
+                if refused is None:
+                    _begin(session, slots, client)
+                elif refused != "line":
+                    await _turn_away(ws, session, slots, hub, refused)
+                    break
     except WebSocketDisconnect:
         pass
     finally:
+        if receive is not None and not receive.done():
+            receive.cancel()
+        line.leave(seat)
         hub.end(share, S.Ended(message=(
             "the presenter left: this shared session has ended")).model_dump_json())
-        if not session.alive and session.ended is None and not session.started:
-            slots.release(client)  # the thread never ran
         slots.sessions.discard(session)
         session.close()
         sender.cancel()
@@ -215,6 +249,38 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
             pass
         except Exception:  # a broken socket while sending: the client has gone
             log.debug("sender ended", exc_info=True)
+
+
+def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:
+    """Start the session's thread on the slot just taken for it."""
+    try:
+        session.start()
+    except RuntimeError:  # no thread could start: the slot is not held
+        slots.release(client)
+        raise
+
+
+def _free_when_ended(loop, session: LiveSession, slots: LiveSlots, line: WaitingLine,
+                     client: str) -> None:
+    """Called by the session's thread in its last lines: once it has ended, its slot is
+    given back and handed to the first in line (so threads never outnumber slots)."""
+    def ended() -> None:
+        if session.alive:
+            loop.call_later(0.002, ended)
+            return
+        slots.release(client)
+        line.hand_out()
+
+    try:
+        loop.call_soon_threadsafe(ended)
+    except RuntimeError:  # the event loop has closed: the server has stopped
+        slots.release(client)
+
+
+async def _turn_away(ws: WebSocket, session: LiveSession, slots: LiveSlots, hub: ShareHub,
+                     refused: str) -> None:
+    await _put(session, refusal(slots, len(hub.shares), refused))
+    await _close_after_outbox(ws, session, "busy", code=TRY_AGAIN_LATER)
 
 
 async def _watch(ws: WebSocket, settings, code: str) -> None:
