@@ -7,7 +7,6 @@ TypeError it raises goes back to the client as an ``error`` message.
 from __future__ import annotations
 
 import logging
-import time
 
 from ..accuracy import PRESETS
 from ..lattice import rescale_strain
@@ -103,7 +102,7 @@ class Controls:
             self.state = "paused"
         if self.state == "paused":
             self.step_left = msg.breaks
-            self.step_deadline = time.perf_counter() + STEP_TIMEOUT
+            self.step_deadline = self.clock() + STEP_TIMEOUT
 
     def _on_reset(self, msg: M.Reset) -> None:
         self._build(self.p, paused=self.state == "paused")
@@ -138,7 +137,7 @@ class Controls:
         self.off_line = OffLineBreaks(p)  # the lattice's damage outlives a change of eps0
         self._new_segment()
         self._force_frame = True
-        self._last_profile = time.perf_counter()
+        self._last_profile = self.clock()
         self.outbox.forget_latest()  # the old run's stats, profile and frame must not follow
         self._send(M.Started(params=p.model_dump(), accuracy=self.acc.name, scene=self.scene,
                              derived=self._derived()))

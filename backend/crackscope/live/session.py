@@ -72,8 +72,10 @@ class LiveSession(Controls):
                  default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None,
                  control_limit: int = 64, idle_s: float | None = None,
                  max_s: float | None = None, memory_budget: float | None = None,
-                 on_exit: Callable[[], None] = lambda: None):
+                 on_exit: Callable[[], None] = lambda: None,
+                 clock: Callable[[], float] = time.perf_counter):
         self.frame_rate = frame_rate
+        self.clock = clock  # seconds of wall time (a script may give its own)
         self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
         self.controls = Inbox(control_limit)
@@ -116,7 +118,7 @@ class LiveSession(Controls):
         self._force_frame = False
         self._next_frame = self._last_stats = self._last_profile = 0.0
         self._last_fit = self._last_point = 0.0
-        self._fps_t, self._fps_n = time.perf_counter(), 0
+        self._fps_t, self._fps_n = self.clock(), 0
 
     # -- event-loop side -------------------------------------------------------
     def start(self) -> None:
@@ -176,7 +178,7 @@ class LiveSession(Controls):
                 return
             if self._running():
                 self._work()
-            now = time.perf_counter()
+            now = self.clock()
             running = self._running()
             if self.sim is not None and (self._force_frame or running and now >= self._next_frame):
                 self._frame(now)  # a still run sends a frame only when asked (a control)
@@ -213,9 +215,9 @@ class LiveSession(Controls):
     def _work(self) -> None:
         sim = self.sim
         stepping = self.step_left > 0
-        t0 = time.perf_counter()
+        t0 = self.clock()
         code = sim.advance(max_steps=self._chunk, stop_on_tip=stepping)
-        el = time.perf_counter() - t0
+        el = self.clock() - t0
         self._steps_rate = 0.8 * self._steps_rate + 0.2 * (self._chunk / max(el, 1e-9))
         if el > 0:
             self._chunk = int(min(max(self._chunk * min(CHUNK_TARGET / el, 4.0), 1), 1 << 20))
@@ -230,7 +232,7 @@ class LiveSession(Controls):
             self._send(M.Stopped(reason="non_finite",
                                  message=f"non-finite displacement at t={sim.t:.6g}"))
             return
-        if stepping and (code == K.STOP_TIP_BREAK or time.perf_counter() > self.step_deadline):
+        if stepping and (code == K.STOP_TIP_BREAK or self.clock() > self.step_deadline):
             self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
             self._force_frame = self._force_frame or self.step_left == 0
         idle = sim.t - self.segment.t_last_tip
@@ -239,7 +241,7 @@ class LiveSession(Controls):
         if verdict is not None:
             (self._shatter if verdict == "shattered" else self._arrest)(idle)
             return
-        now = time.perf_counter()
+        now = self.clock()
         if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
             self._last_profile = now
             self._profile()
