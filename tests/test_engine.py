@@ -115,8 +115,10 @@ def test_below_lower_bound_arrests():
 
 
 def test_above_lower_bound_propagates():
+    """From the paper's start: the steady start would presuppose the solver's V > 0."""
     p = LOWER.with_(eps0=LOWER.eps_c * math.sqrt(4.0 * LOWER.d / LOWER.L))
-    r = run_point(p, "standard", full_strip=True, max_tip=p.crack_cols + 100)
+    r = run_point(p, "standard", full_strip=True, max_tip=p.crack_cols + 100,
+                  start="homogeneous")
     assert r.stop_reason in ("steady", "limit")
     assert r.x_final >= p.a0 + 100 and r.V > 0
     assert r.sim_time < p.relaxation_time

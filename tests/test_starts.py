@@ -105,3 +105,24 @@ def test_a_point_at_eps_c_is_instant_from_every_start():
     for preset in ("quick", "standard"):
         r = run_point(p, preset)
         assert r.stop_reason == "instant" and r.start == "steady" and r.steps == 0
+
+
+def test_a_steady_start_point_needs_neither_scipy_optimize_nor_scipy_sparse():
+    """Their imports were most of a V point's own time in a fresh process (0.5 s and
+    0.27 s of about 1 s); the start's root and bond forces use crackscope's own."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys; from crackscope.params import RunParams; "
+            "from crackscope.run import run_point; "
+            "r = run_point(RunParams(L=20, W=160, a0=40, eps0=0.2), 'quick'); "
+            "assert r.start == 'steady' and r.stop_reason == 'steady', r; "
+            "print(sorted(m for m in sys.modules if m.startswith(('scipy.optimize', "
+            "'scipy.sparse'))))")
+    backend = Path(__file__).resolve().parents[1] / "backend"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(backend)}, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -29,6 +29,10 @@ class Accuracy:
     # to give the homogeneous start's V within V_bound, docs/accuracy.md); a run whose
     # history is shown starts homogeneous (run_point)
     start: str = "homogeneous"
+    # blocks of the speed fit (observers/tip.py) for the steady start, in L (None: the
+    # default); that start's transient is a few sites, the paper's up to a strip
+    # relaxation time (docs/accuracy.md, "Starts")
+    steady_block_L: float | None = None
 
     @property
     def np_dtype(self):
@@ -38,19 +42,26 @@ class Accuracy:
         return replace(self, **changes)
 
 
+#: The speed fit's blocks for the steady start (its transient is a few sites, measured at
+#: L/d = 200 from eps0 = 0.05 to 0.34: docs/accuracy.md), a quarter of the default's;
+#: ``precise`` keeps the default (what is left of the transient over the shorter
+#: path, up to 0.1 % at eps0 = 0.1, is its whole bound).
+STEADY_BLOCK_L = 1 / 32
+
 #: Forward Euler's error in V is first order in the tip advance per step,
 #: |dV/V| <= 0.5 V dt/d from the slow end to 0.998 eps_c (docs/accuracy.md), so
 #: every preset bounds V dt/d as well as dt.  The Richardson pair (dt, dt/2)
 #: leaves a residual of about 2 (dV/V)^2; it wins on error per second.
 PRESETS: dict[str, Accuracy] = {
     "preview": Accuracy("preview", dt_frac=0.9, dtype="float32", window=Window(1.0, 0.5),
-                        steady_tol=0.02, sites_per_step=0.05, V_bound=0.05, start="steady"),
+                        steady_tol=0.02, sites_per_step=0.05, V_bound=0.05, start="steady",
+                        steady_block_L=STEADY_BLOCK_L),
     "quick": Accuracy("quick", dt_frac=0.9, dtype="float64", window=Window(1.0, 0.5),
                       steady_tol=0.005, extrapolate=True, sites_per_step=0.2, V_bound=0.01,
-                      start="steady"),
+                      start="steady", steady_block_L=STEADY_BLOCK_L),
     "standard": Accuracy("standard", dt_frac=0.5, dtype="float64", window=Window(),
                          steady_tol=0.003, extrapolate=True, sites_per_step=0.1,
-                         V_bound=0.005, start="steady"),
+                         V_bound=0.005, start="steady", steady_block_L=STEADY_BLOCK_L),
     "precise": Accuracy("precise", dt_frac=0.25, dtype="float64", window=Window(3.0, 1.5),
                         steady_tol=0.001, extrapolate=True, sites_per_step=0.05,
                         V_bound=0.001, start="steady"),

@@ -296,7 +296,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
     given_time = math.isfinite(max_sim_time)
     t_end = max_sim_time if given_time else default_time_budget(p, windowed)
     shown = -math.inf
-    block = fit_block(p)
+    block = fit_block(p, acc.steady_block_L if acc.start == "steady" else None)
     next_fit_tip = p.crack_cols + 8 * block / p.d
     arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
     path_end = p.crack_cols + MAX_PATH_L * p.n if windowed else math.inf

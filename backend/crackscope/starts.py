@@ -129,16 +129,14 @@ class _Half:
 
     def field(self, force: np.ndarray) -> np.ndarray:
         """(columns x rows, numbered from the grip) displacement along the force."""
-        amp = np.empty((self.lam.size, force.size))
-        _amplitudes(*self.factors, self.face, force, amp)
-        return -(self.phi @ amp).T
+        out = np.empty((force.size, self.lam.size))
+        _field(*self.factors, self.face, self.phi, force, out)
+        return out
 
 
 def _bond_forces(halves: list[_Half], intact: np.ndarray, grip: float) -> np.ndarray:
     """Forces of the intact crack-layer bonds: each stretches by the grips' opening
     less what the two faces give, F = grip - (G_lo + G_hi) F (GMRES, matrix-free)."""
-    from scipy.sparse.linalg import LinearOperator, gmres
-
     nc = halves[0].factors[0].shape[1]
     full = np.zeros(nc)
 
@@ -146,11 +144,47 @@ def _bond_forces(halves: list[_Half], intact: np.ndarray, grip: float) -> np.nda
         full[intact] = F
         return F + sum(h.face_response(full)[intact] for h in halves)
 
-    A = LinearOperator((intact.size, intact.size), matvec=apply, dtype=float)
-    F, info = gmres(A, np.full(intact.size, grip), rtol=GMRES_RTOL, restart=200, maxiter=20)
-    if info != 0:
-        raise RuntimeError(f"the start's bond forces did not converge (gmres info {info})")
-    return F
+    return _gmres(apply, np.full(intact.size, grip), GMRES_RTOL)
+
+
+def _gmres(apply, b: np.ndarray, rtol: float, krylov: int = 200, restarts: int = 20):
+    """x with |apply(x) - b| <= rtol |b|: restarted GMRES (Arnoldi with modified
+    Gram-Schmidt, Givens rotations).  The start's system converges in about twenty
+    products.  scipy's gmres does the same, but importing scipy.sparse.linalg cost a
+    run's process a quarter of a second, and its small dense solves go through a
+    threaded BLAS that stalls beside the kernels' threads on a loaded machine."""
+    x = np.zeros_like(b)
+    goal = rtol * math.sqrt(b @ b)
+    for _ in range(restarts):
+        r = b - apply(x)
+        beta = math.sqrt(r @ r)
+        if beta <= goal:
+            return x
+        V = np.empty((krylov + 1, b.size))
+        H = np.zeros((krylov + 1, krylov))
+        cs, sn, g = np.zeros(krylov), np.zeros(krylov), np.zeros(krylov + 1)
+        V[0], g[0] = r / beta, beta
+        for j in range(krylov):
+            w = apply(V[j])
+            for i in range(j + 1):
+                H[i, j] = w @ V[i]
+                w -= H[i, j] * V[i]
+            h = math.sqrt(w @ w)
+            for i in range(j):  # the earlier rotations, on the new column
+                H[i, j], H[i + 1, j] = (cs[i] * H[i, j] + sn[i] * H[i + 1, j],
+                                        cs[i] * H[i + 1, j] - sn[i] * H[i, j])
+            rho = math.hypot(H[j, j], h)
+            cs[j], sn[j] = H[j, j] / rho, h / rho
+            H[j, j] = rho
+            g[j + 1], g[j] = -sn[j] * g[j], cs[j] * g[j]
+            if abs(g[j + 1]) <= goal or h == 0:
+                break
+            V[j + 1] = w / h
+        y = np.zeros(j + 1)
+        for i in range(j, -1, -1):  # back substitution
+            y[i] = (g[i] - H[i, i + 1:j + 1] @ y[i + 1:]) / H[i, i]
+        x = x + V[:j + 1].T @ y
+    raise RuntimeError(f"the start's bond forces did not converge in {restarts} restarts")
 
 
 def _chain_modes(rows: int) -> tuple[np.ndarray, np.ndarray]:
@@ -208,11 +242,13 @@ def _face_sum(lo, di, up, face, force, out):
 
 
 @jit()
-def _amplitudes(lo, di, up, face, force, out):
-    """out[k] = face_k (T - lam_k)^-1 force: each mode's amplitude along the strip."""
+def _field(lo, di, up, face, phi, force, out):
+    """out[i, j] = -sum_k phi[j, k] face_k ((T - lam_k)^-1 force)[i]: the modes summed
+    (a loop, not a matrix product: a threaded BLAS stalls beside the kernels' threads)."""
     K, nc = di.shape
+    x = np.empty(nc)
+    out[:] = 0.0
     for k in range(K):
-        x = out[k]
         for i in range(nc):
             x[i] = face[k] * force[i]
         for i in range(1, nc):
@@ -220,3 +256,6 @@ def _amplitudes(lo, di, up, face, force, out):
         x[nc - 1] *= di[k, nc - 1]
         for i in range(nc - 2, -1, -1):
             x[i] = (x[i] - up[k, i] * x[i + 1]) * di[k, i]
+        for i in range(nc):
+            for j in range(phi.shape[0]):
+                out[i, j] -= phi[j, k] * x[i]

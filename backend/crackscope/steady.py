@@ -26,10 +26,9 @@ import numbers
 import time
 from dataclasses import asdict, dataclass, field
 
-from scipy import optimize
-
 from . import jsonsafe
 from .params import RunParams
+from .roots import bracketed_root
 from .settings import get_settings
 from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
 from .wiener_hopf import (DEFAULT, K1_LIMIT, K2_LIMIT, Quadrature, kernel_evaluations,
@@ -277,7 +276,7 @@ def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
         check_cost(g.n, math.exp(lo), "wh", q=q)
     while fun(hi) < 0:
         hi += math.log(10)
-    lc = optimize.brentq(fun, lo, hi, rtol=rtol, xtol=1e-12)
+    lc = bracketed_root(fun, lo, hi, rtol=rtol, xtol=1e-12)
     r = steady_point(g, g.V(math.exp(lc)), M=M, method=method, q=q)
     r.wall_s = time.perf_counter() - t0
     return r

@@ -12,8 +12,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .wiener_hopf import crack_halves
 
@@ -121,6 +119,9 @@ def solve_grid(c: float, n: int, M: int, behind: float, ahead: float,
     couple(inside, kp[inside], J[inside], np.full(inside.sum(), a))
     rhs[~inside] += a * J[~inside]
     Is.append(me); Js.append(me); Vs.append(diag)  # noqa: E702
+    import scipy.sparse as sp  # only the grid solver needs scipy (a run's start does not)
+    import scipy.sparse.linalg as spla
+
     A = sp.csc_matrix((np.concatenate(Vs), (np.concatenate(Is), np.concatenate(Js))),
                       shape=(N, N))
     x = spla.splu(A, permc_spec="MMD_AT_PLUS_A").solve(rhs)

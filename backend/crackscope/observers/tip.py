@@ -13,9 +13,10 @@ from ..kernels import EV_COL, EV_KIND, EV_ROW, EV_T, EV_TIP
 BLOCK_L = 0.125
 
 
-def fit_block(p) -> float:
-    """Length of the blocks of tip path the speed fit averages over."""
-    return max(4.0 * p.d, BLOCK_L * p.L)
+def fit_block(p, block_L: float | None = None) -> float:
+    """Length of the blocks of tip path the speed fit averages over (``block_L`` in L,
+    BLOCK_L by default; at least 4 sites)."""
+    return max(4.0 * p.d, (BLOCK_L if block_L is None else block_L) * p.L)
 
 
 def tip_moves(events: np.ndarray, tip0: int) -> tuple[np.ndarray, np.ndarray]:
