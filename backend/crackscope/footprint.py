@@ -16,6 +16,7 @@ import os
 import numpy as np
 
 from .lattice import state_nbytes
+from .starts import field_bytes
 
 #: Share of the machine's memory the runs of one process may take together.
 MEMORY_SHARE = 0.5
@@ -53,23 +54,29 @@ def default_memory_budget(concurrent_runs: int = 1) -> int:
     return int(MEMORY_SHARE * total / max(1, concurrent_runs))
 
 
-def state_columns(p, window) -> int:
-    """Columns the lattice holds: the whole strip, or the moving window."""
+def state_columns(p, window, start: str = "homogeneous") -> int:
+    """Columns the lattice holds: the whole strip, or the moving window (from the
+    homogeneous start, wide enough for the whole initial crack; from the others, in
+    place around the tip)."""
     if window is None:
         return p.columns
     behind, ahead, chunk = window.columns(p)
+    if start != "homogeneous":
+        return behind + ahead + chunk
     return max(behind + ahead + chunk, p.crack_cols + ahead + 1)
 
 
-def run_bytes(p, *, dtype, effects, window, event_capacity: int = 4096) -> dict[str, int]:
+def run_bytes(p, *, dtype, effects, window, event_capacity: int = 4096,
+              start: str = "homogeneous") -> dict[str, int]:
     """Bytes a Simulation of ``p`` allocates, by part (``total`` sums them).
 
     ``state``: the lattice arrays; ``scratch``: the largest temporaries (the copy a
     window shift makes, the float64 copies of the energy terms, the float64 draws of
     disordered thresholds); ``events``: the event buffer and a tip history of
-    ``HISTORY_PATH_L`` strip heights of path.
+    ``HISTORY_PATH_L`` strip heights of path; ``start``: the field of a steady or
+    relaxed start while it is solved (``starts.field_bytes``), 0 from the homogeneous.
     """
-    nc, n = state_columns(p, window), p.n
+    nc, n = state_columns(p, window, start), p.n
     disorder = effects.disorder_width > 0
     grid = (nc + 2) * (n + 1)
     size = np.dtype(dtype).itemsize
@@ -80,7 +87,8 @@ def run_bytes(p, *, dtype, effects, window, event_capacity: int = 4096) -> dict[
     if disorder:
         scratch = max(scratch, 3 * grid * 8)
     events = event_capacity * EVENT_BYTES + EVENTS_PER_SITE * HISTORY_PATH_L * n * EVENT_BYTES
-    parts = {"state": state, "scratch": scratch, "events": events}
+    parts = {"state": state, "scratch": scratch, "events": events,
+             "start": 0 if start == "homogeneous" else field_bytes(nc, n)}
     parts["total"] = sum(parts.values())
     parts["columns"], parts["rows"] = nc, n + 1
     return parts
@@ -91,11 +99,11 @@ def describe_bytes(b: float) -> str:
 
 
 def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
-                 budget: float | None = None) -> dict[str, int]:
+                 budget: float | None = None, start: str = "homogeneous") -> dict[str, int]:
     """The estimate of ``run_bytes``; RunRefused when it is over ``budget`` bytes
     (None: ``default_memory_budget()``)."""
     est = run_bytes(p, dtype=dtype, effects=effects, window=window,
-                    event_capacity=event_capacity)
+                    event_capacity=event_capacity, start=start)
     limit = default_memory_budget() if budget is None else budget
     if est["total"] > limit:
         where = "moving window" if window is not None else "strip"

@@ -114,14 +114,18 @@ def default_time_budget(p: RunParams, windowed: bool) -> float:
 
 
 def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
-              effects: Effects = Effects(), memory_budget: float | None = None) -> dict:
+              effects: Effects = Effects(), memory_budget: float | None = None,
+              start: str | None = None) -> dict:
     """Refuse (RunRefused) a point before it allocates: its numbers in the accuracy's
-    dtype at the finest step it may take, and its memory estimate (returned)."""
+    dtype at the finest step it may take, and its memory estimate (returned) from
+    ``start`` (default: the accuracy's)."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
+    if start is not None:
+        acc = acc.with_(start=check_start(start))
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
-                        budget=memory_budget)
+                        budget=memory_budget, start=acc.start)
 
 
 def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,

@@ -39,8 +39,10 @@ ROOT_RTOL = 1e-6
 #: eps0 = 0.05 to 0.349 at L/d = 200 (measured), at a sixth of its cost (the first root
 #: of a process fills the quadrature's cache for its L/d: 1.8 s under load by default).
 START_QUADRATURE = Quadrature(periods=8, order=6, x_panel=1.0, ratio=1.8)
-#: The bond forces of the start are solved to this relative residual.
+#: The bond forces of the start are solved to this relative residual, in Krylov spaces of
+#: at most this many vectors.
 GMRES_RTOL = 1e-10
+KRYLOV = 200
 
 
 @dataclass(frozen=True)
@@ -61,6 +63,13 @@ def steady_speed(p: RunParams) -> tuple[float, float]:
 
     r = steady_for_G(p, p.G_over_G0, rtol=ROOT_RTOL, q=START_QUADRATURE)
     return float(r.c), float(r.V)
+
+
+def field_bytes(nc: int, n: int) -> int:
+    """Bytes ``start_field`` holds at most on ``nc`` columns and ``n`` bond rows (float64):
+    the half strips' chain modes (n^2 / 2 at most) and Thomas factors (3 per mode and
+    column), the Krylov basis, the field, its halves and their scaled copy."""
+    return 8 * (n * n + 3 * n * nc + (KRYLOV + 1) * nc + 3 * (n + 1) * nc)
 
 
 def start_field(p: RunParams, start: str, nc: int, intact_from: int) -> StartField:
@@ -147,7 +156,7 @@ def _bond_forces(halves: list[_Half], intact: np.ndarray, grip: float) -> np.nda
     return _gmres(apply, np.full(intact.size, grip), GMRES_RTOL)
 
 
-def _gmres(apply, b: np.ndarray, rtol: float, krylov: int = 200, restarts: int = 20):
+def _gmres(apply, b: np.ndarray, rtol: float, krylov: int = KRYLOV, restarts: int = 20):
     """x with |apply(x) - b| <= rtol |b|: restarted GMRES (Arnoldi with modified
     Gram-Schmidt, Givens rotations).  The start's system converges in about twenty
     products.  scipy's gmres does the same, but importing scipy.sparse.linalg cost a

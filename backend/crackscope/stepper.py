@@ -69,8 +69,8 @@ class Simulation:
         self.disorder = effects.disorder_width > 0
         check_numbers(p, self.dtype, self.hc)
         check_memory(p, dtype=self.dtype, effects=effects, window=window,
-                     event_capacity=event_capacity, budget=memory_budget)
-        columns, offset = state_columns(p, window), 0
+                     event_capacity=event_capacity, budget=memory_budget, start=start)
+        columns, offset = state_columns(p, window, start), 0
         if window is not None:
             behind, ahead, chunk = window.columns(p)
             self._behind, self._chunk = behind, chunk
@@ -81,7 +81,6 @@ class Simulation:
                 # the start holds the steady crack: the window begins in place around the
                 # tip (the homogeneous start needs the whole initial crack to build its field)
                 offset = max(0, p.crack_cols - behind)
-                columns = min(columns, behind + ahead + chunk)
                 flaw = (0, p.crack_cols - offset)
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None

@@ -47,8 +47,35 @@ def test_issue_strip_estimate_is_gigabytes():
                     window=acc.window)
     assert est["columns"] == 19000 and est["rows"] == 4001
     assert 2.0 * GiB < est["total"] < 3.0 * GiB  # 26 bytes a bead (float64 state, 1-byte masks)
-    with pytest.raises(RunRefused, match=r"2\.\d\d GiB.*19000 columns x 4001 rows"):
+    # the preset's steady start solves its field on the window too: 56 bytes a bead more
+    steady = run_bytes(RunParams(**OVERSIZE), dtype=acc.np_dtype, effects=Effects(),
+                       window=acc.window, start="steady")
+    assert steady["columns"] == 19000 and 5.0 * GiB < steady["total"] < 7.0 * GiB
+    with pytest.raises(RunRefused, match=r"5\.\d\d GiB.*19000 columns x 4001 rows"):
         preflight(RunParams(**OVERSIZE), "precise", memory_budget=2 * GiB)
+    with pytest.raises(RunRefused, match=r"2\.\d\d GiB.*19000 columns x 4001 rows"):
+        preflight(RunParams(**OVERSIZE), "precise", memory_budget=2 * GiB, start="homogeneous")
+
+
+@pytest.mark.parametrize("start", ["steady", "relaxed"])
+def test_a_start_in_place_is_counted_with_the_columns_it_allocates(start):
+    """The window of a steady or relaxed start begins around the tip: fewer columns than
+    the homogeneous start's (which holds the whole initial crack), plus its field."""
+    import tracemalloc
+
+    p, window = RunParams(L=40, W=600, a0=200), Window()
+    tracemalloc.start()
+    sim = Simulation(p, window=window, start=start)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    est = run_bytes(p, dtype=np.float64, effects=Effects(), window=window, start=start)
+    paper = run_bytes(p, dtype=np.float64, effects=Effects(), window=window)
+    assert est["columns"] == sim.state.nc < paper["columns"]
+    s = sim.state
+    assert est["state"] == sum(a.nbytes for a in (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh,
+                                                     s.flags))
+    assert est["start"] > 0 and paper["start"] == 0
+    assert est["total"] >= peak  # numpy's allocations (the compiled parts' are not traced)
 
 
 def test_engine_refuses_before_allocating():

@@ -157,3 +157,42 @@ def test_a_scene_that_cannot_run_as_a_job_names_the_field(scene, words):
     with pytest.raises(SpecError) as info:
         SweepSpec(scene=scene, values=[0.1]).points()
     assert info.value.loc == ("scene",) and words in info.value.msg
+
+
+def test_a_start_other_than_the_preset_s_is_a_point_of_its_own():
+    from crackscope.sweeps.spec import point_params
+
+    plain = SweepSpec(base=TINY, values=[0.2], accuracy="quick")
+    same = SweepSpec(base=TINY, values=[0.2], accuracy="quick", start="steady")
+    paper = SweepSpec(base=TINY, values=[0.2], accuracy="quick", start="homogeneous")
+    p = plain.points()[0]
+    assert plain.point_start() is same.point_start() is None  # the preset's own start
+    assert paper.point_start() == "homogeneous"
+    assert point_key(p, "quick", start=None) != point_key(p, "quick", start="homogeneous")
+    assert point_params(p, "homogeneous") == {**p.model_dump(), "start": "homogeneous"}
+    with pytest.raises(ValidationError, match="start"):
+        SweepSpec(base=TINY, values=[0.2], start="cold")
+
+
+def test_a_job_runs_its_points_from_the_start_it_names(tmp_path):
+    """Through the store, the runner and a real worker process."""
+    from crackscope.sweeps.executors import LocalPoolExecutor
+    from crackscope.sweeps.jobs import JobRunner
+    from crackscope.sweeps.store import Store
+
+    store, pool = Store(str(tmp_path / "jobs.db")), LocalPoolExecutor(1)
+    runner = JobRunner(store, pool)
+    runner.start()
+    try:
+        starts = {}
+        for start in ("homogeneous", None):
+            spec = SweepSpec(base=TINY, values=[0.25], accuracy="preview", start=start)
+            job, _ = runner.submit(spec)
+            assert runner.wait(job["id"], timeout=120)["status"] == "done"
+            (pt,) = store.job_points(job["id"])
+            starts[start] = (pt["result"]["start"], pt["params"].get("start"))
+    finally:
+        runner.stop()
+        pool.close()
+        store.close()
+    assert starts == {"homogeneous": ("homogeneous", "homogeneous"), None: ("steady", None)}

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..accuracy import PRESETS
+from ..accuracy import PRESETS, START_NAMES
 from . import toolkit as T
 
 SWEPT = "X|A:B:N|A,B,.."
@@ -25,6 +25,9 @@ def parser(name: str = "sweep") -> T.Parser:
     ap.add_argument("--log", action="store_true", help="log spacing for a START:STOP:NUM range")
     ap.add_argument("--accuracy", default="standard", choices=list(PRESETS),
                     help="accuracy preset of every point")
+    ap.add_argument("--start", default=None, choices=list(START_NAMES),
+                    help="initial state of every point (default: the preset's, steady; "
+                         "homogeneous is the paper's)")
     ap.add_argument("--name", default=None, help="label of the job")
     ap.add_argument("--out", default="sweep-out", metavar="DIR", help="output folder")
     where = ap.add_argument_group("where the points run (default: a local process pool)")
@@ -74,11 +77,11 @@ def spec_from_args(args):
         head, _, rest = loc.partition(".")
         if head == "base":
             return T.param_flag(rest) if rest else "parameters"
-        return "--accuracy" if head == "accuracy" else flag
+        return {"accuracy": "--accuracy", "start": "--start"}.get(head, flag)
 
     try:
         spec = SweepSpec(base=base, param=field, accuracy=args.accuracy, name=args.name,
-                         **source)
+                         start=args.start, **source)
         spec.points()
     except ValidationError as exc:
         raise T.UsageError(error_line(exc, rename)) from None

@@ -117,6 +117,9 @@ def build(ctx):
                           "rel_diff": rel(v[0], s["c"][0]),
                           "rel_diff_extrapolated": rel(ext, s["c"][0]) if ext else None,
                           "stop_reason": [r["stop_reason"] for r in rs],
+                          # a single run's V carries forward Euler's step error
+                          "step_bound": [r.get("step_bound") for r in rs],
+                          "step_limited": [r.get("step_limited") for r in rs],
                           "wall_s": [r["wall_s"] for r in rs]})
     nus = [(r["L_over_d"], r["nu"]) for r in rows]
     fig = {"id": "nu", "title": "Beyond the paper: the exponent nu and the bounds against d/L",

@@ -62,7 +62,7 @@ def table(nums: dict) -> list[dict]:
         rows.append((f"V/V0 at d/L = 1/{c['L_over_d']}, G/G0 = {c['G_over_G0']:.3g} "
                      f"(time stepping, {how})", v, None,
                      f"exact steady solver: {c['V_over_V0_steady']:.5g} "
-                     f"(rel. diff {rel(v, c['V_over_V0_steady']):+.2%})"))
+                     f"(rel. diff {rel(v, c['V_over_V0_steady']):+.2%})" + _step_note(c, ext)))
     rows.append(("upper bound (G/G0 where V diverges)", up["upper_bound_G_over_G0"],
                  PAPER["upper"], f"V/V0 -> (A/(1 - G/G0))^1/2, A = {up['A']:.4f}; at eps0 = eps_c: "
                                  f"{up['eps0_eq_eps_c']}"))
@@ -152,3 +152,12 @@ def write(out: Path, figs: list[dict], nums: dict, meta: dict) -> dict:
                  "</body></html>")
     (out / "index.html").write_text("\n".join(parts))
     return doc
+
+
+def _step_note(check: dict, extrapolated) -> str:
+    """A single fixed-step run's V is off by forward Euler's step error: say how far."""
+    bound = (check.get("step_bound") or [None])[0]
+    if extrapolated is not None or bound is None:
+        return ""
+    flag = ", flagged step-limited" if (check.get("step_limited") or [False])[0] else ""
+    return f"; one run at one step: step error up to {bound:.1%}{flag}"

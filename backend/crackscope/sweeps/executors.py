@@ -43,7 +43,8 @@ DASK_CONNECT_TIMEOUT_S = 20.0
 def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
                   progress: Callable[[float], None] | None = None,
                   timeout_s: float | None = None) -> dict:
-    """Run one point; an outcome dict (see the module docstring)."""
+    """Run one point (``params``: ``spec.point_params``); an outcome dict (see the
+    module docstring)."""
     from ..params import RunParams
     from ..run import Cancelled, run_point
 
@@ -57,7 +58,9 @@ def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
         return cancel()
 
     try:
-        r = run_point(RunParams(**params), accuracy, progress=progress, cancel=stop)
+        fields = {k: v for k, v in params.items() if k != "start"}
+        r = run_point(RunParams(**fields), accuracy, progress=progress, cancel=stop,
+                      start=params.get("start"))
     except Cancelled:
         if timed_out[0]:
             return {"ok": False, "error": f"timeout: the point ran past {timeout_s:g} s "

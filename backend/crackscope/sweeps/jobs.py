@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 from .. import __version__
 from .executors import Executor
-from .spec import SweepSpec, job_id as make_job_id, point_key
+from .spec import SweepSpec, job_id as make_job_id, point_key, point_params
 from .store import ACTIVE, NewPoint, QueueFull, Store
 
 log = logging.getLogger("crackscope.jobs")
@@ -77,8 +77,9 @@ class JobRunner:
         """(job, created); raises SpecError for a point that cannot run, QueueFull."""
         pts = spec.check(self.max_points_per_job, self.memory_budget)
         values = spec.swept_values()
-        keys = [point_key(p, spec.accuracy) for p in pts]
-        new = [NewPoint(k, p.model_dump(), v) for k, p, v in zip(keys, pts, values)]
+        start = spec.point_start()
+        keys = [point_key(p, spec.accuracy, start=start) for p in pts]
+        new = [NewPoint(k, point_params(p, start), v) for k, p, v in zip(keys, pts, values)]
         jid = make_job_id(keys)
         job, created = self.store.create_job(jid, spec.model_dump(mode="json"), spec.name,
                                              spec.accuracy, __version__, new,

@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from .. import __version__
-from ..accuracy import AccuracyName
+from ..accuracy import AccuracyName, StartName, get_accuracy
 from ..footprint import RunRefused
 from ..params import RunParams
 from ..run import preflight
@@ -126,6 +126,9 @@ class SweepSpec(BaseModel):
     values: list[Finite] | None = Field(None, min_length=1, max_length=HARD_MAX_POINTS)
     range: SweepRange | None = None
     accuracy: AccuracyName = "standard"  # type: ignore[valid-type]
+    start: StartName | None = Field(None, description=(
+        "the initial state of every point (docs/accuracy.md, 'Starts'): 'homogeneous' is the "
+        "paper's; default: the preset's ('steady')"))
     scene: str | None = Field(None, max_length=100, description=(
         "a named scene (crackscope.scene presets): its parameters are the base (fields given "
         "in 'base' override them) and its accuracy the default; the scene's effects must be "
@@ -169,7 +172,7 @@ class SweepSpec(BaseModel):
         for i, v in enumerate(self.swept_values()):
             try:
                 p = make_params({**base, self.param: v})
-                preflight(p, self.accuracy, memory_budget=memory_budget)
+                preflight(p, self.accuracy, memory_budget=memory_budget, start=self.start)
                 out.append(p)
             except RunRefused as exc:  # a valid point this engine will not run
                 errors.append((i, v, str(exc), exc.field))
@@ -196,6 +199,10 @@ class SweepSpec(BaseModel):
             loc = ("values", i) if field == "values" else ("range",)
             raise SpecError(loc, f"{self.param}={v:g} (point {i}): {msg}", v)
         raise SpecError(("base",), msg, base)
+
+    def point_start(self) -> str | None:
+        """The start the points name: None where it is the preset's own (the same point)."""
+        return None if self.start in (None, get_accuracy(self.accuracy).start) else self.start
 
     def check(self, max_points: int | None = None,
               memory_budget: float | None = None) -> list[RunParams]:
@@ -233,17 +240,25 @@ def _scene_params(name: str) -> dict:
     return params.model_dump()
 
 
-def point_key(p: RunParams, accuracy: str, version: str = __version__) -> str:
+def point_params(p: RunParams, start: str | None = None) -> dict:
+    """What a point stores and its worker runs: the parameters, and the start where it is
+    not the preset's (``SweepSpec.point_start``)."""
+    return {**p.model_dump(), **({"start": start} if start is not None else {})}
+
+
+def point_key(p: RunParams, accuracy: str, version: str = __version__,
+              start: str | None = None) -> str:
     """Identity of a point: SHA-256 of (parameters, the accuracy preset's name *and*
-    definition, code version): retuning a preset never serves stale points."""
+    definition, the start where it is not the preset's, code version): retuning a
+    preset never serves stale points."""
     from dataclasses import asdict
 
-    from ..accuracy import get_accuracy
-
-    blob = json.dumps({"params": {k: float(v) for k, v in p.model_dump().items()},
-                       "accuracy": accuracy, "definition": asdict(get_accuracy(accuracy)),
-                       "version": version},
-                      sort_keys=True, separators=(",", ":"), default=str)
+    what = {"params": {k: float(v) for k, v in p.model_dump().items()},
+            "accuracy": accuracy, "definition": asdict(get_accuracy(accuracy)),
+            "version": version}
+    if start is not None:
+        what["start"] = start
+    blob = json.dumps(what, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
