@@ -80,6 +80,7 @@ function viewport() {
 }
 
 function clearPanels() {
+  for (const p of plots) p.last = -Infinity; // a cleared plot is redrawn at the next ticks, not on its clock
   document.getElementById('events').textContent = '';
   tipPlot.clear();
   profilePlot.clear();
