@@ -494,6 +494,8 @@ def _advance(buf, vbuf, ws, wh, ths, thh, th, hc, dt, mu, m_row, ist, fst,
             return STOP_STEPS, steps
         if fst[TIME] >= t_stop:
             return STOP_TIME, steps
+        if ist[NEV] >= ev.shape[0]:  # no row left for a break (a stop for the tip came first)
+            return STOP_EVENTS_FULL, steps
         p, cu = ist[PREV], ist[CUR]
         x = 3 - p - cu
         t_step = ticks()
