@@ -175,6 +175,49 @@ def test_connections_without_start_hold_no_slot_and_idle_sessions_free_theirs(tm
         assert paused_codes == [1000, 1000]  # the idle limit ended both paused runs
 
 
+def masked_frames(payload: bytes, total: int) -> bytes:
+    """``total`` bytes of text frames a client may send (masked with a zero key)."""
+    frame = b"\x81" + bytes([0x80 | len(payload)]) + b"\x00\x00\x00\x00" + payload
+    return frame * (total // len(frame))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("payload", [b"", b'{"type":"ping"}'], ids=["empty", "ping"])
+def test_many_clients_flooding_small_messages_without_reading_are_bounded(tmp_path, payload):
+    """40 connections each write 4 MiB of the smallest messages at once (6-byte empty
+    frames, 21-byte pings) and read nothing.  uvicorn alone parsed each socket read
+    (256 KB) into queued messages, some 4 MiB per connection of empty ones; the server
+    holds a read as bytes and parses it as its handler takes messages
+    (``api/wsprotocol.py``), so it grows by far less than a read per connection."""
+    clients = 40
+    with running(tmp_path, {"CRACKSCOPE_MAX_LIVE": "2"}) as srv:
+        async def scenario():
+            socks = [await connect(ws_url(srv), max_queue=1) for _ in range(clients)]
+            for ws in socks:
+                await until_type(ws, "hello")
+            rss0 = peak = rss_mb(srv.proc.pid)
+            blob = masked_frames(payload, 4 << 20)
+            for ws in socks:
+                ws.transport.write(blob)
+            for _ in range(24):
+                await asyncio.sleep(0.25)
+                peak = max(peak, rss_mb(srv.proc.pid))
+            unsent = [ws.transport.get_write_buffer_size() for ws in socks]
+            async with connect(ws_url(srv)) as fresh:  # the server still serves others
+                await until_type(fresh, "hello")
+                await fresh.send('{"type": "ping"}')
+                ack = await until_type(fresh, "ack", 10)
+            for ws in socks:
+                ws.transport.abort()
+            return rss0, peak, unsent, ack
+        rss0, peak, unsent, ack = asyncio.run(scenario())
+        print(f"{clients} non-reading clients wrote 4 MiB each of {len(payload) + 6}-byte "
+              f"messages ({min(unsent) / 2**20:.1f}-{max(unsent) / 2**20:.1f} MiB of it "
+              f"still unsent in each client); server RSS {rss0:.0f} -> peak {peak:.0f} MiB")
+        assert peak - rss0 < 40  # one read of parsed empty messages each: about 160 MiB
+        assert ack["of"] == "ping" and health(srv)["status"] == "ok"
+
+
 def test_max_duration_pauses_the_run(tmp_path):
     env = {"CRACKSCOPE_LIVE_MAX_S": "1.0", "CRACKSCOPE_WARMUP": "1"}
     with running(tmp_path, env) as srv:

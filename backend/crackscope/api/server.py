@@ -6,18 +6,19 @@ import uvicorn
 
 from .app import create_app
 from .settings import get_settings
+from .wsprotocol import BoundedWebSocketProtocol
 
 
 #: The largest WebSocket message a client may send (a control message is under 2 KiB);
-#: larger ones close the connection with 1009.  With the sans-I/O implementation a
-#: connection holds at most one socket read (256 KiB) of complete messages plus one
-#: message being assembled: the bound of docs/limits.md.
+#: larger ones close the connection with 1009.  A connection holds at most one socket
+#: read of raw bytes, a few parsed messages and one message being assembled
+#: (``wsprotocol``): the bound of docs/limits.md.
 WS_MAX_SIZE = 64 * 1024
 
 
 def uvicorn_options(settings) -> dict:
     """The uvicorn settings that bound what clients can make the server hold."""
-    return {"ws": "websockets-sansio", "ws_max_size": WS_MAX_SIZE,
+    return {"ws": BoundedWebSocketProtocol, "ws_max_size": WS_MAX_SIZE,
             "ws_per_message_deflate": False,  # frames: compressing each one per viewer cost
             # more CPU than its bytes (measured: benchmarks/bench_share.py)
             "limit_concurrency": settings.max_connections}
