@@ -7,7 +7,6 @@ TypeError it raises goes back to the client as an ``error`` message.
 from __future__ import annotations
 
 import logging
-import time
 
 from ..accuracy import PRESETS
 from ..lattice import rescale_strain
@@ -15,7 +14,8 @@ from ..observers.frames import LabWindow, Viewport
 from ..params import RunParams
 from ..scene import load_preset, scene_to_run
 from ..stepcontrol import StepController, prior_speed
-from ..steperror import OffLineBreaks, is_step_limited, single_run_sites_per_step
+from ..steperror import (OffLineBreaks, is_step_limited, single_run_sites_per_step,
+                         stall_time)
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
 from .segment import Segment
@@ -102,7 +102,7 @@ class Controls:
             self.state = "paused"
         if self.state == "paused":
             self.step_left = msg.breaks
-            self.step_deadline = time.perf_counter() + STEP_TIMEOUT
+            self.step_deadline = self.clock() + STEP_TIMEOUT
 
     def _on_reset(self, msg: M.Reset) -> None:
         self._build(self.p, paused=self.state == "paused")
@@ -134,9 +134,10 @@ class Controls:
         self._breaks = []
         self._prev_tip = self.sim.tip_count
         self._chunk = 16
+        self.off_line = OffLineBreaks(p)  # the lattice's damage outlives a change of eps0
         self._new_segment()
         self._force_frame = True
-        self._last_profile = time.perf_counter()
+        self._last_profile = self.clock()
         self.outbox.forget_latest()  # the old run's stats, profile and frame must not follow
         self._send(M.Started(params=p.model_dump(), accuracy=self.acc.name, scene=self.scene,
                              derived=self._derived()))
@@ -154,7 +155,7 @@ class Controls:
         self.segments += 1
         self.segment = Segment(self.segments, self.p, self.sim.t, self.sim.x_tip,
                                self.acc.steady_tol)
-        self.off_line = OffLineBreaks(self.p)
+        self.stall_after = stall_time(self.p, prior_speed(self.p))
         self._last_fit = 0.0
 
     def _end_segment(self) -> None:

@@ -72,8 +72,10 @@ class LiveSession(Controls):
                  default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None,
                  control_limit: int = 64, idle_s: float | None = None,
                  max_s: float | None = None, memory_budget: float | None = None,
-                 on_exit: Callable[[], None] = lambda: None):
+                 on_exit: Callable[[], None] = lambda: None,
+                 clock: Callable[[], float] = time.perf_counter):
         self.frame_rate = frame_rate
+        self.clock = clock  # seconds of wall time (a script may give its own)
         self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
         self.controls = Inbox(control_limit)
@@ -95,7 +97,8 @@ class LiveSession(Controls):
         self.scene: str | None = None
         self.effects = Effects()
         self.ctl: StepController | None = None   # the step follows the crack
-        self.off_line: OffLineBreaks | None = None  # breaks off the crack line, this segment
+        self.off_line: OffLineBreaks | None = None  # breaks off the crack line near the tip
+        self.stall_after = math.inf  # tip idle time after which a broken-off lattice shattered
         self.state = "idle"       # idle | running | paused | arrested | stopped
         self.vp = Viewport()
         self.lab = LabWindow()    # the lab view's still stretch, shared by every size
@@ -115,7 +118,7 @@ class LiveSession(Controls):
         self._force_frame = False
         self._next_frame = self._last_stats = self._last_profile = 0.0
         self._last_fit = self._last_point = 0.0
-        self._fps_t, self._fps_n = time.perf_counter(), 0
+        self._fps_t, self._fps_n = self.clock(), 0
 
     # -- event-loop side -------------------------------------------------------
     def start(self) -> None:
@@ -175,7 +178,7 @@ class LiveSession(Controls):
                 return
             if self._running():
                 self._work()
-            now = time.perf_counter()
+            now = self.clock()
             running = self._running()
             if self.sim is not None and (self._force_frame or running and now >= self._next_frame):
                 self._frame(now)  # a still run sends a frame only when asked (a control)
@@ -212,9 +215,9 @@ class LiveSession(Controls):
     def _work(self) -> None:
         sim = self.sim
         stepping = self.step_left > 0
-        t0 = time.perf_counter()
+        t0 = self.clock()
         code = sim.advance(max_steps=self._chunk, stop_on_tip=stepping)
-        el = time.perf_counter() - t0
+        el = self.clock() - t0
         self._steps_rate = 0.8 * self._steps_rate + 0.2 * (self._chunk / max(el, 1e-9))
         if el > 0:
             self._chunk = int(min(max(self._chunk * min(CHUNK_TARGET / el, 4.0), 1), 1 << 20))
@@ -222,27 +225,23 @@ class LiveSession(Controls):
         if self.ctl is not None and self.ctl.look():
             self.segment.restart(sim.t, sim.x_tip)
         if code == K.STOP_AHEAD:  # a branch ran ahead of the tip, further than the window follows
-            self._shatter()
+            self._shatter(sim.t - self.segment.t_last_tip)
             return
         if code == K.STOP_NONFINITE:
             self.state = "stopped"
             self._send(M.Stopped(reason="non_finite",
                                  message=f"non-finite displacement at t={sim.t:.6g}"))
             return
-        if stepping and (code == K.STOP_TIP_BREAK or time.perf_counter() > self.step_deadline):
+        if stepping and (code == K.STOP_TIP_BREAK or self.clock() > self.step_deadline):
             self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
             self._force_frame = self._force_frame or self.step_left == 0
         idle = sim.t - self.segment.t_last_tip
-        if self.off_line.count >= self.off_line.limit:
-            self._shatter()
+        verdict = self.off_line.verdict(sim.x_tip, idle, self.stall_after,
+                                        ARREST_RELAXATION_TIMES * self.p.relaxation_time)
+        if verdict is not None:
+            (self._shatter if verdict == "shattered" else self._arrest)(idle)
             return
-        if idle > ARREST_RELAXATION_TIMES * self.p.relaxation_time:
-            if self.off_line.count:  # the tip stopped after bonds broke off its line
-                self._shatter()
-            else:
-                self._arrest(idle)
-            return
-        now = time.perf_counter()
+        now = self.clock()
         if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
             self._last_profile = now
             self._profile()
@@ -262,14 +261,15 @@ class LiveSession(Controls):
             f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))
 
-    def _shatter(self) -> None:
+    def _shatter(self, idle: float) -> None:
         """Bonds broke off the crack line: no V-G point, the stop says what and where."""
         self.state = "stopped"
         self.step_left = 0
         self.segment.steady = False
         self._send(M.Stopped(reason="shattered", message=(
             f"the lattice broke off the crack line at G/G0={self.p.G_over_G0:.4g}: "
-            f"{self.off_line.describe(self.sim.x_tip)}")))
+            f"{self.off_line.describe(self.sim.x_tip)}, where it stayed for "
+            f"{idle:.4g} time units")))
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
@@ -287,6 +287,7 @@ class LiveSession(Controls):
         if len(t):
             self.segment.add(t.copy(), tips * self.p.d)
             self._prev_tip = int(tips[-1])
+            self.off_line.forget_behind(self.sim.x_tip)
         rows = ev[:, [K.EV_T, K.EV_KIND, K.EV_COL, K.EV_ROW, K.EV_TIP]]
         self._breaks.extend(rows.tolist())
         if len(self._breaks) >= BREAKS_FLUSH:
