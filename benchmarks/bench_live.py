@@ -33,9 +33,10 @@ from crackscope.api.testing import free_port
 
 @contextmanager
 def server_process():
-    """``crackscope.api.server.serve`` in its own process (its own GIL), as deployed."""
+    """``crackscope.api.server.serve`` in its own process (its own GIL), as deployed (its
+    frame clock the setting's, or ``CRACKSCOPE_FRAME_RATE`` from the environment)."""
     port = free_port()
-    env = {**os.environ, "CRACKSCOPE_MAX_LIVE": "2", "CRACKSCOPE_FRAME_RATE": "30"}
+    env = {**os.environ, "CRACKSCOPE_MAX_LIVE": "2"}
     proc = subprocess.Popen(
         [sys.executable, "-c", f"from crackscope.api.server import serve; serve('127.0.0.1', {port})"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
