@@ -61,7 +61,7 @@ def test_a_slow_crack_moved_to_near_eps_c_runs_or_is_told_as_shattered(first_mov
         assert session.state == "stopped" and [m["reason"] for m in stops] == ["shattered"]
         assert "bonds broke off the crack line" in stops[0]["message"]
         idle = sim.t - session.segment.t_last_tip
-        assert idle <= stall_time(session.p, prior_speed(session.p)) + 2.0
+        assert idle <= 2 * stall_time(session.p, prior_speed(session.p))  # not 32,000
     else:
         assert session.state == "running", "a frozen tip is neither a point nor a stop"
         V = next(m["V"] for m in points if m["eps0"] == NEAR)
