@@ -40,6 +40,9 @@ async def lifespan(app: FastAPI):
         await asyncio.to_thread(warm_up)  # compile or load the cached kernels once
     app.state.jobs = service = JobService(settings)
     await service.start()
+    logging.getLogger("uvicorn.error").info(  # the server's own log, where its start is told
+        "crackscope explorer ready on http://%s:%s/ (API docs at /docs)",
+        settings.host, settings.port)
     try:
         yield
     finally:

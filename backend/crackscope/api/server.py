@@ -30,8 +30,9 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
                if v is not None}
     settings = base.model_copy(update=changes)
     app = create_app(settings)
-    print(f"crackscope explorer on http://{settings.host}:{settings.port}/ "
-          f"(API docs at /docs)", flush=True)
+    print(f"crackscope explorer starting on http://{settings.host}:{settings.port}/ "
+          "(the first start compiles the kernels: up to a few minutes; it says when ready)",
+          flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
                 **uvicorn_options(settings))
 

@@ -255,10 +255,9 @@ class LiveSession(Controls):
         self._point(final=True)
         self.segment.steady = False
         self._send(M.Stopped(reason="arrested", message=(
-            f"no tip advance for t/τ = {idle * self.p.E / self.p.eta:.4g} (τ = η/E; "
-            f"{ARREST_RELAXATION_TIMES:g} strip relaxation "
-            f"time{'' if ARREST_RELAXATION_TIMES == 1 else 's'}): the crack arrested at "
-            f"G/G0={self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
+            f"the tip has not moved for t/τ = {self._over_tau(idle)} (τ = η/E), "
+            f"{ARREST_RELAXATION_TIMES:g} × the strip's relaxation time: the crack arrested "
+            f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))
 
     def _shatter(self, idle: float) -> None:
@@ -267,9 +266,14 @@ class LiveSession(Controls):
         self.step_left = 0
         self.segment.steady = False
         self._send(M.Stopped(reason="shattered", message=(
-            f"the lattice broke off the crack line at G/G0={self.p.G_over_G0:.4g}: "
+            f"the lattice broke off the crack line at G/G0 = {self.p.G_over_G0:.4g}: "
             f"{self.off_line.describe(self.sim.x_tip)}, where it stayed for "
-            f"{idle:.4g} time units")))
+            f"t/τ = {self._over_tau(idle)}")))
+
+    def _over_tau(self, t: float) -> str:
+        """A time span in units of τ = η/E, as the page shows t."""
+        x = t * self.p.E / self.p.eta
+        return f"{x:.0f}" if x >= 100 else f"{x:.3g}"
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
