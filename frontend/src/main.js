@@ -191,8 +191,9 @@ socket.on('stats', (s) => {
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
   if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
     setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
+    setup.scene = presetOf(setup); // a preset's eps0 moved is no longer that preset
     controls.set(setup);
-    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, null)}`);
+    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
   }
   document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
   play.observe(s.state);

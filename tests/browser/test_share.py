@@ -44,6 +44,14 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
     viewer.wait_for_function(f"document.getElementById('message').textContent.includes({label!r})",
                              timeout=20_000)
     assert "ε0 = 0.04287" in viewer.text_content("#message")
+    assert viewer.input_value("#scene") == "arrest"
+    # the presenter moves that preset's eps0: the viewer no longer names the preset
+    presenter.wait_for_function("!document.getElementById('eps0').disabled", timeout=20_000)
+    presenter.focus("#eps0")
+    for _ in range(5):
+        presenter.keyboard.press("ArrowRight")
+    viewer.wait_for_function("document.getElementById('scene').value === ''", timeout=20_000)
+    assert label not in viewer.text_content("#message")
 
     presenter.close()
     viewer.wait_for_function(
