@@ -136,7 +136,7 @@ socket.on('busy', (m) => {
     ? `You are number ${m.position} of ${m.waiting} in line; this page joins by itself when a simulation frees.`
     : `This page joins by itself when one frees: asking again every ${Math.round(socket.retryMs / 1000)} s (try ${socket.attempts}).`;
   showMessage(`Every live simulation on this server is in use. ${place}`
-    + (m.shared ? ` ${m.shared} shared session(s) running: ask the presenter for a code and watch meanwhile.` : ''), 'warn');
+    + (m.shared ? ` ${m.shared} shared session${m.shared === 1 ? ' is' : 's are'} running: ask the presenter for its code.` : ''), 'warn');
   document.getElementById('watch-form').hidden = false; // a class can watch meanwhile
 });
 socket.on('error', (m) => { play.settle(); showMessage(m.message, 'error'); });

@@ -179,8 +179,9 @@ export async function mountJobsPanel(container, api = {}) {
       const r = await call('', { method: 'POST', body: JSON.stringify(sp) });
       if (r.status === 201 || r.status === 200) {
         announced = r.body.id;
-        say(r.status === 201 ? `Job ${r.body.id} queued (${r.body.progress.total} points).`
-          : `Same sweep as job ${r.body.id}: showing it.`, 'ok');
+        const job = r.body.name || r.body.id;
+        say(r.status === 201 ? `Job ${job} queued (${r.body.progress.total} points).`
+          : `Same sweep as job ${job}: showing it.`, 'ok');
         await refresh();
       } else if (r.status === 429) {
         say(`Queue full: ${describeError(r.status, r.body)}`, 'error');
