@@ -126,3 +126,22 @@ def test_a_steady_start_point_needs_neither_scipy_optimize_nor_scipy_sparse():
                          env={**os.environ, "PYTHONPATH": str(backend)}, timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("eps0", [0.2, 0.34])
+def test_paper_size_steady_start_fits_over_short_blocks(eps0):
+    """From the steady start the speed fit's blocks are L/32 (its transient is a few
+    sites): at the paper's size the quick point meets its bound against the exact solver
+    in about a quarter of the steps the default L/8 blocks take, with the same V."""
+    from crackscope.accuracy import PRESETS
+
+    p = RunParams(eps0=eps0)
+    exact = steady_for_G(p, p.G_over_G0).V
+    short = run_point(p, "quick")
+    assert short.stop_reason == "steady" and short.start == "steady"
+    assert abs(short.V / exact - 1) <= PRESETS["quick"].V_bound
+    assert abs(short.V - exact) <= 3 * short.V_err
+    default = run_point(p, PRESETS["quick"].with_(steady_block_L=None))
+    assert default.stop_reason == "steady"
+    assert abs(short.V / default.V - 1) < 0.005
+    assert default.steps > 3 * short.steps
