@@ -83,7 +83,7 @@ def test_one_g_for_a_preset_and_no_steadiness_beside_arrested(live_server, chrom
     g = (exact / 0.35) ** 2
     assert page.text_content("#g-readout").startswith(f"G/G0 = {g:.4f}")  # 0.0150, not 0.0151
     assert float(page.text_content("#stat-g")) == pytest.approx(g, rel=1e-3)
-    assert f"G/G0={g:.4g}" in page.text_content("#message")  # the arrest, said by the server
+    assert f"G/G0 = {g:.4g}" in page.text_content("#message")  # the arrest, said by the server
     assert page.text_content("#stat-v") == "0"
     assert "steady" not in page.text_content("#stat-v-note")
     page.close()

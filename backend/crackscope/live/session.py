@@ -256,7 +256,8 @@ class LiveSession(Controls):
         self.segment.steady = False
         self._send(M.Stopped(reason="arrested", message=(
             f"the tip has not moved for t/τ = {self._over_tau(idle)} (τ = η/E), "
-            f"{ARREST_RELAXATION_TIMES:g} × the strip's relaxation time: the crack arrested "
+            f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
+            f"the strip's relaxation time: the crack arrested "
             f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})")))
 
