@@ -9,18 +9,27 @@ from pagehelpers import watch
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(60)]
 
-
-def test_points_carry_their_provenance(live_server, chromium):
-    page = chromium.new_page(viewport={"width": 1280, "height": 800})
-    problems = watch(page)
-    page.goto(f"{live_server}/?L=40&paused=1")
-    page.wait_for_function("window.Plotly && document.querySelector('#vg-plot .main-svg')")
-    out = page.evaluate("""async () => {
+#: the opening of a page script: a V–G plot of its own, ``vg``, in a 600 × 400 box
+NEW_PLOT = """async () => {
         const { VGPlot } = await import('/src/plots/vg.js');
         const div = document.createElement('div');
         div.style.width = '600px'; div.style.height = '400px';
         document.body.append(div);
-        const vg = new VGPlot(div);
+        const vg = new VGPlot(div);"""
+
+
+def plot_page(live_server, chromium):
+    """A paused page with plotly loaded, and the list its problems go to."""
+    page = chromium.new_page(viewport={"width": 1280, "height": 800})
+    problems = watch(page)
+    page.goto(f"{live_server}/?L=40&paused=1")
+    page.wait_for_function("window.Plotly && document.querySelector('#vg-plot .main-svg')")
+    return page, problems
+
+
+def test_points_carry_their_provenance(live_server, chromium):
+    page, problems = plot_page(live_server, chromium)
+    out = page.evaluate(NEW_PLOT + """
         vg.setLattice({ d: 1, L: 40 });
         const params = (L, eps0) => ({ E: 100, eta: 80, eps_c: 0.35, d: 1, L, W: 8 * L, a0: 2 * L, eps0 });
         const live = (seg, eps0, V) => ({ segment: `live:${seg}`, source: 'live', accuracy: 'preview', dt: 0.18,
@@ -70,16 +79,8 @@ def test_points_carry_their_provenance(live_server, chromium):
 def test_two_jobs_at_one_point_both_show_by_label(live_server, chromium):
     """Repeats merge within a source; two jobs that computed the same point keep a point
     each, named by their labels."""
-    page = chromium.new_page(viewport={"width": 1280, "height": 800})
-    problems = watch(page)
-    page.goto(f"{live_server}/?L=40&paused=1")
-    page.wait_for_function("window.Plotly && document.querySelector('#vg-plot .main-svg')")
-    out = page.evaluate("""async () => {
-        const { VGPlot } = await import('/src/plots/vg.js');
-        const div = document.createElement('div');
-        div.style.width = '600px'; div.style.height = '400px';
-        document.body.append(div);
-        const vg = new VGPlot(div);
+    page, problems = plot_page(live_server, chromium)
+    out = page.evaluate(NEW_PLOT + """
         const params = { E: 100, eta: 80, eps_c: 0.35, d: 1, L: 40, W: 320, a0: 80, eps0: 0.2 };
         const job = (id, name, i) => ({ segment: `job:${id}:${i}`, source: 'job', job: id, jobName: name,
             accuracy: 'preview', eps0: 0.2, G_over_G0: 0.3265, V: 0.6, V_err: 0.01, V_over_V0: 0.48,
