@@ -1,6 +1,9 @@
 """Moving window, steady stop and precision: the speed work must not move V."""
 
-import tracemalloc
+import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -29,20 +32,42 @@ def test_windowed_and_full_strip_agree(eps0):
     assert windowed.V == pytest.approx(full.V, rel=3e-3)
 
 
+# Run in a process of its own: tracemalloc counts every thread's allocations, and threads
+# that other tests leave (servers, sessions) would otherwise add to the peaks.
+MEMORY_OF_A_LONG_RUN = f"""
+import json, tracemalloc
+from crackscope.params import RunParams
+from crackscope.stepper import Simulation, Window
+p = RunParams(L={L}, W={6 * L}, a0={2 * L}, eps0=0.25)
+sim = Simulation(p, window=Window())
+shape = sim.state.buf.shape
+sim.advance(max_steps=50)  # kernels loaded before counting
+tracemalloc.start()
+sim.advance(tip_stop=3 * p.columns)
+first_peak = tracemalloc.get_traced_memory()[1]
+tracemalloc.reset_peak()
+sim.advance(tip_stop=6 * p.columns)
+second_peak = tracemalloc.get_traced_memory()[1]
+print(json.dumps(dict(first_peak=first_peak, second_peak=second_peak, columns=p.columns,
+                      tips=sim.tip_count, same_shape=sim.state.buf.shape == shape)))
+"""
+
+
+def test_window_runs_past_the_nominal_width_without_growing():
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    out = subprocess.run([sys.executable, "-c", MEMORY_OF_A_LONG_RUN], env=env, check=True,
+                         capture_output=True, text=True, timeout=300).stdout
+    run = json.loads(out.splitlines()[-1])
+    assert run["tips"] >= 6 * run["columns"]
+    assert run["same_shape"]  # the lattice never grows
+    assert run["second_peak"] < run["first_peak"] + 2_000_000  # only the (small) event log grows
+
+
 def test_window_runs_past_the_nominal_width_without_drift():
     p = RunParams(L=L, W=6 * L, a0=2 * L, eps0=0.25)
     sim = Simulation(p, window=Window())
-    shape = sim.state.buf.shape
-    tracemalloc.start()
-    sim.advance(tip_stop=3 * p.columns)
-    first_peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.reset_peak()
     sim.advance(tip_stop=6 * p.columns)
-    second_peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
     assert sim.tip_count >= 6 * p.columns > p.columns
-    assert sim.state.buf.shape == shape  # the lattice never grows
-    assert second_peak < first_peak + 2_000_000  # only the (small) event log grows
     t, x = tip_history(sim.events(), p.crack_cols, p.d)
     early = fit_speed(t[x <= 3 * p.W], x[x <= 3 * p.W], block=L / 4)
     keep = x >= 3 * p.W

@@ -145,7 +145,7 @@ class Scene(BaseModel):
         suffix = path.suffix.lower()
         if suffix not in (".json", ".yaml", ".yml"):
             raise ValueError(f"a scene file is .json, .yaml or .yml, got {path.name}")
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
         if suffix == ".json":
             data = json.loads(text)
         else:
@@ -180,7 +180,7 @@ def load_preset(name: str) -> Scene:
     """A named preset from ``crackscope/scenes/<name>.json``."""
     if name not in preset_names():
         raise ValueError(f"no scene preset {name!r}; presets: {', '.join(preset_names())}")
-    data = json.loads(_preset_dir().joinpath(f"{name}.json").read_text())
+    data = json.loads(_preset_dir().joinpath(f"{name}.json").read_text(encoding="utf-8"))
     scene = Scene.model_validate(data)
     if scene.name != name:
         raise ValueError(f"preset file {name}.json names itself {scene.name!r}")

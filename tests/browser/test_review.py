@@ -65,12 +65,15 @@ def test_a_typed_eps0_past_eps_c_is_clamped_with_the_rule_named(live_server, chr
     page.press("#eps0-value", "Enter")
     box = float(page.input_value("#eps0-value"))
     readout = page.text_content("#g-readout")
-    header = page.text_content("#message")
-    assert box < 0.35 and readout == f"G/G0 = {(box / 0.35) ** 2:.4f}", (box, readout)
-    assert f"ε0 = {box:g}," in header and "ε0 < εc" in header, header
-    assert page.evaluate("document.getElementById('message').dataset.kind") == "warn"
+    note = page.text_content("#eps0-note")  # stays while the header moves on (a crack near εc may shatter)
+    assert box == float(page.input_value("#eps0")) < 0.35, box  # box and slider end at one value
+    assert readout == f"G/G0 = {(box / 0.35) ** 2:.4f}", (box, readout)
+    assert "ε0 = 0.5 is not below εc" in note and "ε0 < εc" in note and f"set to {box:g}" in note, note
     page.wait_for_function(f"Math.abs(window.crackscope.view.drawnFrame.eps0 - {box}) < 1e-6",
                            timeout=10_000)
+    page.fill("#eps0-value", "0.3")
+    page.press("#eps0-value", "Enter")
+    assert page.text_content("#eps0-note") == "" and not page.is_visible("#eps0-note")
     page.close()
     assert not problems, problems
 

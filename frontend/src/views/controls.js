@@ -74,7 +74,10 @@ export class Controls {
 
   syncEpsRange() {
     const ec = this.num('eps_c');
-    const max = (0.999 * ec).toFixed(4);
+    // the largest step of the slider below 0.999 εc, so that box and slider end at one value
+    const lo = Number(this.el.eps0.min);
+    const step = Number(this.el.eps0.step);
+    const max = (lo + Math.floor((0.999 * ec - lo) / step + 1e-9) * step).toFixed(4);
     this.el.eps0.max = max;
     this.el.eps0Num.max = max;
   }
@@ -109,7 +112,8 @@ export class Controls {
   // fn(eps0, note): a typed value outside the slider's range is set to its nearest end,
   // and `note` says so and why
   bindEps0(fn) {
-    this.el.eps0.addEventListener('input', () => fn(this.eps0, null));
+    const eps0Note = $('eps0-note');
+    this.el.eps0.addEventListener('input', () => { eps0Note.textContent = ''; fn(this.eps0, null); });
     this.el.eps0Num.addEventListener('change', () => {
       const typed = Number(this.el.eps0Num.value);
       const lo = Number(this.el.eps0Num.min);
@@ -122,6 +126,7 @@ export class Controls {
       this.el.eps0.value = eps0;
       this.el.eps0Num.value = showEps0(eps0);
       this.readout();
+      eps0Note.textContent = note ? `${note}.` : '';
       fn(eps0, note);
     });
   }
