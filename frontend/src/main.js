@@ -65,9 +65,26 @@ function syncView() {
 }
 function showCaption(text = captionFor(setup.view, setup.zoom)) { document.getElementById('caption').textContent = text; }
 
+// presenter mode keeps the picture's aspect (a cell as wide as it is tall): the canvas has
+// the height the layout gives it, and as many columns as fill its box at that aspect (at
+// most the window's); a window narrower than that gets a narrower canvas.  Returns the
+// columns shown (at zoom 1; the strip's n rows are drawn in all but the renderer's 3 %
+// margins above and below).
+function fitPicture() {
+  if (!setup.present) { canvas.style.width = ''; return setup.span; }
+  const box = canvas.parentElement.clientWidth;
+  const h = canvas.clientHeight || 1;
+  const rows = (started ? started.derived.n : Math.round(setup.L / setup.d)) / 0.94;
+  const windowCols = started ? started.derived.window_columns : Infinity;
+  const cols = setup.view === 'window' ? windowCols : Math.min(Math.round((box / h) * rows), windowCols);
+  canvas.style.width = `${Math.floor(Math.min(box, (h * cols) / rows))}px`;
+  return Number.isFinite(cols) ? cols : setup.span;
+}
+
 // what the server should send, in device pixels: the lab and tip views get the columns
 // shown; zoom asks for more rows (the view then shows the middle of the strip)
 function viewport() {
+  const shown = fitPicture();
   const vp = view.resize();
   const dpr = window.devicePixelRatio || 1;
   const z = setup.zoom || 1;
@@ -75,7 +92,7 @@ function viewport() {
   const whole = setup.view === 'window';
   return {
     width: cap(vp.width * dpr * (whole ? z : 1)), height: cap(vp.height * dpr * z),
-    mode: whole ? 'window' : setup.view, span: Math.max(8, Math.round(setup.span / z)),
+    mode: whole ? 'window' : setup.view, span: Math.max(8, Math.round(shown / z)),
   };
 }
 
@@ -122,7 +139,10 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   socket.close();
   controls.setEnabled(false);
   play.reset('idle');
-  clearStats();
+  started = null; // no frame's time or tip is shown again
+  clearPanels();
+  controls.clearNote();
+  showCaption('The shared session has ended: nothing runs on this page.');
   document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${sentence(m.message)}.`, 'warn');
 });
@@ -162,6 +182,7 @@ socket.on('started', (m) => {
     play.finish('running');
     return;
   }
+  if (setup.present) socket.send({ type: 'view', ...viewport() }); // its columns now that the window is known
   controls.setEnabled(true);
   play.confirm();
   const sc = SCENES[setup.scene];
@@ -251,6 +272,9 @@ function applyPresenter(on) {
   document.body.classList.toggle('presenter', on);
   presenterBtn.setAttribute('aria-pressed', String(on));
   presenterBtn.textContent = on ? 'Leave presenter mode' : 'Presenter mode';
+  const span = document.getElementById('span'); // presenter mode draws the columns its aspect needs
+  span.disabled = on;
+  span.title = on ? 'presenter mode draws as many columns as keep the picture’s aspect' : '';
 }
 function togglePresenter() {
   setup = { ...setup, present: !setup.present };
@@ -311,7 +335,7 @@ function frameLoop(now) {
   let drewNew = false;
   if (view.draw() && view.lastDrawnSeq !== app.lastSeq) {
     app.lastSeq = view.lastDrawnSeq; app.drawn++; drewNew = true; lastNewDraw = now;
-    if (started) showFrameStats(view.drawnFrame, started);
+    if (started) showFrameStats(view.drawnFrame, started, view.lastGeom.cols);
   }
   // frames drawn or replaced unseen: the server keeps at most two on their way
   for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });

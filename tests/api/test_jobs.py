@@ -170,3 +170,31 @@ def test_point_timeout_fails_the_job_keeps_the_rest(job_env, monkeypatch):
         assert again.status_code == 201 and again.json()["id"] == jid
         job = wait_job(c, jid, timeout=30)
         assert job["status"] == "failed" and job["points"][1]["attempts"] == 1
+
+
+#: a fresh server process without the warm-up: what it says before and after its first run
+COLD_SERVER = """
+import json, sys
+from fastapi.testclient import TestClient
+from crackscope.api.app import create_app
+from crackscope.api.settings import Settings
+with TestClient(create_app(Settings(warmup=False, db_path=sys.argv[1]))) as c:
+    before = [c.get("/api/health").json()["kernels_loaded"], c.get("/api/jobs").json()["kernels_loaded"]]
+    from crackscope.live import warm_up
+    warm_up()  # what a first live run does: compile or load the kernels
+    after = [c.get("/api/health").json()["kernels_loaded"], c.get("/api/jobs").json()["kernels_loaded"]]
+print(json.dumps([before, after]))
+"""
+
+
+def test_the_server_says_whether_its_kernels_are_loaded(tmp_path):
+    """The jobs panel's 'compiles its kernels' hint rests on this: false only in a server
+    that has not yet compiled or loaded them."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", COLD_SERVER, str(tmp_path / "j.db")], check=True,
+                         capture_output=True, text=True, timeout=300, env=os.environ.copy())
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [[False, False], [True, True]]

@@ -113,3 +113,45 @@ def test_canvas_lettering_agrees_with_the_read_outs(live_server, chromium):
         page.wait_for_timeout(300)
     page.close()
     assert not problems, problems
+
+
+@pytest.mark.parametrize("present", ["", "&present=1"])
+def test_a_presets_eps0_box_shows_its_whole_value(live_server, chromium, present):
+    for w, h in [(1920, 1080), (1280, 800), (390, 844)]:
+        page, problems = open_page(chromium, f"{live_server}/?scene=arrest{present}", w, h)
+        page.wait_for_function("window.crackscope.started()", timeout=20_000)
+        got = page.evaluate("""() => { const b = document.getElementById('eps0-value');
+            return [b.value, b.scrollWidth, b.clientWidth]; }""")
+        assert got[0] == "0.04287" and got[1] <= got[2], (w, h, got)  # nothing of it scrolled away
+        page.close()
+        assert not problems, problems
+
+
+def test_the_live_star_is_drawn_over_every_point(live_server, chromium, artifacts):
+    page, problems = open_page(chromium, f"{live_server}/?L=40&eps0=0.2&acc=preview", 1280, 800)
+    page.wait_for_function("window.crackscope.vgPlot.live", timeout=30_000)
+    got = page.evaluate("""() => { const vg = window.crackscope.vgPlot, l = vg.live;
+        for (const acc of ['precise', 'standard']) vg.upsert({ segment: `job:same:${acc}`, source: 'job', job: `same-${acc}`,
+          accuracy: acc, eps0: 0.2, G_over_G0: l.g, V: l.v, V_err: 0, V_over_V0: l.v, arrested: false,
+          params: { E: 100, eta: 80, eps_c: 0.35, d: 1, L: 40, W: 320, a0: 80, eps0: 0.2 } });
+        vg.draw();
+        const data = document.getElementById('vg-plot').data;
+        const sizes = data.filter((t) => t.marker && t.name && !t.name.startsWith('now')).map((t) => t.marker.size);
+        return { last: data[data.length - 1].name, star: data[data.length - 1].marker.size, sizes,
+                 order: [...document.querySelectorAll('#vg-plot .scatterlayer .trace')].map((t) => !!t.querySelector('.point')) }; }""")
+    page.locator("#vg-plot").screenshot(path=str(artifacts / "vg-star-over-points.png"))
+    assert got["last"].startswith("now") and got["order"][-1], got  # drawn last, over points and lines
+    assert got["star"] >= 1.3 * max(got["sizes"]), got  # and larger than the largest point under it
+    page.close()
+    assert not problems, problems
+
+
+def test_the_colour_bar_keeps_its_ends_on_a_phone(live_server, chromium):
+    page, problems = open_page(chromium, f"{live_server}/?acc=preview", 390, 844)
+    rows = page.evaluate("""[...document.querySelector('.legend > .scale').children]
+        .map((e) => [e.textContent, Math.round(e.getBoundingClientRect().top), Math.round(e.getBoundingClientRect().bottom)])""")
+    assert [t for t, _, _ in rows] == ["bond strain / εc: 0", "", "1 (breaks)"], rows
+    tops = [top for _, top, _ in rows]
+    assert max(tops) - min(tops) <= 4, rows  # "1 (breaks)" on the bar's line
+    page.close()
+    assert not problems, problems

@@ -66,3 +66,35 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems
+
+
+def test_a_viewer_at_a_laptops_size_gets_the_presenters_picture_and_a_clean_end(live_server, chromium, artifacts):
+    """At the paper's L = 200 a viewer's frame (its canvas's size bucket) is as fine as the
+    presenter's (whole columns, every row); when the presenter leaves, no read-out or
+    preset note of the ended run stays beside the message."""
+    presenter, problems = open_page(chromium, f"{live_server}/?scene=mid-regime&acc=preview", 1280, 800)
+    presenter.wait_for_function("!document.getElementById('share').disabled", timeout=20_000)
+    presenter.click("#share")
+    presenter.wait_for_function("window.crackscope.shareCode", timeout=10_000)
+    code = presenter.evaluate("window.crackscope.shareCode")
+    viewer, more = open_page(chromium, f"{live_server}/?watch={code}", 1280, 800)
+    problems += more
+    viewer.wait_for_function("window.crackscope.view.drawnFrame && window.crackscope.started()", timeout=10_000)
+    viewer.wait_for_timeout(1000)  # frames of its own size bucket by now
+    frame = "(() => { const f = window.crackscope.view.drawnFrame; return [f.sx, f.gy, f.gx]; })()"
+    ours, theirs = presenter.evaluate(frame), viewer.evaluate(frame)
+    viewer.screenshot(path=str(artifacts / "viewer-1280x800.png"))
+    assert theirs[:2] == ours[:2] == [1, 201], (ours, theirs)
+    assert viewer.text_content("#scene-note") != "" and viewer.text_content("#stat-x") != "–"
+
+    presenter.close()
+    viewer.wait_for_function(
+        "document.getElementById('message').textContent.startsWith('The presenter left')", timeout=10_000)
+    viewer.wait_for_timeout(600)  # frames already on their way are not drawn either
+    for sel in ("#stat-t", "#stat-x", "#stat-v", "#stat-g", "#stat-breaks", "#stat-window"):
+        assert viewer.text_content(sel) == "–", sel
+    assert viewer.text_content("#scene-note") == "" and viewer.text_content("#stat-state") == "ended"
+    viewer.screenshot(path=str(artifacts / "viewer-ended.png"))
+    viewer.close()
+    problems = [p for p in problems if "WebSocket" not in p]
+    assert not problems, problems

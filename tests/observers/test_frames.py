@@ -108,12 +108,26 @@ def test_lab_frames_follow_the_stretch(cracked):
 
 def test_one_encoding_per_size_bucket(cracked):
     vp = Viewport(width=1000, height=1000, mode="window")
-    own, sized = encode_frames(cracked, vp, {(768, 768), (64, 48), (16, 12)}, seq=4)
-    assert sized[(768, 768)] is own  # the presenter's own bucket: its bytes again
+    own, sized = encode_frames(cracked, vp, {(1024, 1024), (64, 48), (16, 12)}, seq=4)
+    assert sized[(1024, 1024)] is own  # the presenter's own bucket: its bytes again
     small = decode_frame(sized[(16, 12)])
     assert small["gx"] <= 16 and small["gy"] <= 12 and small["seq"] == 4
     assert len(sized[(16, 12)]) < len(sized[(64, 48)]) < len(own)
-    assert size_bucket(1494, 605) == (1024, 512) and size_bucket(7, 3000) == (8, 2048)
+    assert size_bucket(1494, 605) == (1536, 768) and size_bucket(7, 3000) == (8, 3072)
+
+
+@pytest.mark.parametrize("mode", ["lab", "window"])
+def test_a_buckets_frame_has_the_cells_of_its_canvas(mode):
+    """A viewer's frame (its canvas's size bucket) is as fine as the frame its own canvas
+    would get: a laptop's whole picture is whole for a viewer too, not every other column."""
+    sim = Simulation(RunParams(eps0=0.2), window=Window(2.0, 1.0))  # the paper's L = 200
+    for w, h in [(922, 448), (930, 448), (1494, 605), (1100, 700), (375, 354), (1122, 1062)]:
+        vp = Viewport(width=w, height=h, mode=mode, span=240)
+        bw, bh = size_bucket(w, h)
+        assert w <= bw <= 1.5 * w and h <= bh <= 1.5 * h
+        own = decode_frame(encode_frame(sim, vp, seq=1))
+        bucket = decode_frame(encode_frame(sim, vp.model_copy(update={"width": bw, "height": bh}), seq=1))
+        assert bucket["sx"] <= own["sx"] and bucket["gy"] >= own["gy"], (w, h, own["sx"], bucket["sx"])
 
 
 def test_a_frames_cells_follow_the_canvas_area():

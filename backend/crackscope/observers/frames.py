@@ -57,11 +57,12 @@ SIZE_STEPS = tuple(sorted({8 << k for k in range(11)} | {12 << k for k in range(
 
 
 def size_bucket(width: int, height: int) -> tuple[int, int]:
-    """The largest size step within a canvas of ``width`` x ``height`` device pixels (a
-    bucket's frame has no more samples than such a canvas has pixels)."""
-    def down(x: int) -> int:
-        return max([s for s in SIZE_STEPS if s <= x] or [8])
-    return down(width), down(height)
+    """The smallest size step that covers a canvas of ``width`` x ``height`` device pixels
+    (a bucket's frame has at least the cells that canvas's own frame would have, and at most
+    1.5 times its columns and rows)."""
+    def up(x: int) -> int:
+        return min([s for s in SIZE_STEPS if s >= x] or [SIZE_STEPS[-1]])
+    return up(width), up(height)
 
 
 #: the lab view keeps its stretch while the tip is between these fractions of its width

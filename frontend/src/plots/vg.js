@@ -82,9 +82,6 @@ export class VGPlot {
         text: g.pts.map((p) => hover(p)), hoverinfo: 'text',
       });
     }
-    // the run now: a filled four-point star, a mark no point uses (hollow means step-limited)
-    out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (live, not yet a point)',
-      marker: { size: 15 * fontScale(), symbol: 'star-diamond', color: '#e67700', line: { width: 1, color: '#1b1f24' } }, hoverinfo: 'x+y' });
     out.push({ x: [1e-3, 1], y: [1e-3, 1], mode: 'lines', name: 'slope 1', showlegend: false, hoverinfo: 'skip',
       line: { color: '#6e7781', dash: 'dash', width: 1 } });
     for (const r of ratios) {
@@ -94,6 +91,12 @@ export class VGPlot {
     }
     out.push({ x: [1, 1], y: [FLOOR / 2, 1e3], mode: 'lines', showlegend: false, hoverinfo: 'text',
       text: 'upper bound G/G0 = 1', line: { color: '#8250df', dash: 'dot', width: 1.5 } });
+    // the run now: a filled four-point star, a mark no point uses (hollow means step-limited);
+    // the last trace and larger than any point, so that no point or line at its place hides it
+    const biggest = Math.max(0, ...out.map((t) => t.marker?.size || 0));
+    out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (live, not yet a point)',
+      marker: { size: Math.max(15 * fontScale(), 1.4 * biggest), symbol: 'star-diamond', color: '#e67700', line: { width: 1.5, color: '#1b1f24' } },
+      hoverinfo: 'x+y' });
     this.ratios = ratios;
     return out;
   }

@@ -72,6 +72,8 @@ export class Controls {
     this.readout();
   }
 
+  clearNote() { this.el.note.textContent = ''; }
+
   syncEpsRange() {
     const ec = this.num('eps_c');
     // the largest step of the slider below 0.999 εc, so that box and slider end at one value
@@ -183,13 +185,14 @@ export function showStats(s, started, g = null) {
   $('stat-g').textContent = fmt(g ?? s.G_over_G0, 3);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
-  if (started) $('stat-window').textContent = `${started.derived.window_columns} × ${started.derived.n + 1}`;
 }
 
-// the time and the tip of the frame on the canvas, so that they agree with its lettering
-export function showFrameStats(f, started) {
+// the time, the tip and the columns of the frame on the canvas, so that they agree with its
+// lettering; beside them the window's columns (the window moves with the tip)
+export function showFrameStats(f, started, cols) {
   $('stat-t').textContent = Number(f.t / (started.params.eta / started.params.E)).toPrecision(5);
   $('stat-x').textContent = String(f.tip);
+  $('stat-window').textContent = `${Math.min(Math.round(cols), started.derived.window_columns)} of ${started.derived.window_columns}`;
 }
 
 export function clearStats() {

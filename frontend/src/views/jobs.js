@@ -223,7 +223,7 @@ export async function mountJobsPanel(container, api = {}) {
       el('span', { class: 'job-what' }, `${what}, ${spec.accuracy}`), ' ',
       bar, ' ',
       el('span', { class: 'job-status' }, `${job.status} · ${pr.done}/${pr.total}${pr.failed ? ` · ${pr.failed} failed` : ''}`
-        + (job.status === 'running' && pr.fraction === 0 ? ' · starting (the first run of a server compiles its kernels: up to a few minutes)…' : '')), ' ',
+        + (job.status === 'running' && pr.fraction === 0 ? ` · starting${kernelsLoaded ? '' : ' (this server has not loaded its kernels yet: unless its disk cache holds them, the first run compiles them, up to a few minutes)'}…` : '')), ' ',
       el('a', { href: `${base}/${encodeURIComponent(job.id)}/results.csv`, download: `crackscope-${job.id}.csv` }, 'CSV'));
     const instant = (job.points || []).filter((p) => p.result && p.result.stop_reason === 'instant').length;
     if (instant) li.append(' ', el('span', { class: 'job-note' }, `${instant} point(s) ε0 ≥ εc stopped at once: not on the plot`));
@@ -243,6 +243,7 @@ export async function mountJobsPanel(container, api = {}) {
 
   let timer = null;
   let stopped = false;
+  let kernelsLoaded = true; // the server says (a cold server's first run compiles them)
   async function refresh() {
     try {
       const r = await call('?limit=10');
@@ -251,6 +252,7 @@ export async function mountJobsPanel(container, api = {}) {
         return false;
       }
       const jobs = r.body.items || [];
+      kernelsLoaded = r.body.kernels_loaded !== false;
       // full views (points) of the jobs that may have something new to draw
       const full = await Promise.all(jobs.map(async (j) => {
         if (!plot() || (!ACTIVE.has(j.status) && j.progress.done === 0)) return j;

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Depends, Request
 from ... import __version__
 from ...sweeps.service import JobService
 from ..settings import SettingsDep
-from .jobs import get_jobs
+from .jobs import get_jobs, kernels_loaded
 
 router = APIRouter(prefix="/api", tags=["health"])
 
@@ -23,7 +23,8 @@ async def health(request: Request, settings: SettingsDep,
                      "waiting": len(request.app.state.waiting)},
             "frame_rate": settings.frame_rate,
             "jobs": jobs is not None,
-            "jobs_service": _jobs_state(jobs)}
+            "jobs_service": _jobs_state(jobs),
+            "kernels_loaded": kernels_loaded()}
 
 
 def _jobs_state(svc) -> dict:

@@ -86,6 +86,15 @@ def submit_job(spec: SweepSpec, svc: WritableJobsDep, request: Request, response
     return _view(svc, job, request)
 
 
+def kernels_loaded() -> bool:
+    """Whether this server has compiled or loaded its kernels (its lifespan's warm-up or a
+    live run did): the disk cache then holds them, and a job's worker here loads them in
+    about a second instead of compiling them."""
+    from ... import kernels
+
+    return bool(kernels.advance.signatures)
+
+
 @router.get("", summary="Jobs, newest first (paged)")
 def list_jobs(svc: JobsDep, request: Request,
               offset: Annotated[int, Query(ge=0, le=1_000_000_000)] = 0,
@@ -93,7 +102,8 @@ def list_jobs(svc: JobsDep, request: Request,
               status: Annotated[Literal[STATUSES] | None, Query()] = None) -> dict:  # type: ignore[valid-type]
     jobs = svc.store.jobs(offset, limit, status)
     return {"items": [_view(svc, j, request, points=False) for j in jobs],
-            "total": svc.store.count_jobs(status), "offset": offset, "limit": limit}
+            "total": svc.store.count_jobs(status), "offset": offset, "limit": limit,
+            "kernels_loaded": kernels_loaded()}
 
 
 @router.get("/{job_id}", summary="A job: status, progress point by point, results so far",
