@@ -128,8 +128,9 @@ def test_viewers_get_frames_of_their_canvas_size_encoded_once_per_bucket(server)
         a, b, c = [await frames_of(v, 8) for v in (*phone, plain)]
         own = await frames_of(presenter, 3)
         assert own["gx"] == c["gx"] == 51 and own["sx"] == 1  # the presenter's size: every column
-        # the phone's bucket, 32 x 12: within its pixels and its budget of 32 * 12 / 8 cells
-        assert a["sx"] >= 2 and a["gx"] <= 32 and a["gx"] * a["gy"] <= 2 * 32 * 12 / 8
+        # the phone's bucket, 48 x 16 (the smallest covering its 40 x 14): within the bucket's
+        # pixels and its budget of 48 * 16 / 8 cells
+        assert a["sx"] >= 2 and a["gx"] <= 48 and a["gx"] * a["gy"] <= 2 * 48 * 16 / 8
         for v in phone:  # same bucket, same bytes of the same instants
             await v.send(json.dumps({"type": "ping"}))
         x, y = await frames_of(phone[0], 3), await frames_of(phone[1], 3)

@@ -37,7 +37,7 @@ def assert_cleared(page, runs_old, g_new):
     page.wait_for_function(f"{TIP_N} > 3", timeout=20_000)  # the new run fills them again
     page.wait_for_timeout(300)  # the next redraw of the plots
     assert page.evaluate(FRESH) == [True, True, True]
-    now = page.evaluate("document.getElementById('vg-plot').data.find(t => t.name.startsWith('now')).x")
+    now = page.evaluate("document.getElementById('vg-plot').data.find(t => (t.name || '').startsWith('now')).x")
     assert now == [] or now == [pytest.approx(g_new)]
 
 

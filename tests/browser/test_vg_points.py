@@ -43,7 +43,7 @@ def test_points_carry_their_provenance(live_server, chromium):
             step_limited: true, params: params(100, 0.3) });
         vg.setLive(0.2, 0.5);  // the run now: its own mark and legend entry, never hollow
         vg.draw();
-        const now = div.data.find(t => t.name.startsWith('now'));
+        const now = div.data.find(t => (t.name || '').startsWith('now'));
         const traces = div.data.filter(t => t.mode === 'markers' && t.x.length && t !== now);
         const bounds = div.data.filter(t => (t.text || '').toString().startsWith('lower bound'));
         return { n: vg.list().length, merged: vg.list().map(p => p.merged),
