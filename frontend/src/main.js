@@ -73,7 +73,8 @@ function showCaption(text = captionFor(setup.view, setup.zoom)) { document.getEl
 function fitPicture() {
   if (!setup.present) { canvas.style.width = ''; return setup.span; }
   const box = canvas.parentElement.clientWidth;
-  const h = canvas.clientHeight || 1;
+  const h = canvas.clientHeight;
+  if (box < 8 || h < 8) { canvas.style.width = ''; return setup.span; } // not laid out
   const rows = (started ? started.derived.n : Math.round(setup.L / setup.d)) / 0.94;
   const windowCols = started ? started.derived.window_columns : Infinity;
   const cols = setup.view === 'window' ? windowCols : Math.min(Math.round((box / h) * rows), windowCols);
