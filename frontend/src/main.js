@@ -2,6 +2,7 @@
 import { LiveSocket } from './socket.js';
 import { NetworkView } from './render/network.js';
 import { gradientCss } from './render/colormap.js';
+import { canvasRatio } from './render/viewframe.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
@@ -87,7 +88,7 @@ function fitPicture() {
 function viewport() {
   const shown = fitPicture();
   const vp = view.resize();
-  const dpr = window.devicePixelRatio || 1;
+  const dpr = canvasRatio(); // the canvas's own device pixels
   const z = setup.zoom || 1;
   const cap = (x) => Math.max(8, Math.min(8192, Math.round(x)));
   const whole = setup.view === 'window';

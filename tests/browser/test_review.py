@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from pagehelpers import open_page
+from pagehelpers import READY, open_page, watch
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(120)]
 
@@ -153,5 +153,22 @@ def test_the_colour_bar_keeps_its_ends_on_a_phone(live_server, chromium):
     assert [t for t, _, _ in rows] == ["bond strain / εc: 0", "", "1 (breaks)"], rows
     tops = [top for _, top, _ in rows]
     assert max(tops) - min(tops) <= 4, rows  # "1 (breaks)" on the bar's line
+    page.close()
+    assert not problems, problems
+
+
+def test_a_phone_at_three_device_pixels_draws_its_canvas_at_two(live_server, chromium):
+    """At devicePixelRatio 3 the canvas is drawn at 2 device pixels per CSS pixel (the
+    default picture's cells are still 4 or more pixels wide) and the frame asked for is sized
+    to it: every column of the 240 shown, every row."""
+    page = chromium.new_page(viewport={"width": 390, "height": 844}, device_scale_factor=3)
+    problems = watch(page)
+    page.goto(f"{live_server}/?acc=preview")
+    page.wait_for_function(READY, timeout=40_000)
+    page.wait_for_function("window.crackscope.view.drawnFrame", timeout=20_000)
+    got = page.evaluate("""() => { const v = window.crackscope.view, r = v.canvas.getBoundingClientRect(), f = v.drawnFrame;
+        return [v.canvas.width / r.width, v.canvas.height / r.height, f.sx, f.gy, v.lastGeom.kx * f.sx]; }""")
+    assert got[0] == pytest.approx(2, abs=0.02) and got[1] == pytest.approx(2, abs=0.02), got
+    assert got[2] == 1 and got[3] == 201 and got[4] >= 3, got
     page.close()
     assert not problems, problems

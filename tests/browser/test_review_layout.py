@@ -53,7 +53,7 @@ def test_presenter_mode_keeps_plots_readouts_and_menu_whole(live_server, chromiu
     assert not got["legendsOverArea"], got
     assert any("L = 100 sweep · L/d 100" in k and "now" in k for k in got["keys"]), got  # the job by its label
     assert not got["cutReadouts"] and got["menuRoom"] >= 0, got
-    canvas_font = page.evaluate("window.crackscope.view.letterPx(13) / devicePixelRatio")
+    canvas_font = page.evaluate("window.crackscope.view.letterPx(13) / Math.min(devicePixelRatio, 2)")
     assert canvas_font >= 0.8 * page.evaluate(
         "parseFloat(getComputedStyle(document.getElementById('caption')).fontSize)")
     page.close()

@@ -9,7 +9,7 @@
 // the whole simulated window.
 import { STRAIN_BROKEN, STRAIN_SCALE } from '../protocol.js';
 import { codeLut, cssColor } from './colormap.js';
-import { niceStep } from './viewframe.js';
+import { niceStep, canvasRatio } from './viewframe.js';
 
 
 const BG = 0xff17110d; // #0d1117 as little-endian RGBA
@@ -54,7 +54,7 @@ export class NetworkView {
   letterPx(css) { return css * this.letterScale; }
 
   resize() {
-    const dpr = window.devicePixelRatio || 1;
+    const dpr = canvasRatio();
     this.letterScale = ((parseFloat(getComputedStyle(document.documentElement).fontSize) || 16) / 16) * dpr;
     const r = this.canvas.getBoundingClientRect();
     const w = Math.max(16, Math.round(r.width * dpr));
@@ -221,7 +221,7 @@ export class NetworkView {
   // they stay with the lattice, so in the tip view they stream past
   drawTracers(f, g) {
     const ctx = this.ctx;
-    const dpr = window.devicePixelRatio || 1;
+    const dpr = canvasRatio();
     const step = niceStep(g.cols / 8);
     this.tracerStep = step;
     ctx.save();
@@ -259,7 +259,7 @@ export class NetworkView {
 
   drawOverlay(f, g) {
     const ctx = this.ctx;
-    const dpr = window.devicePixelRatio || 1;
+    const dpr = canvasRatio();
     // crack layer, midway between rows m and m+1 at the tip column
     const ct = Math.min(f.gx - 1, Math.max(0, Math.round((f.tip - f.x0) / f.sx)));
     const xt = g.px(f.tip + 0.5);
