@@ -8,10 +8,12 @@ sized to the canvas in device pixels).  Targets at 1920x1080: one page >= 30 dra
 
     .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
         [--sizes 1920x1080,1280x800,390x844] [--scale 1] [--query "view=tip"]
-        [--frame-rate 60] [--frontend DIR]
+        [--frame-rate 60] [--frontend DIR] [--watch] [--cpu]
 
-The last column is the machine's 1-minute load average at the end of the row (the figures
-depend on what else runs).
+``--watch``: the first page shares its session and the others watch it (one simulation);
+``--cpu``: after each row, where the CPU went (``browser_cpu``).  The last column is the
+machine's 1-minute load average at the end of the row (the figures depend on what else
+runs).
 """
 
 from __future__ import annotations
@@ -19,8 +21,11 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
+import time
 from pathlib import Path
 
+from browser_cpu import PAGE_READ, PAGE_TIMERS, cpu_shares, format_page, format_shares, sample
 from crackscope.api.testing import running_server
 from crackscope.settings import Settings
 
@@ -45,20 +50,37 @@ FRAME = """() => { const c = window.crackscope, f = c.view.frame;
     return [f.gx, f.gy, f.bytes, c.view.canvas.width, c.view.canvas.height]; }"""
 
 
-def measure(browser, url: str, args, width: int, height: int) -> str:
+def open_pages(browser, url: str, args, width: int, height: int) -> list:
     pages = []
-    for _ in range(args.pages):
+    for i in range(args.pages):
         page = browser.new_page(viewport={"width": width, "height": height},
                                 device_scale_factor=args.scale)
-        page.goto(f"{url}/?{args.query}")
+        watch = f"watch={pages[0].evaluate('window.crackscope.shareCode')}&" if i and args.watch \
+            else ""
+        page.goto(f"{url}/?{watch}{args.query}")
         page.wait_for_function("window.crackscope && window.crackscope.frames > 10",
                                timeout=60_000)
+        if args.watch and not i:
+            page.click("#share")
+            page.wait_for_function("window.crackscope.shareCode", timeout=10_000)
         pages.append(page)
+    return pages
+
+
+def measure(browser, url: str, args, width: int, height: int) -> str:
+    pages = open_pages(browser, url, args, width, height)
+    if args.cpu:
+        for page in pages:
+            page.evaluate(PAGE_TIMERS)
     pages[0].wait_for_timeout(1500)
     counts = "[window.crackscope.drawn, window.crackscope.frames, performance.now()]"
     n0 = [pg.evaluate(counts) for pg in pages]
+    cpu0, page0, t0 = sample(), [pg.evaluate(PAGE_READ) for pg in pages if args.cpu], \
+        time.monotonic()
     pages[0].wait_for_timeout(1000 * args.seconds)
     n1 = [pg.evaluate(counts) for pg in pages]
+    cpu1, page1, t1 = sample(), [pg.evaluate(PAGE_READ) for pg in pages if args.cpu], \
+        time.monotonic()
     drawn = [1000 * (b[0] - a[0]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
     received = [1000 * (b[1] - a[1]) / (b[2] - a[2]) for a, b in zip(n0, n1)]
     gx, gy, nbytes, cw, ch = pages[0].evaluate(FRAME)
@@ -70,10 +92,17 @@ def measure(browser, url: str, args, width: int, height: int) -> str:
         pages[0].wait_for_timeout(400)
     for page in pages:
         page.close()
-    return (f"| {width}x{height} (x{args.scale:g}) | {args.pages} | {cw}x{ch} | {gx}x{gy} | "
-            f"{nbytes / 1000:.0f} kB | {' / '.join(f'{x:.1f}' for x in drawn)} | "
-            f"{' / '.join(f'{x:.1f}' for x in received)} | "
-            f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms | {os.getloadavg()[0]:.1f} |")
+    row = (f"| {width}x{height} (x{args.scale:g}) | {args.pages}{' (1 shared)' if args.watch else ''}"
+           f" | {cw}x{ch} | {gx}x{gy} | "
+           f"{nbytes / 1000:.0f} kB | {' / '.join(f'{x:.1f}' for x in drawn)} | "
+           f"{' / '.join(f'{x:.1f}' for x in received)} | "
+           f"{statistics.median(delays):.0f} ms / {max(delays):.0f} ms | {os.getloadavg()[0]:.1f} |")
+    if args.cpu:
+        print(f"{width}x{height}, {args.pages} page(s): CPU % (100 = one core) over "
+              f"{t1 - t0:.1f} s: {format_shares(cpu_shares(cpu0, cpu1, t1 - t0))}")
+        for k, (a, b) in enumerate(zip(page0, page1)):
+            print(f"  page {k + 1} main thread: {format_page(a, b, t1 - t0)}")
+    return row
 
 
 def main() -> None:
@@ -87,7 +116,11 @@ def main() -> None:
     ap.add_argument("--frame-rate", type=float, default=None,
                     help="the server's frame clock (CRACKSCOPE_FRAME_RATE; default: the setting's)")
     ap.add_argument("--frontend", type=Path, default=None, help="serve this frontend directory")
+    ap.add_argument("--watch", action="store_true",
+                    help="one shared session: the first page presents, the others watch")
+    ap.add_argument("--cpu", action="store_true", help="print where the CPU went per row")
     args = ap.parse_args()
+    sys.stdout.reconfigure(line_buffering=True)
     sizes = [tuple(int(x) for x in s.split("x")) for s in args.sizes.split(",")]
     from playwright.sync_api import sync_playwright
 

@@ -71,6 +71,9 @@ class Settings(BaseModel):
         "control messages waiting per live client before it is closed (1008)"))
     live_idle_s: float = Field(120.0, gt=0, description=(
         "a live session with nothing running and no message for this long is closed"))
+    live_nice: int = Field(10, ge=0, le=19, description=(
+        "nice value of each live simulation's threads (Linux): the sockets and pages on "
+        "the same machine come first, the simulations take what is left"))
     live_max_s: float = Field(1800.0, gt=0, description=(
         "a live run pauses after running this long (resume to go on)"))
     max_live_per_client: int = Field(2, ge=1, description=(

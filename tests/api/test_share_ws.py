@@ -151,7 +151,7 @@ def test_a_presenter_that_acknowledges_has_at_most_two_frames_on_their_way(serve
         await ws.send(json.dumps({"type": "start", "params": SMALL, "viewport": VIEW}))
         await until(ws, lambda k, m: k == "frame")
         await ws.send(json.dumps({"type": "seen"}))  # from now on it acknowledges
-        frames, t0 = [], time.monotonic()
+        frames, t_sim, t0 = [], 0.0, time.monotonic()
         while time.monotonic() - t0 < 1.5:  # draws nothing for 1.5 s
             try:
                 raw = await asyncio.wait_for(ws.recv(), 0.2)
@@ -159,12 +159,16 @@ def test_a_presenter_that_acknowledges_has_at_most_two_frames_on_their_way(serve
                 continue
             if isinstance(raw, bytes):
                 frames.append(decode_frame(raw)["seq"])
+            elif json.loads(raw)["type"] == "stats":
+                t_sim = json.loads(raw)["t"]
         assert 1 <= len(frames) <= 2, frames
         await ws.send(json.dumps({"type": "seen"}))
         await ws.send(json.dumps({"type": "seen"}))
         got = await until(ws, lambda k, m: k == "frame")
-        # the next frame is a fresh one: the frames made meanwhile replaced each other
-        assert [m for k, m in got if k == "frame"][-1]["seq"] > frames[-1] + 5
+        # the next frame is a fresh one, made once the page could take it: none was made
+        # in vain meanwhile (the run went on)
+        frame = [m for k, m in got if k == "frame"][-1]
+        assert frame["seq"] <= frames[-1] + 2 and frame["t"] >= t_sim > 0
         await ws.close()
 
     asyncio.run(scenario())

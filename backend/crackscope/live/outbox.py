@@ -6,7 +6,10 @@
 * replaceable messages (the latest stats and tip profile) in one slot per kind;
 * the latest binary frame in one slot: a newer frame replaces an unsent one;
   beside it, the same instant encoded for the sizes viewers of a shared session
-  asked for (one slot per size bucket, replaced together with the frame).
+  asked for (one slot per size bucket, replaced together with the frame);
+* ``frame_wanted``: whether the reader can send a frame now (its client has drawn
+  the frames on their way); a session makes its clock's frames only while it is
+  set, so no frame is encoded only to be replaced unsent.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ class Outbox:
         self.frames_replaced = 0
         self.frames_put = 0
         self.max_must = 0
+        self.frame_wanted = True  # set by the reader (one thread writes it, a bool)
 
     def _poke(self) -> None:
         if not self._wake_pending:

@@ -2,8 +2,11 @@
 
 The simulation runs in its own thread (the compiled kernels release the GIL);
 the event loop only moves messages through the session's ``Outbox``.  Frames
-are made at most ``frame_rate`` times a second, and at once after a control
-message, so a changed ``eps0`` shows in the next frame.  Live runs always use a
+are made at most ``frame_rate`` times a second and only while the reader wants one
+(``Outbox.frame_wanted``: a page that has not drawn its last frames gets none made in
+vain), and at once after a control message, so a changed ``eps0`` shows in the next
+frame.  The simulation thread runs at a lower priority (``nice``): on a machine shared
+with the pages it shows, the pages and the sockets come first.  Live runs always use a
 moving window: the lattice is an unbounded strip and a live run never stops at
 an edge.
 """
@@ -11,6 +14,8 @@ an edge.
 from __future__ import annotations
 
 import math
+import os
+import sys
 import threading
 import time
 from typing import Callable
@@ -52,6 +57,20 @@ def warm_up() -> None:
         encode_frame(sim, Viewport(), seq=0)
 
 
+def lower_thread_priority(nice: int) -> int | None:
+    """Raise the calling thread's nice value to at least ``nice`` (Linux: nice is per
+    thread, and the OpenMP workers a thread starts later inherit it); returns the value
+    now in force, or None where a thread's priority cannot be set on its own."""
+    if not sys.platform.startswith("linux") or nice <= 0:
+        return None
+    tid = threading.get_native_id()
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, max(nice, os.getpriority(os.PRIO_PROCESS, tid)))
+        return os.getpriority(os.PRIO_PROCESS, tid)
+    except OSError:
+        return None
+
+
 def idle_error(idle_s: float) -> M.Error:
     return M.Error(message=(
         f"no control message for {idle_s:g} s and nothing running: the live session is "
@@ -72,9 +91,11 @@ class LiveSession(Controls):
                  default_accuracy: str = "preview", wake: Callable[[], None] = lambda: None,
                  control_limit: int = 64, idle_s: float | None = None,
                  max_s: float | None = None, memory_budget: float | None = None,
-                 on_exit: Callable[[], None] = lambda: None,
+                 on_exit: Callable[[], None] = lambda: None, nice: int = 0,
                  clock: Callable[[], float] = time.perf_counter):
         self.frame_rate = frame_rate
+        self.nice = nice          # the simulation thread's nice value (lower priority)
+        self.thread_nice: int | None = None  # as set, once the thread runs
         self.clock = clock  # seconds of wall time (a script may give its own)
         self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
@@ -156,6 +177,7 @@ class LiveSession(Controls):
 
     def _main(self) -> None:
         try:
+            self.thread_nice = lower_thread_priority(self.nice)  # before its first kernel
             self._loop()
             self.ended = self.ended or "closed"
         except BaseException as exc:  # report, never die silently
@@ -180,7 +202,8 @@ class LiveSession(Controls):
                 self._work()
             now = self.clock()
             running = self._running()
-            if self.sim is not None and (self._force_frame or running and now >= self._next_frame):
+            due = running and now >= self._next_frame and self.outbox.frame_wanted
+            if self.sim is not None and (self._force_frame or due):
                 self._frame(now)  # a still run sends a frame only when asked (a control)
             if self.sim is not None and now - self._last_stats >= STATS_EVERY:
                 self._stats(now)

@@ -40,8 +40,9 @@ TRY_AGAIN_LATER = 1013
 async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
                   share: Share, flow: FrameFlow) -> None:
     """Move the outbox to the socket and through its share (to its viewers, if it is
-    published); a slow socket, or a page that has not drawn its last frames (``flow``),
-    makes frames replace each other.  Once the session's thread has ended (idle,
+    published); a page that has not drawn its last frames (``flow``) gets no new frame
+    made (``Outbox.frame_wanted``) unless viewers watch, and a slow socket makes frames
+    replace each other.  Once the session's thread has ended (idle,
     failed), send what it left and close."""
     frame = None
     while True:
@@ -65,6 +66,8 @@ async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
             session.frames_sent += 1
             session.bytes_sent += len(frame)
             frame = None
+        # the next frame is made once it can go at once (to the page or to viewers)
+        session.outbox.frame_wanted = frame is None and flow.may_send() or bool(share.viewers)
         if ended is not None:
             await ws.close(code=1011 if ended == "failed" else 1000, reason=f"session {ended}")
             return
@@ -145,9 +148,10 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     session = LiveSession(
         frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
         default_accuracy=settings.live_accuracy,
-        wake=lambda: loop.call_soon_threadsafe(wake.set),
+        wake=lambda: _call_soon(loop, wake.set),
         control_limit=settings.live_controls, idle_s=settings.live_idle_s,
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
+        nice=settings.live_nice,
         on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
     seat = Seat(client, begin=lambda: _begin(session, slots, client),
                 tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
@@ -249,6 +253,15 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
             pass
         except Exception:  # a broken socket while sending: the client has gone
             log.debug("sender ended", exc_info=True)
+
+
+def _call_soon(loop: asyncio.AbstractEventLoop, fn) -> None:
+    """``fn`` on the event loop, from any thread; nothing once the loop has closed (a
+    session's last lines may run after the server stopped)."""
+    try:
+        loop.call_soon_threadsafe(fn)
+    except RuntimeError:
+        pass
 
 
 def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:
