@@ -74,6 +74,9 @@ class Settings(BaseModel):
     live_nice: int = Field(10, ge=0, le=19, description=(
         "nice value of each live simulation's threads (Linux): the sockets and pages on "
         "the same machine come first, the simulations take what is left"))
+    live_hold_s: float = Field(0.0, ge=0, le=1, description=(
+        "a live run whose page has not drawn its last frames waits up to this long for it "
+        "(0: it runs on regardless): it computes about one frame period per frame drawn"))
     live_max_s: float = Field(1800.0, gt=0, description=(
         "a live run pauses after running this long (resume to go on)"))
     max_live_per_client: int = Field(2, ge=1, description=(

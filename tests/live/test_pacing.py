@@ -113,3 +113,31 @@ def test_no_frame_is_made_while_the_reader_wants_none_but_the_run_goes_on():
         session.close()
         session.join(5)
     assert session.error is None
+
+
+def test_a_held_run_waits_for_its_reader_and_a_control_ends_the_wait():
+    """With ``hold_s`` a run whose reader wants no frame stops computing (for at most
+    ``hold_s`` at a time): about one frame period of work per frame taken."""
+    session = LiveSession(frame_rate=60, hold_s=1.0)
+    session.start()
+    try:
+        send(session, type="start", params=SMALL, viewport={"width": 200, "height": 40})
+        wait_for(lambda: session.outbox.frames_put > 3)
+        session.outbox.frame_wanted = False
+        time.sleep(0.2)
+        t0 = session.sim.t
+        time.sleep(0.3)  # within one hold: the simulated time stands still
+        assert session.sim.t == t0
+        t1 = time.monotonic()  # a control is handled at once, and its frame made
+        send(session, type="set_eps0", eps0=0.21)
+        wait_for(lambda: session.sim.p.eps0 == 0.21, 2)
+        assert time.monotonic() - t1 < 0.2
+        time.sleep(2.2)  # each hold ends after hold_s: the run goes on, slowly
+        assert session.sim.t > t0
+        session.outbox.frame_wanted = True  # frames again, and the run at full pace
+        put = session.outbox.frames_put
+        wait_for(lambda: session.outbox.frames_put >= put + 10, 5)
+    finally:
+        session.close()
+        session.join(5)
+    assert session.error is None

@@ -9,7 +9,8 @@
   asked for (one slot per size bucket, replaced together with the frame);
 * ``frame_wanted``: whether the reader can send a frame now (its client has drawn
   the frames on their way); a session makes its clock's frames only while it is
-  set, so no frame is encoded only to be replaced unsent.
+  set, so no frame is encoded only to be replaced unsent, and may hold its
+  simulation until it is (``wait_wanted``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,21 @@ class Outbox:
         self.frames_replaced = 0
         self.frames_put = 0
         self.max_must = 0
-        self.frame_wanted = True  # set by the reader (one thread writes it, a bool)
+        self._wanted = threading.Event()  # frame_wanted, set by the reader
+        self._wanted.set()
+
+    @property
+    def frame_wanted(self) -> bool:
+        return self._wanted.is_set()
+
+    @frame_wanted.setter
+    def frame_wanted(self, wanted: bool) -> None:
+        if wanted != self._wanted.is_set():
+            (self._wanted.set if wanted else self._wanted.clear)()
+
+    def wait_wanted(self, timeout: float) -> bool:
+        """Wait until the reader wants a frame (at most ``timeout`` s); whether it does."""
+        return self._wanted.wait(timeout)
 
     def _poke(self) -> None:
         if not self._wake_pending:

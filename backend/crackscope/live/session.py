@@ -4,10 +4,12 @@ The simulation runs in its own thread (the compiled kernels release the GIL);
 the event loop only moves messages through the session's ``Outbox``.  Frames
 are made at most ``frame_rate`` times a second and only while the reader wants one
 (``Outbox.frame_wanted``: a page that has not drawn its last frames gets none made in
-vain), and at once after a control message, so a changed ``eps0`` shows in the next
-frame.  The simulation thread runs at a lower priority (``nice``): on a machine shared
-with the pages it shows, the pages and the sockets come first.  Live runs always use a
-moving window: the lattice is an unbounded strip and a live run never stops at
+vain; with ``hold_s`` the run itself waits for such a page, so it computes about one
+frame period per frame drawn instead of spinning ahead of what is seen), and at once
+after a control message, so a changed ``eps0`` shows in the next frame.  The
+simulation thread (and the OpenMP workers it starts) runs at a lower priority
+(``nice``) than the server's sockets and anything else niced alike.  Live runs always
+use a moving window: the lattice is an unbounded strip and a live run never stops at
 an edge.
 """
 
@@ -45,6 +47,7 @@ FIT_EVERY = 0.25          # s between speed fits
 CHUNK_TARGET = 0.008      # s of compiled work between looks at the controls
 BREAKS_FLUSH = 2000       # breaks per batch at most
 POINT_REFRESH = 3.0       # s between refreshed (non-final) V-G points
+HOLD_POLL = 0.005         # s between looks at the controls while a run is held
 
 
 def warm_up() -> None:
@@ -92,10 +95,12 @@ class LiveSession(Controls):
                  control_limit: int = 64, idle_s: float | None = None,
                  max_s: float | None = None, memory_budget: float | None = None,
                  on_exit: Callable[[], None] = lambda: None, nice: int = 0,
+                 hold_s: float = 0.0,
                  clock: Callable[[], float] = time.perf_counter):
         self.frame_rate = frame_rate
         self.nice = nice          # the simulation thread's nice value (lower priority)
         self.thread_nice: int | None = None  # as set, once the thread runs
+        self.hold_s = hold_s      # a frame is due and the reader wants none: wait this long
         self.clock = clock  # seconds of wall time (a script may give its own)
         self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
@@ -202,9 +207,11 @@ class LiveSession(Controls):
                 self._work()
             now = self.clock()
             running = self._running()
-            due = running and now >= self._next_frame and self.outbox.frame_wanted
-            if self.sim is not None and (self._force_frame or due):
+            due = running and now >= self._next_frame
+            if self.sim is not None and (self._force_frame or due and self.outbox.frame_wanted):
                 self._frame(now)  # a still run sends a frame only when asked (a control)
+            elif due and self.hold_s > 0:
+                self._hold()  # its page is behind: computing on would not be seen
             if self.sim is not None and now - self._last_stats >= STATS_EVERY:
                 self._stats(now)
 
@@ -216,6 +223,19 @@ class LiveSession(Controls):
             if msg is None:
                 return
             self._handle(msg)
+
+    def _hold(self) -> None:
+        """Wait, at most ``hold_s``, until the reader wants a frame; a control message
+        ends the wait (and is handled)."""
+        end = time.monotonic() + self.hold_s
+        while not self._closed.is_set():
+            left = end - time.monotonic()
+            if left <= 0 or self.outbox.wait_wanted(min(left, HOLD_POLL)):
+                return
+            msg = self.controls.get(timeout=None)
+            if msg is not None:
+                self._handle(msg)
+                return
 
     def _over_time(self) -> bool:
         """Idle too long (ends the session), or running too long (pauses it)."""

@@ -20,7 +20,8 @@ const BOND_PX = 7; // device pixels per cell from which beads and bonds are draw
 export class NetworkView {
   constructor(canvas) {
     this.canvas = canvas;
-    this.ctx = canvas.getContext('2d');
+    // opaque: every pixel is drawn each frame, so the compositor need not blend it
+    this.ctx = canvas.getContext('2d', { alpha: false });
     this.lut = codeLut(STRAIN_SCALE);
     this.exaggeration = 1;
     this.zoom = 1;
@@ -62,6 +63,8 @@ export class NetworkView {
     if (w !== this.canvas.width || h !== this.canvas.height) {
       this.canvas.width = w;
       this.canvas.height = h;
+      this.ctx.fillStyle = BG_CSS; // an opaque canvas starts black
+      this.ctx.fillRect(0, 0, w, h);
       this.dirty = true;
     }
     return { width: Math.max(8, Math.round(r.width)), height: Math.max(8, Math.round(r.height)) };
@@ -161,11 +164,13 @@ export class NetworkView {
     }
     this.rasterCtx.putImageData(this.rasterImg, 0, 0);
     const ctx = this.ctx;
-    ctx.fillStyle = BG_CSS;
-    ctx.fillRect(0, 0, W, H);
-    ctx.imageSmoothingEnabled = false;
     const xa = g.px(f.x0 + ca * f.sx);
-    ctx.drawImage(this.raster, 0, 0, w, H, xa, 0, g.px(f.x0 + cb * f.sx) - xa, H);
+    const xb = g.px(f.x0 + cb * f.sx);
+    ctx.fillStyle = BG_CSS; // only what the raster leaves uncovered (its edge pixels included)
+    if (xa > 0) ctx.fillRect(0, 0, Math.ceil(xa), H);
+    if (xb < W) ctx.fillRect(Math.floor(xb), 0, W - Math.floor(xb), H);
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(this.raster, 0, 0, w, H, xa, 0, xb - xa, H);
   }
 
   drawBonds(f, g) {
