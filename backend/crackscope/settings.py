@@ -72,8 +72,8 @@ class Settings(BaseModel):
     live_idle_s: float = Field(120.0, gt=0, description=(
         "a live session with nothing running and no message for this long is closed"))
     live_nice: int = Field(10, ge=0, le=19, description=(
-        "nice value of each live simulation's threads (Linux): the sockets and pages on "
-        "the same machine come first, the simulations take what is left"))
+        "nice value of each live simulation's threads (Linux): the server's event loop "
+        "comes first, the simulations take what is left of the server's share"))
     live_hold_s: float = Field(0.0, ge=0, le=1, description=(
         "a live run whose page has not drawn its last frames waits up to this long for it "
         "(0: it runs on regardless): it computes about one frame period per frame drawn"))
