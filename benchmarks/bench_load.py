@@ -1,22 +1,27 @@
-"""``run`` and ``bench`` on the same point, with and without a competing CPU hog.
+"""``crackscope run`` against ``bench`` on the same lattice and steps, with and without
+competing CPU hogs, with the kernels' thread count picked while the run goes and fixed.
 
-    python benchmarks/bench_load.py [--eps0 0.2] [--L 200] [--W 1600] [--hogs 1] [--repeat 1]
+    python benchmarks/bench_load.py [--hogs 2] [--repeat 2] [-- run flags ...]
 
-For each load (none, then ``--hogs`` processes spinning in a Python loop) a fresh
-process runs
+For each load (none, then ``--hogs`` processes spinning in a Python loop) and each
+thread mode (*picked*: ``threads.ThreadPicker``; *fixed*: numba's count, with
+``CRACKSCOPE_PICK_THREADS=0``), in turn, ``--repeat`` times:
 
-* the interpreter start and imports, and the kernels' load from numba's disk cache;
-* *run*: ``run_point`` at the point, one run of the ``standard`` step (no Richardson
-  pair), twice: the first pays for what a process does once (the start field), the
-  second is the run alone;
-* *bench*: ``kernels.sweep_loop`` (the figure ``crackscope bench`` prints), the
-  run's steps on the same lattice (its moving window), all of numba's threads;
+* *run*: a ``crackscope run --json --profile`` process (default flags
+  ``--eps0 0.2 --start homogeneous``: the paper's point and start, the ``standard``
+  preset); its whole wall time (start, imports, the kernels' load, the point) and
+  the point's own (``wall_s``);
+* *bench*: a process that runs ``kernels.sweep_loop`` (the figure ``crackscope bench``
+  prints) for the run's steps on the run's lattice (its moving window), all of
+  numba's threads, timed after a warm-up.
 
-and the table gives the wall seconds of each part (*process*: everything but the
-bench, as a ``crackscope run`` command would take), the bead-updates per wall second
-of the repeated run and of the bench, their ratio, and the threads the run ran on.  Kernels load from numba's disk cache (run ``crackscope
-bench`` once first).  The machine's other load is printed with each row: on a shared
-machine it is part of every figure.
+Each row gives the wall seconds, the bead-updates per wall second of the point and of
+the bench and their ratio (*run/bench*: below 1 the run stepped slower than the bare
+kernel; steps with a break cost about 2.5 sweeps, so a run is at the kernel's pace
+near 0.8), the threads the run took most steps on and how many steps took fewer.
+The machine's load average is printed with each row: on a shared machine it is part
+of every figure.  Kernels load from numba's disk cache (run ``crackscope bench``
+once first).
 """
 
 from __future__ import annotations
@@ -24,80 +29,91 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
 
-CHILD = r"""
+BENCH = r"""
 import json, sys, time
-spawned = float(sys.argv[2])
-t0 = time.time()
 from crackscope import kernels as K
-from crackscope.accuracy import get_accuracy
-from crackscope.bench import _coef, warm_up_seconds
-from crackscope.footprint import state_columns
+from crackscope.bench import _coef
 from crackscope.lattice import initial_state
 from crackscope.params import RunParams
-from crackscope.run import run_point
-
-out = {"start_s": t0 - spawned, "import_s": time.time() - t0, "load_s": warm_up_seconds()}
-p = RunParams(**json.loads(sys.argv[1]))
-acc = get_accuracy("standard").with_(extrapolate=False)
-for name in ("first", "again"):
-    t1 = time.perf_counter()
-    r = run_point(p, acc, profile=True)
-    out[f"{name}_s"] = time.perf_counter() - t1
-    out[f"{name}_compiled_s"] = r.profile["compiled_s"]
-s = initial_state(p, columns=state_columns(p, acc.window))
+p, columns, steps = RunParams(**json.loads(sys.argv[1])), int(sys.argv[2]), int(sys.argv[3])
+s = initial_state(p, columns=columns)
 args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, _coef(s.buf.dtype), p.crack_row, s.flags)
 K.sweep_loop(*args, 2, True)
-t1 = time.perf_counter()
-K.sweep_loop(*args, r.steps, True)
-out["bench_s"] = time.perf_counter() - t1
-out.update(steps=r.steps, work=r.profile["bead_updates"], threads=r.profile["threads"])
-out["process_s"] = time.time() - spawned - out["bench_s"]
-print(json.dumps(out))
+t0 = time.perf_counter()
+K.sweep_loop(*args, steps, True)
+print(json.dumps({"bench_s": time.perf_counter() - t0, "beads": s.buf[0].size}))
 """
 
 HOG = "while True: pass"
+RUN_FLAGS = ["--eps0", "0.2", "--start", "homogeneous"]
 
 
-def measure(params: dict) -> dict:
-    out = subprocess.run([sys.executable, "-c", CHILD, json.dumps(params), repr(time.time())],
-                         capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+def run_point(flags: list[str], pick: bool) -> dict:
+    env = {**os.environ, "CRACKSCOPE_PICK_THREADS": "1" if pick else "0"}
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "crackscope.cli", "run", "--json", "--profile",
+                          "--no-progress", *flags], capture_output=True, text=True, check=True,
+                         env=env)
+    r = json.loads(out.stdout)
+    r["process_s"] = time.perf_counter() - t0
+    return r
+
+
+def bench(r: dict) -> dict:
+    prof = r["profile"]
+    beads = prof["bead_updates"] / r["steps"]
+    columns = round(beads / (round(r["params"]["L"] / r["params"]["d"]) + 1)) - 2
+    out = subprocess.run([sys.executable, "-c", BENCH, json.dumps(r["params"]), str(columns),
+                          str(r["steps"])], capture_output=True, text=True, check=True)
+    b = json.loads(out.stdout)
+    assert b["beads"] == beads, (b["beads"], beads)  # the run's lattice
+    return b
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--eps0", type=float, default=0.2)
-    ap.add_argument("--L", type=float, default=200.0)
-    ap.add_argument("--W", type=float, default=1600.0)
-    ap.add_argument("--hogs", type=int, default=1)
-    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--hogs", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("run_flags", nargs="*", help="flags of crackscope run (after --)")
     a = ap.parse_args()
-    params = {"eps0": a.eps0, "L": a.L, "W": a.W, "a0": a.W / 4}
-    print(f"point {params}, standard step (one run); wall seconds, and bead-updates per "
-          "wall second of the run repeated in the process and of the kernel (bench)")
-    print(f"{'load':<7} {'process':>7} {'imports':>7} {'kernels':>7} "
-          f"{'1st run':>7} {'again':>6} {'bench':>6} {'again/s':>8} {'bench/s':>8} "
-          f"{'ratio':>5} {'thr':>3}  load avg")
+    flags = a.run_flags or RUN_FLAGS
+    print(f"crackscope run --json --profile {' '.join(flags)}; wall seconds, bead-updates per "
+          "wall second of the point and of the kernel alone (bench) on its lattice and steps")
+    print(f"{'load':<7} {'threads':<7} {'process':>7} {'point':>6} {'bench':>6} {'point/s':>8} "
+          f"{'bench/s':>8} {'ratio':>5} {'thr':>3} {'fewer':>6} {'steps':>6}  load avg")
+    rates: dict[tuple, list] = {}
     for hogs in (0, a.hogs):
         procs = [subprocess.Popen([sys.executable, "-c", HOG]) for _ in range(hogs)]
         try:
             time.sleep(0.5 if hogs else 0.0)
             for _ in range(a.repeat):
-                m = measure(params)
-                again, bench = m["work"] / m["again_s"], m["work"] / m["bench_s"]
-                load = f"{hogs} hog" + ("s" if hogs != 1 else "")
-                print(f"{load:<7} {m['process_s']:7.2f} {m['import_s'] + m['start_s']:7.2f} "
-                      f"{m['load_s']:7.2f} {m['first_s']:7.2f} {m['again_s']:6.2f} "
-                      f"{m['bench_s']:6.2f} {again:8.3g} {bench:8.3g} {again / bench:5.2f} "
-                      f"{m['threads']:3d}  {os.getloadavg()[0]:.1f}", flush=True)
+                for pick in (True, False):
+                    r = run_point(flags, pick)
+                    b = bench(r)
+                    prof = r["profile"]
+                    point, bench_rate = prof["bead_updates"] / r["wall_s"], \
+                        prof["bead_updates"] / b["bench_s"]
+                    rates.setdefault((hogs, pick), []).append((point, bench_rate, r["wall_s"]))
+                    load = f"{hogs} hog" + ("s" if hogs != 1 else "")
+                    print(f"{load:<7} {'picked' if pick else 'fixed':<7} {r['process_s']:7.2f} "
+                          f"{r['wall_s']:6.2f} {b['bench_s']:6.2f} {point:8.3g} {bench_rate:8.3g} "
+                          f"{point / bench_rate:5.2f} {prof['threads']:3d} "
+                          f"{prof['steps_fewer_threads']:6d} {r['steps']:6d}  "
+                          f"{os.getloadavg()[0]:.1f}", flush=True)
         finally:
             for proc in procs:
                 proc.kill()
                 proc.wait()
+    print("medians: point wall s, point and bench bead-updates/s, their ratio")
+    for (hogs, pick), rows in rates.items():
+        point, bench_rate, wall = (statistics.median(c) for c in zip(*rows))
+        print(f"{hogs} hogs, {'picked' if pick else 'fixed':<6}  {wall:6.2f} s  {point:8.3g} "
+              f"{bench_rate:8.3g}  {point / bench_rate:5.2f}  ({len(rows)} runs)")
 
 
 if __name__ == "__main__":

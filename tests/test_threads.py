@@ -10,6 +10,7 @@ from numba import get_num_threads, set_num_threads
 from crackscope import kernels as K
 from crackscope.params import RunParams
 from crackscope.stepper import Simulation
+from crackscope.threads import PROBE_ORDER, PROBE_EVERY_S, SLOT_S, ThreadPicker, ladder
 
 
 def test_small_lattice_runs_on_one_thread():
@@ -25,7 +26,7 @@ def test_result_does_not_depend_on_the_thread_count():
     for threads in (1, 2):
         set_num_threads(min(threads, before))
         try:
-            sim = Simulation(p)
+            sim = Simulation(p, pick_threads=False)
             sim.advance(max_steps=400)
             assert sim.threads == min(threads, before)
         finally:
@@ -35,3 +36,43 @@ def test_result_does_not_depend_on_the_thread_count():
     assert len(ev1) > 5  # the crack ran
     np.testing.assert_array_equal(u1, u2)
     np.testing.assert_array_equal(ev1, ev2)
+
+
+def test_the_ladder_of_counts():
+    assert ladder(1) == [1]
+    assert ladder(2) == [1, 2]
+    assert ladder(6) == [1, 2, 4, 6]
+
+
+def feed(picker: ThreadPicker, rate: dict, seconds: float) -> None:
+    """Calls of ``SLOT_S / 2`` each, at the bead-updates per second ``rate`` gives
+    the count the picker asks for, for ``seconds`` in all."""
+    for _ in range(int(seconds / (SLOT_S / 2))):
+        n = picker.threads
+        picker.record(n, 10, rate[n] * SLOT_S / 2, SLOT_S / 2)
+
+
+def test_the_picker_takes_the_faster_count_and_tries_again():
+    picker = ThreadPicker(10**6, most=2)
+    assert picker.threads == 2  # before any measurement: all of them
+    feed(picker, {1: 2e9, 2: 1e9}, len(PROBE_ORDER) * SLOT_S * 1.5)
+    assert picker.probes == 1 and picker.threads == 1
+    # the machine frees up: the next probe goes back to two threads
+    feed(picker, {1: 1e9, 2: 1.8e9}, PROBE_EVERY_S + len(PROBE_ORDER) * SLOT_S * 1.5)
+    assert picker.probes == 2 and picker.threads == 2
+    assert picker.most_used in (1, 2) and picker.steps_on_fewer > 0
+
+
+def test_the_picker_keeps_its_count_within_the_margin():
+    picker = ThreadPicker(10**6, most=2)
+    feed(picker, {1: 1.05e9, 2: 1e9}, len(PROBE_ORDER) * SLOT_S * 1.5)
+    assert picker.probes == 1 and picker.threads == 2
+
+
+def test_small_lattices_and_a_fixed_count_are_not_probed():
+    small = ThreadPicker(K.PARALLEL_MIN_BEADS - 1, most=2)
+    fixed = ThreadPicker(10**6, most=2, pick=False)
+    for picker in (small, fixed):
+        feed(picker, {1: 2e9, 2: 1e9}, 1.0)
+        assert picker.probes == 0
+    assert small.threads == 1 and fixed.threads == 2

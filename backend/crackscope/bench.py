@@ -178,5 +178,5 @@ def profile_line(prof: dict) -> str:
     return (f"parallel: sweeps {share(prof['sweep_s']):.0f} %, steps with a break "
             f"{share(parallel_break):.0f} %; serial: crossing search {share(serial):.0f} %, "
             f"other compiled {share(rest):.0f} %, Python {share(wall - prof['compiled_s']):.0f} %"
-            f"; {prof['threads']} threads, {prof['bead_updates'] / wall:.3g} bead-updates/s "
-            "overall")
+            f"; {prof['threads']} threads ({prof['steps_fewer_threads']} steps on fewer), "
+            f"{prof['bead_updates'] / wall:.3g} bead-updates/s overall")

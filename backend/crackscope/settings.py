@@ -81,6 +81,9 @@ class Settings(BaseModel):
         "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
     anchor_c: Path | None = Field(None, description=(
         "C source of the loop `crackscope bench --table` measures the kernel against"))
+    pick_threads: bool = Field(True, description=(
+        "a run's kernels take the thread count that steps fastest, measured while it runs "
+        "(threads.py; false: numba's count)"))
     lease_s: float = Field(30.0, gt=0, description=(
         "how long the job lease of a server lasts without renewal (two servers, one database)"))
 

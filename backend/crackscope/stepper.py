@@ -18,7 +18,9 @@ from .footprint import check_memory, check_numbers, state_columns
 from .lattice import (elastic_energy, initial_state, reaches_the_crack, set_grip_strain,
                       shift_window)
 from .params import RunParams
+from .settings import get_settings
 from .starts import StartField, cached_start_field, check_start
+from .threads import ThreadPicker, running_on
 from .window import Window
 
 
@@ -46,7 +48,7 @@ class Simulation:
     def __init__(self, p: RunParams, *, dt_frac: float = 0.5, dtype=np.float64,
                  effects: Effects = Effects(), window: Window | None = None,
                  event_capacity: int = 4096, flaw=None, memory_budget: float | None = None,
-                 start: str = "homogeneous"):
+                 start: str = "homogeneous", pick_threads: bool | None = None):
         if not 0 < dt_frac <= 1:
             raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
         check_start(start)
@@ -96,6 +98,9 @@ class Simulation:
         if start != "homogeneous":
             self.start_field = cached_start_field(p, start, columns, p.crack_cols - offset)
             self.state.buf[:, 1:-1, :] = self.start_field.u
+        if pick_threads is None:
+            pick_threads = get_settings().pick_threads
+        self._threads = ThreadPicker(self.state.buf[0].size, pick=pick_threads)
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0
         self._ev = np.zeros((event_capacity, K.EVENT_FIELDS))
@@ -171,12 +176,14 @@ class Simulation:
         those the serial part (the crossing search and the bookkeeping)."""
         f, hz = self.state.fst, tick_rate()
         return {"compiled_s": f[K.T_ALL] / hz, "sweep_s": f[K.T_SWEEP] / hz,
-                "break_s": f[K.T_BREAK] / hz, "break_serial_s": f[K.T_SERIAL] / hz}
+                "break_s": f[K.T_BREAK] / hz, "break_serial_s": f[K.T_SERIAL] / hz,
+                "steps_fewer_threads": self._threads.steps_on_fewer,
+                "thread_probes": self._threads.probes}
 
     @property
     def threads(self) -> int:
-        """Threads the kernels run on."""
-        return K.threads_for_beads(self.state.buf[0].size)
+        """Threads the kernels ran most of the steps on (before any: the most they may)."""
+        return self._threads.most_used
 
     @property
     def completed(self) -> bool:
@@ -234,7 +241,8 @@ class Simulation:
             if self._windowed:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
                 front_stop = s.col_offset + self._behind + self._front_margin
-            with K.threads_for(s.buf[0].size):
+            threads, began = self._threads.threads, time.perf_counter()
+            with running_on(threads):
                 code, steps = K.advance(
                     s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                     self.hc, self.dt, self.mu, self.p.crack_row,
@@ -242,6 +250,8 @@ class Simulation:
                     max_steps - taken, t_stop, local_stop, front_stop, stop_on_tip,
                     eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                     self.est, self.p.k, self.p.eta, eff.energy)
+            self._threads.record(threads, steps, steps * s.buf[0].size,
+                                 time.perf_counter() - began)
             taken += steps
             self.steps += steps
             if code == K.STOP_EVENTS_FULL:
