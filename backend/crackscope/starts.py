@@ -146,7 +146,7 @@ class _Half:
 def _bond_forces(halves: list[_Half], intact: np.ndarray, grip: float) -> np.ndarray:
     """Forces of the intact crack-layer bonds: each stretches by the grips' opening
     less what the two faces give, F = grip - (G_lo + G_hi) F (GMRES, matrix-free)."""
-    nc = halves[0].factors[0].shape[1]
+    nc = halves[0].factors[0].shape[0]
     full = np.zeros(nc)
 
     def apply(F):
@@ -211,60 +211,68 @@ def _chain_modes(rows: int) -> tuple[np.ndarray, np.ndarray]:
 def _factor_all(c, lam, nc):
     """Thomas factors (lower multipliers, inverse pivots, upper) of T - lam_k for every mode:
     T the advection-diffusion operator along the strip, c (f[i+1] - f[i]) + f[i+1]
-    + f[i-1] - 2 f[i], free at both ends."""
+    + f[i-1] - 2 f[i], free at both ends.  Stored (columns x modes): the solves below
+    run the modes side by side, which vectorises, where one mode's recurrence is a chain
+    of dependent operations."""
     K = lam.size
-    lo, di, up = np.zeros((K, nc)), np.empty((K, nc)), np.zeros((K, nc))
-    for k in range(K):
-        for i in range(nc):
+    lo, di = np.zeros((nc, K)), np.empty((nc, K))
+    up = np.full(nc, 1.0 + c)  # the same for every mode
+    up[nc - 1] = 0.0
+    for i in range(nc):
+        for k in range(K):
             d = -(2.0 + c) - lam[k]
             if i == 0:
                 d += 1.0
             if i == nc - 1:
                 d += 1.0 + c
-            di[k, i] = d
-            if i < nc - 1:
-                up[k, i] = 1.0 + c
-        for i in range(1, nc):
-            w = 1.0 / di[k, i - 1]
-            lo[k, i] = w
-            di[k, i] -= w * up[k, i - 1]
+            di[i, k] = d
+    for i in range(1, nc):
+        for k in range(K):
+            w = 1.0 / di[i - 1, k]
+            lo[i, k] = w
+            di[i, k] -= w * up[i - 1]
     return lo, 1.0 / di, up
+
+
+@jit()
+def _solve_all(lo, di, up, scale, force, x):
+    """x[i, k] = ((T - lam_k)^-1 (scale_k force))[i] for every mode k."""
+    nc, K = di.shape
+    for k in range(K):
+        x[0, k] = scale[k] * force[0]
+    for i in range(1, nc):
+        for k in range(K):
+            x[i, k] = scale[k] * force[i] - lo[i, k] * x[i - 1, k]
+    for k in range(K):
+        x[nc - 1, k] *= di[nc - 1, k]
+    for i in range(nc - 2, -1, -1):
+        for k in range(K):
+            x[i, k] = (x[i, k] - up[i] * x[i + 1, k]) * di[i, k]
 
 
 @jit()
 def _face_sum(lo, di, up, face, force, out):
     """out = -sum_k face_k^2 (T - lam_k)^-1 force."""
-    K, nc = di.shape
-    x = np.empty(nc)
-    out[:] = 0.0
-    for k in range(K):
-        for i in range(nc):
-            x[i] = force[i]
-        for i in range(1, nc):
-            x[i] -= lo[k, i] * x[i - 1]
-        x[nc - 1] *= di[k, nc - 1]
-        for i in range(nc - 2, -1, -1):
-            x[i] = (x[i] - up[k, i] * x[i + 1]) * di[k, i]
-        w = face[k] * face[k]
-        for i in range(nc):
-            out[i] -= w * x[i]
+    nc, K = di.shape
+    x = np.empty((nc, K))
+    _solve_all(lo, di, up, face * face, force, x)
+    for i in range(nc):
+        s = 0.0
+        for k in range(K):
+            s += x[i, k]
+        out[i] = -s
 
 
 @jit()
 def _field(lo, di, up, face, phi, force, out):
     """out[i, j] = -sum_k phi[j, k] face_k ((T - lam_k)^-1 force)[i]: the modes summed
     (a loop, not a matrix product: a threaded BLAS stalls beside the kernels' threads)."""
-    K, nc = di.shape
-    x = np.empty(nc)
-    out[:] = 0.0
-    for k in range(K):
-        for i in range(nc):
-            x[i] = face[k] * force[i]
-        for i in range(1, nc):
-            x[i] -= lo[k, i] * x[i - 1]
-        x[nc - 1] *= di[k, nc - 1]
-        for i in range(nc - 2, -1, -1):
-            x[i] = (x[i] - up[k, i] * x[i + 1]) * di[k, i]
-        for i in range(nc):
-            for j in range(phi.shape[0]):
-                out[i, j] -= phi[j, k] * x[i]
+    nc, K = di.shape
+    x = np.empty((nc, K))
+    _solve_all(lo, di, up, face, force, x)
+    for i in range(nc):
+        for j in range(phi.shape[0]):
+            s = 0.0
+            for k in range(K):
+                s += phi[j, k] * x[i, k]
+            out[i, j] = -s
