@@ -71,6 +71,12 @@ class Settings(BaseModel):
         "control messages waiting per live client before it is closed (1008)"))
     live_idle_s: float = Field(120.0, gt=0, description=(
         "a live session with nothing running and no message for this long is closed"))
+    live_nice: int = Field(10, ge=0, le=19, description=(
+        "nice value of each live simulation's threads (Linux): the server's event loop "
+        "comes first, the simulations take what is left of the server's share"))
+    live_hold_s: float = Field(0.0, ge=0, le=1, description=(
+        "a live run whose page has not drawn its last frames waits up to this long for it "
+        "(0: it runs on regardless): it computes about one frame period per frame drawn"))
     live_max_s: float = Field(1800.0, gt=0, description=(
         "a live run pauses after running this long (resume to go on)"))
     max_live_per_client: int = Field(2, ge=1, description=(
@@ -81,6 +87,9 @@ class Settings(BaseModel):
         "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
     anchor_c: Path | None = Field(None, description=(
         "C source of the loop `crackscope bench --table` measures the kernel against"))
+    pick_threads: bool = Field(True, description=(
+        "a run's kernels take the thread count that steps fastest, measured while it runs "
+        "(threads.py; false: numba's count)"))
     lease_s: float = Field(30.0, gt=0, description=(
         "how long the job lease of a server lasts without renewal (two servers, one database)"))
 
