@@ -79,7 +79,7 @@ def test_explorer_plays_reads_out_plots_and_round_trips_the_url(live_server, chr
     assert dl.value.suggested_filename.endswith(".png")
     png = Image.open(dl.value.path())
     cw, ch = page.evaluate("[document.getElementById('network').width, document.getElementById('network').height]")
-    assert png.size[0] == cw and png.size[1] > ch + 40
+    assert png.size[0] >= cw and png.size[1] > ch + 40
     lines = page.evaluate("""async () => {
         const { figureLines } = await import('/src/views/captions.js');
         const c = window.crackscope;

@@ -61,3 +61,22 @@ def test_the_drawn_columns_read_out_follows_the_view(live_server, chromium):
     page.wait_for_function("document.getElementById('stat-window').textContent === '501 of 501'", timeout=10_000)
     page.close()
     assert not problems, problems
+
+
+def test_a_presenters_png_keeps_every_line_whole(live_server, chromium, artifacts):
+    """Presenter mode's picture is narrower than its read-out lines: the PNG widens to them
+    (its right edge stays white under the picture, no line runs into it)."""
+    from PIL import Image
+
+    page, problems = open_page(chromium, f"{live_server}/?present=1&acc=preview", 1280, 800)
+    page.wait_for_function("window.crackscope.lastStats()", timeout=30_000)
+    with page.expect_download() as dl:
+        page.click("#export-png")
+    png = Image.open(dl.value.path()).convert("RGB")
+    png.save(artifacts / "presenter-export-1280x800.png")
+    ch = page.evaluate("document.getElementById('network').height")
+    w, h = png.size
+    edge = [png.getpixel((x, y)) for x in range(w - 4, w) for y in range(ch, h)]
+    assert all(min(rgb) > 240 for rgb in edge), "a line runs into the PNG's right edge"
+    page.close()
+    assert not problems, problems
