@@ -43,6 +43,9 @@ class Settings(BaseModel):
     dask_address: str | None = None
     frontend_dir: Path = REPO_ROOT / "frontend"
     warmup: bool = Field(True, description="compile the kernels in the lifespan")
+    serve_while_warming: bool = Field(False, description=(
+        "answer pages while the kernels compile (crackscope serve); otherwise the lifespan "
+        "waits for them"))
     live_queue: int = Field(64, ge=4, description="must-arrive messages queued per client")
     max_shares: int = Field(16, ge=0, description="shared live sessions at once")
     max_viewers: int = Field(100, ge=1, description="viewers of one shared session")

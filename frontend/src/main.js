@@ -128,7 +128,8 @@ socket.on('hello', (h) => {
     showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
     return;
   }
-  showMessage('Connected; starting a simulation…');
+  showMessage(h.kernels_ready ? 'Connected; starting a simulation…'
+    : 'The server is compiling its kernels (only on its first start after installing: up to a few minutes); the crack starts when they are ready.');
   start();
 });
 socket.on('shared', (m) => {

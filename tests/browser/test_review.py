@@ -74,6 +74,10 @@ def test_a_typed_eps0_past_eps_c_is_clamped_with_the_rule_named(live_server, chr
     page.fill("#eps0-value", "0.3")
     page.press("#eps0-value", "Enter")
     assert page.text_content("#eps0-note") == "" and not page.is_visible("#eps0-note")
+    page.fill("#eps0-value", "0.5")
+    page.press("#eps0-value", "Enter")
+    page.select_option("#scene", "arrest")  # a preset sets its own ε0: the note goes
+    assert page.text_content("#eps0-note") == "" and not page.is_visible("#eps0-note")
     page.close()
     assert not problems, problems
 

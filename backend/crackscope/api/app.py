@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import threading
+import time
 from contextlib import asynccontextmanager
 from pathlib import Path
 
@@ -34,21 +36,33 @@ def plotly_js_path() -> Path:
 @asynccontextmanager
 async def lifespan(app: FastAPI):
     settings: Settings = app.state.settings
+    said = logging.getLogger("uvicorn.error")  # the server's own log, where its start is told
+    where = f"http://{settings.host}:{settings.port}/"
     if settings.warmup:
-        from ..live import warm_up
-
-        await asyncio.to_thread(warm_up)  # compile or load the cached kernels once
+        warming = threading.Thread(target=_warm_up, args=(said, where), daemon=True,
+                                   name="crackscope-warm-up")
+        warming.start()  # compile or load the cached kernels once
+        if not settings.serve_while_warming:
+            await asyncio.to_thread(warming.join)
     app.state.jobs = service = JobService(settings)
     await service.start()
-    logging.getLogger("uvicorn.error").info(  # the server's own log, where its start is told
-        "crackscope explorer ready on http://%s:%s/ (API docs at /docs)",
-        settings.host, settings.port)
+    said.info("crackscope explorer %s on %s (API docs at /docs)",
+              "answering" if settings.serve_while_warming else "ready", where)
     try:
         yield
     finally:
         for s in list(app.state.live.sessions):
             s.close()
         await service.stop()
+
+
+def _warm_up(said: logging.Logger, where: str) -> None:
+    from ..live import warm_up
+
+    t0 = time.monotonic()
+    warm_up()
+    said.info("crackscope kernels ready (%.1f s): live runs on %s start at once",
+              time.monotonic() - t0, where)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

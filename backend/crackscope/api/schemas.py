@@ -33,6 +33,8 @@ class Hello(Msg):
     sweepable: list[str]
     client_types: list[str] = list(CLIENT_TYPES)
     watching: str | None = Field(None, description="the shared session this viewer watches")
+    kernels_ready: bool = Field(True, description=(
+        "false while the server compiles its kernels (a first start then waits for them)"))
 
 
 class Busy(Msg):

@@ -28,11 +28,11 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
     base = get_settings()
     changes = {k: v for k, v in {"host": host, "port": port, **settings_changes}.items()
                if v is not None}
-    settings = base.model_copy(update=changes)
+    settings = base.model_copy(update={"serve_while_warming": True, **changes})
     app = create_app(settings)
     print(f"crackscope explorer starting on http://{settings.host}:{settings.port}/ "
-          "(the first start compiles the kernels: up to a few minutes; it says when ready)",
-          flush=True)
+          "(pages open at once; the first start after installing compiles the kernels, up to "
+          "a few minutes, and the log says when they are ready)", flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
                 **uvicorn_options(settings))
 

@@ -61,6 +61,7 @@ export class Controls {
     this.eps0 = Number(s.eps0);
     this.el.eps0.value = s.eps0;
     this.el.eps0Num.value = showEps0(s.eps0);
+    $('eps0-note').textContent = ''; // a clamp note belongs to the value it was about
     this.el.acc.value = s.acc;
     for (const r of this.el.view) r.checked = r.value === s.view;
     this.el.x.value = s.x; this.el.xOut.textContent = `×${Number(s.x).toFixed(1)}`;

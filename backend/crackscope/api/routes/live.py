@@ -27,6 +27,7 @@ from ..settings import SettingsDep
 from ..share import FrameFlow, Share, ShareHub, Viewer
 from ..slots import LiveSlots
 from ..waiting import Seat, WaitingLine, place_message, refusal
+from .jobs import kernels_loaded
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
@@ -118,7 +119,7 @@ async def _put(session: LiveSession, msg) -> None:
 def _hello(settings, watching: str | None = None) -> str:
     return S.Hello(frame_rate=settings.frame_rate, scenes=preset_catalog(),
                    accuracy=list(PRESETS), sweepable=list(SWEEPABLE),
-                   watching=watching).model_dump_json()
+                   watching=watching, kernels_ready=kernels_loaded()).model_dump_json()
 
 
 def _kind(text: str) -> str | None:
