@@ -54,7 +54,7 @@ def test_explorer_plays_reads_out_plots_and_round_trips_the_url(live_server, chr
     page.wait_for_function(f"Math.abs(window.crackscope.setup().eps0 - {eps0}) < 1e-9")
     page.wait_for_function(  # the server's G/G0 read-out follows
         "document.getElementById('stat-g').textContent === "
-        f"(({eps0} / 0.35) ** 2).toPrecision(3)", timeout=10_000)
+        f"(({eps0} / 0.35) ** 2).toFixed(4)", timeout=10_000)  # as the slider's read-out
     q = parse_qs(urlparse(page.url).query)
     assert q["eps0"] == [str(eps0)] and q["L"] == ["40"] and q["view"] == ["window"]
     assert "paused" not in q  # a copied link plays
@@ -140,6 +140,9 @@ def test_presets_come_from_the_server(live_server, chromium):
     sweep = page.evaluate("[...document.querySelectorAll('#jobs-panel select[name=param] option')]"
                           ".map(o => o.value)")
     assert sweep == page.evaluate("window.crackscope.hello.sweepable") and "eps0" in sweep
+    shown = page.evaluate("[...document.querySelectorAll('#jobs-panel select[name=param] option')]"
+                          ".map(o => o.textContent)")
+    assert "ε0" in shown and "εc" in shown and "η" in shown and "eps0" not in shown, shown
     page.select_option("#scene", "arrest")
     page.wait_for_function("window.crackscope.started() && "
                            "window.crackscope.started().params.L === 100", timeout=30_000)

@@ -90,7 +90,7 @@ export class Controls {
     const g = (this.eps0 / this.num('eps_c')) ** 2;
     const lb = (2.4 * this.num('d')) / this.num('L');
     this.el.gRead.textContent = `G/G0 = ${g.toFixed(4)}` + (g < lb ? ' (below 2.4 d/L)' : '');
-    $('stat-g').textContent = g.toPrecision(3);
+    $('stat-g').textContent = g.toFixed(4);
   }
 
   // the server's state; `pending` while a play/pause is on its way (button disabled)
@@ -183,7 +183,7 @@ export function showStats(s, started, g = null) {
   const arrested = s.state === 'arrested';
   $('stat-v').textContent = arrested ? '0' : s.V_over_V0 === null ? '–' : fmt(s.V_over_V0, 3);
   $('stat-v-note').textContent = arrested ? '· arrested' : s.V_over_V0 === null ? '' : s.steady ? '· steady' : '· not yet steady';
-  $('stat-g').textContent = fmt(g ?? s.G_over_G0, 3);
+  $('stat-g').textContent = Number(g ?? s.G_over_G0).toFixed(4);
   $('stat-breaks').textContent = `${s.breaks_stretch + s.breaks_shear}`;
   $('stat-fps').textContent = fmt(s.fps, 3);
 }

@@ -29,6 +29,9 @@ function el(tag, attrs = {}, ...children) {
   return e;
 }
 
+// a sweepable parameter as the page writes it (its name stays the option's value)
+const SYMBOL = { eps0: 'ε0', eps_c: 'εc', eta: 'η' };
+
 function field(label, input) {
   return el('label', { class: 'jobs-field' }, label + ' ', input);
 }
@@ -111,7 +114,7 @@ export async function mountJobsPanel(container, api = {}) {
   const drawn = new Set(); // segments already on the plot
   const plot = () => api.vgPlot || (window.crackscope && window.crackscope.vgPlot) || null;
 
-  const param = el('select', { name: 'param' }, ...SWEEPABLE.map((p) => el('option', { value: p }, p)));
+  const param = el('select', { name: 'param' }, ...SWEEPABLE.map((p) => el('option', { value: p }, SYMBOL[p] || p)));
   const start = el('input', { name: 'start', type: 'number', step: 'any', value: '0.05', size: 6 });
   const stop = el('input', { name: 'stop', type: 'number', step: 'any', value: '0.34', size: 6 });
   const num = el('input', { name: 'num', type: 'number', min: '1', step: '1', value: '12', size: 4 });
