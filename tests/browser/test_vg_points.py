@@ -50,7 +50,7 @@ def test_points_carry_their_provenance(live_server, chromium):
                  names: traces.map(t => t.name), symbols: traces.map(t => t.marker.symbol),
                  colours: traces.map(t => t.marker.color), bounds: bounds.map(t => t.x[0]),
                  legend: [...div.querySelectorAll('.legendtext')].map(e => e.textContent), csv: vg.csv(),
-                 now: [now.name, now.marker.symbol] };
+                 now: [now.name, now.marker.symbol, now.marker.color] };
     }""")
     assert out["n"] == 3 and out["merged"] == [2, 1, 1]
     assert "this run · L/d 40 · preview" in out["names"]
@@ -62,7 +62,8 @@ def test_points_carry_their_provenance(live_server, chromium):
     assert all(s.endswith("-open") for s in out["symbols"][job_i])       # step-limited: hollow
     assert not any(s.endswith("-open") for s in out["symbols"][live_i])
     assert out["symbols"][live_i][0] != out["symbols"][job_i][0].removesuffix("-open")  # L/d
-    now_name, now_symbol = out["now"]
+    now_name, now_symbol, now_colour = out["now"]
+    assert now_colour.startswith("rgba(") and float(now_colour.rstrip(")").split(",")[-1]) < 1  # a point under it shows
     assert now_name in out["legend"] and "not yet a point" in now_name
     assert not now_symbol.endswith("-open") and now_symbol not in {
         s.removesuffix("-open") for syms in out["symbols"] for s in syms}

@@ -92,10 +92,11 @@ export class VGPlot {
     out.push({ x: [1, 1], y: [FLOOR / 2, 1e3], mode: 'lines', showlegend: false, hoverinfo: 'text',
       text: 'upper bound G/G0 = 1', line: { color: '#8250df', dash: 'dot', width: 1.5 } });
     // the run now: a filled four-point star, a mark no point uses (hollow means step-limited);
-    // the last trace and larger than any point, so that no point or line at its place hides it
+    // the last trace and larger than any point, so that no point or line at its place hides it;
+    // its fill lets the point it sits on show through (the run's own, once it is steady)
     const biggest = Math.max(0, ...out.map((t) => t.marker?.size || 0));
     out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (live, not yet a point)',
-      marker: { size: Math.max(15 * fontScale(), 1.4 * biggest), symbol: 'star-diamond', color: '#e67700', line: { width: 1.5, color: '#1b1f24' } },
+      marker: { size: Math.max(15 * fontScale(), 1.4 * biggest), symbol: 'star-diamond', color: 'rgba(230, 119, 0, 0.5)', line: { width: 2, color: '#1b1f24' } },
       hoverinfo: 'x+y' });
     this.ratios = ratios;
     return out;
