@@ -287,7 +287,7 @@ function togglePresenter() {
 presenterBtn.addEventListener('click', togglePresenter);
 
 function relayoutPlots() {
-  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.dirty = true;
+  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.relayout = true; profilePlot.dirty = true;
   for (const id of ['tip-plot', 'vg-plot', 'profile-plot']) window.Plotly.Plots.resize(document.getElementById(id));
 }
 
@@ -325,13 +325,28 @@ document.addEventListener('visibilitychange', () => {
 // a plotly redraw takes 30-150 ms of the main thread on a slow machine, and each one costs
 // the canvas a frame or two: each plot at most this often (the x_tip history and the tip
 // opening change slowly; the V-G plot's points are rare, its "now" mark moves with V), one
-// per tick, just after a new frame was drawn, never stale
+// per turn, in a task of its own just after a new frame was painted, none while hidden
 const PLOT_EVERY_MS = { tip: 2500, vg: 1000, profile: 2000 };
 const plots = [['tip', tipPlot], ['vg', vgPlot], ['profile', profilePlot]].map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
 let plotTurn = 0;
+let plotQueued = false;
 let lastNewDraw = 0;
 let fpsT = performance.now();
 let fpsN = 0;
+function drawOnePlot() {
+  plotQueued = false;
+  if (document.hidden) return;
+  const now = performance.now();
+  for (let i = 0; i < plots.length; i++) {
+    const p = plots[(plotTurn + i) % plots.length];
+    if (p.plot.dirty && now - p.last >= p.every) {
+      p.last = now;
+      p.plot.draw();
+      plotTurn += i + 1;
+      return;
+    }
+  }
+}
 function frameLoop(now) {
   let drewNew = false;
   if (view.draw() && view.lastDrawnSeq !== app.lastSeq) {
@@ -341,17 +356,8 @@ function frameLoop(now) {
   // frames drawn or replaced unseen: the server keeps at most two on their way
   for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });
   if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
-  if (drewNew || now - lastNewDraw > 100) {
-    for (let i = 0; i < plots.length; i++) {
-      const p = plots[(plotTurn + i) % plots.length];
-      if (p.plot.dirty && now - p.last >= p.every) {
-        p.last = now;
-        p.plot.draw();
-        plotTurn += i + 1;
-        break;
-      }
-    }
-  }
+  const due = plots.some((p) => p.plot.dirty && now - p.last >= p.every);
+  if (due && !plotQueued && (drewNew || now - lastNewDraw > 100)) { plotQueued = true; setTimeout(drawOnePlot, 0); }
   requestAnimationFrame(frameLoop);
 }
 requestAnimationFrame(frameLoop);
