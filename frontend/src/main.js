@@ -287,7 +287,7 @@ function togglePresenter() {
 presenterBtn.addEventListener('click', togglePresenter);
 
 function relayoutPlots() {
-  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.relayout = true; profilePlot.dirty = true;
+  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.dirty = true;
   for (const id of ['tip-plot', 'vg-plot', 'profile-plot']) window.Plotly.Plots.resize(document.getElementById(id));
 }
 
@@ -322,10 +322,11 @@ document.addEventListener('visibilitychange', () => {
 });
 
 // drawing decoupled from the stream: one requestAnimationFrame loop
-// a plotly redraw takes 30-150 ms of the main thread on a slow machine, and each one costs
-// the canvas a frame or two: each plot at most this often (the x_tip history and the tip
-// opening change slowly; the V-G plot's points are rare, its "now" mark moves with V), one
-// per turn, in a task of its own just after a new frame was painted, none while hidden
+// a plotly redraw takes 10-150 ms of the main thread on a slow machine whatever the call
+// (react, restyle and extendTraces all replot), and each one costs the canvas a frame or
+// two: each plot at most this often (the x_tip history and the tip opening change slowly;
+// the V-G plot's points are rare, its "now" mark moves with V), one per turn, in a task of
+// its own just after a new frame was painted, none while hidden
 const PLOT_EVERY_MS = { tip: 2500, vg: 1000, profile: 2000 };
 const plots = [['tip', tipPlot], ['vg', vgPlot], ['profile', profilePlot]].map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
 let plotTurn = 0;

@@ -1,8 +1,7 @@
 // The crack-tip opening u(i,m+1) - u(i,m) near the tip, just before and after a
 // break, in units of eps_c d, with the paper's two references: a parabola
 // (slow cracks; opening^2 linear in the distance behind the tip) and two
-// parallel faces eps_c d apart (fast cracks). A new profile restyles the data of the
-// four traces in one call; the layout is sent (Plotly.react) only when it changes.
+// parallel faces eps_c d apart (fast cracks).
 import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor, compactLegend, showKey } from './common.js';
 
 export class ProfilePlot {
@@ -10,15 +9,11 @@ export class ProfilePlot {
     this.el = el;
     this.profile = null;
     this.dirty = true;
-    this.relayout = true;
     Plotly().newPlot(el, this.traces(), this.layout(), CONFIG);
   }
 
-  set(p) {
-    if (!this.profile) this.relayout = true; // 'waiting for a break' is one trace, a profile four
-    this.profile = p; this.dirty = true;
-  }
-  clear() { this.profile = null; this.dirty = true; this.relayout = true; }
+  set(p) { this.profile = p; this.dirty = true; }
+  clear() { this.profile = null; this.dirty = true; }
 
   parabola(x, y) {
     // least squares of opening^2 = a + b * s, s = -x >= 0 behind the tip
@@ -62,11 +57,6 @@ export class ProfilePlot {
     if (!this.dirty) return;
     this.dirty = false;
     const traces = this.traces();
-    if (!this.relayout) {
-      Plotly().restyle(this.el, { x: traces.map((t) => t.x), y: traces.map((t) => t.y) }, traces.map((_, i) => i));
-      return;
-    }
-    this.relayout = false;
     const layout = this.layout();
     Plotly().react(this.el, traces, layout, CONFIG);
     showKey(this.el, traces, !layout.showlegend);

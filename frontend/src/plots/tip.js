@@ -1,6 +1,4 @@
 // x_tip(t): the tip position of this run in x_tip/d against t/τ (slope = V/V0).
-// A redraw appends the points since the last one (Plotly.extendTraces); the whole trace is
-// sent again only after a relayout or when the history is thinned.
 import { Plotly, baseLayout, CONFIG, fontScale, xTicksFor } from './common.js';
 
 const MAX_POINTS = 6000;
@@ -15,7 +13,7 @@ export class TipPlot {
   }
 
   setLattice({ E, eta, d }) { this.tau = eta / E; this.d = d; this.clear(); }
-  clear() { this.t = []; this.x = []; this.shown = 0; this.dirty = true; this.relayout = true; }
+  clear() { this.t = []; this.x = []; this.dirty = true; this.relayout = true; }
 
   add(t, x) {
     const n = this.t.length;
@@ -25,13 +23,12 @@ export class TipPlot {
     if (this.t.length > MAX_POINTS) { // keep every other old point: bounded, shape kept
       const keep = (a) => a.filter((_, i) => i % 2 === 0 || i > a.length - 500);
       this.t = keep(this.t); this.x = keep(this.x);
-      this.shown = -1; // the plotted points are no longer a prefix of these
     }
     this.dirty = true;
   }
 
   traces() {
-    return [{ x: this.t.slice(), y: this.x.slice(), mode: 'lines', name: 'x_tip(t)', line: { color: '#0b63ce', width: 2 } }];
+    return [{ x: this.t, y: this.x, mode: 'lines', name: 'x_tip(t)', line: { color: '#0b63ce', width: 2 } }];
   }
 
   layout() {
@@ -43,12 +40,7 @@ export class TipPlot {
   draw() {
     if (!this.dirty) return;
     this.dirty = false;
-    const n = this.t.length;
     if (this.relayout) { this.relayout = false; Plotly().react(this.el, this.traces(), this.layout(), CONFIG); }
-    else if (this.shown < 0) Plotly().restyle(this.el, { x: [this.t.slice()], y: [this.x.slice()] }, [0]);
-    else if (n > this.shown) {
-      Plotly().extendTraces(this.el, { x: [this.t.slice(this.shown)], y: [this.x.slice(this.shown)] }, [0], MAX_POINTS);
-    }
-    this.shown = n;
+    else Plotly().restyle(this.el, { x: [this.t], y: [this.x] }, [0]);
   }
 }
