@@ -26,6 +26,7 @@ from crackscope.lattice import initial_state
 from crackscope.params import RunParams
 from crackscope.scene import Scene, scene_to_run
 from crackscope.stepper import Simulation
+from crackscope.threads import running_on
 
 
 def plain_kernel(p: RunParams, steps: int) -> float:
@@ -36,7 +37,7 @@ def plain_kernel(p: RunParams, steps: int) -> float:
     hc = 0.5 * 0.25
     dt = hc * p.eta / p.k
     t0 = time.perf_counter()
-    with K.threads_for(s.buf[0].size):
+    with running_on(K.threads_for_beads(s.buf[0].size)):
         K.advance(s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, p.eps_c * p.d, hc, dt, 0.0,
                   p.crack_row, s.ist, s.fst, s.flags, ev, 0, steps, np.inf, 1 << 62, 1 << 62,
                   False, True, True, False, False, est, p.k, p.eta, False)

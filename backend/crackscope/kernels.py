@@ -56,8 +56,6 @@ their break instants, so that U(0) + K(0) = U + K + D + B to rounding.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
 from llvmlite import ir
 from numba import get_num_threads, prange, set_num_threads, types
@@ -111,23 +109,6 @@ PARALLEL_MIN_BEADS = 40_000
 def threads_for_beads(beads: int) -> int:
     """Threads the kernels run on for a lattice of ``beads`` beads."""
     return get_num_threads() if beads >= PARALLEL_MIN_BEADS else 1
-
-
-@contextmanager
-def threads_for(beads: int):
-    """Run the kernels called inside on one thread for a small lattice.
-
-    Set from Python around the call (numba's thread count is per calling
-    thread), because a compiled function that sets it cannot be cached."""
-    if beads >= PARALLEL_MIN_BEADS:
-        yield
-        return
-    threads = get_num_threads()
-    set_num_threads(1)
-    try:
-        yield
-    finally:
-        set_num_threads(threads)
 
 
 @jit(inline="always")
