@@ -139,9 +139,14 @@ class OffLineBreaks:
         """"shattered", "arrested" or None (still running), for a tip at ``x_tip``
         that has not moved for ``idle`` time units."""
         left = self.left_the_line(x_tip)
-        if self.count >= self.limit or left and idle > min(stall_after, arrest_after):
+        if self.count >= self.limit or left and idle >= min(stall_after, arrest_after):
             return "shattered"
-        return "arrested" if idle > arrest_after else None
+        return "arrested" if idle >= arrest_after else None
+
+    def idle_allowed(self, x_tip: float, stall_after: float, arrest_after: float) -> float:
+        """How long the tip may stay put before ``verdict`` stops the run (a live chunk
+        ends there, so the stop comes at the first step the rule holds)."""
+        return min(stall_after, arrest_after) if self.left_the_line(x_tip) else arrest_after
 
     def describe(self, x_tip: float) -> str:
         parts = []

@@ -169,9 +169,14 @@ class Profile(Msg):
 
 
 class Stopped(Msg):
+    """The run stopped at simulated time ``t`` (the stats and the frame sent with it show
+    the same ``t``); ``idle``: how long the tip had not moved, where the rule was that."""
+
     type: Literal["stopped"] = "stopped"
     reason: Literal["arrested", "shattered", "non_finite", "instant"]
     message: str
+    t: float
+    idle: float | None = None
 
 
 def describe_error(exc: Exception) -> tuple[str, Any]:

@@ -259,7 +259,7 @@ class LiveSession(Controls):
         sim = self.sim
         stepping = self.step_left > 0
         t0 = self.clock()
-        code = sim.advance(max_steps=self._chunk, stop_on_tip=stepping)
+        code = sim.advance(max_steps=self._chunk, t_stop=self._stop_due(), stop_on_tip=stepping)
         el = self.clock() - t0
         self._steps_rate = 0.8 * self._steps_rate + 0.2 * (self._chunk / max(el, 1e-9))
         if el > 0:
@@ -271,16 +271,14 @@ class LiveSession(Controls):
             self._shatter(sim.t - self.segment.t_last_tip)
             return
         if code == K.STOP_NONFINITE:
-            self.state = "stopped"
-            self._send(M.Stopped(reason="non_finite",
-                                 message=f"non-finite displacement at t={sim.t:.6g}"))
+            self._stop("stopped", "non_finite", f"non-finite displacement at t/τ = "
+                       f"{self._over_tau(sim.t)}")
             return
         if stepping and (code == K.STOP_TIP_BREAK or self.clock() > self.step_deadline):
             self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
             self._force_frame = self._force_frame or self.step_left == 0
         idle = sim.t - self.segment.t_last_tip
-        verdict = self.off_line.verdict(sim.x_tip, idle, self.stall_after,
-                                        ARREST_RELAXATION_TIMES * self.p.relaxation_time)
+        verdict = self.off_line.verdict(sim.x_tip, idle, self.stall_after, self._arrest_after())
         if verdict is not None:
             (self._shatter if verdict == "shattered" else self._arrest)(idle)
             return
@@ -291,33 +289,47 @@ class LiveSession(Controls):
         if self.speed < 1.0:
             self._slow_down(el * (1.0 / self.speed - 1.0))
 
+    def _arrest_after(self) -> float:
+        return ARREST_RELAXATION_TIMES * self.p.relaxation_time
+
+    def _stop_due(self) -> float:
+        """The simulated time at which a still tip stops the run: no advance goes past it,
+        so the stop comes at the first step its rule holds."""
+        return self.segment.t_last_tip + self.off_line.idle_allowed(
+            self.sim.x_tip, self.stall_after, self._arrest_after())
+
     def _arrest(self, idle: float) -> None:
         self.segment.refit()
         self.state = "arrested"
-        self.step_left = 0
         self._point(final=True)
-        self.segment.steady = False
-        self._send(M.Stopped(reason="arrested", message=(
-            f"the tip has not moved for t/τ = {self._over_tau(idle)} (τ = η/E), "
+        since = self.sim.t - idle
+        self._stop("arrested", "arrested", (
+            f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved for t/τ = "
+            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), "
             f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
             f"the strip's relaxation time: the crack arrested "
             f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
-            f"{self.p.lower_bound_G_over_G0():.4g})")))
+            f"{self.p.lower_bound_G_over_G0():.4g})"), idle)
 
     def _shatter(self, idle: float) -> None:
         """Bonds broke off the crack line: no V-G point, the stop says what and where."""
-        self.state = "stopped"
-        self.step_left = 0
-        self.segment.steady = False
-        self._send(M.Stopped(reason="shattered", message=(
+        self._stop("stopped", "shattered", (
             f"the lattice broke off the crack line at G/G0 = {self.p.G_over_G0:.4g}: "
             f"{self.off_line.describe(self.sim.x_tip)}, where it stayed for "
-            f"t/τ = {self._over_tau(idle)}")))
+            f"t/τ = {self._over_tau(idle)} until t/τ = {self._over_tau(self.sim.t)}"), idle)
+
+    def _stop(self, state: str, reason: str, message: str, idle: float | None = None) -> None:
+        """End the run now: the stop, then stats and a frame of the same instant."""
+        self.state, self.step_left = state, 0
+        self.segment.steady = False
+        self._flush_breaks()
+        self._send(M.Stopped(reason=reason, message=message, t=self.sim.t, idle=idle))
+        self._stats(self.clock())
+        self._force_frame = True
 
     def _over_tau(self, t: float) -> str:
-        """A time span in units of τ = η/E, as the page shows t."""
-        x = t * self.p.E / self.p.eta
-        return f"{x:.0f}" if x >= 100 else f"{x:.3g}"
+        """A time in units of τ = η/E, as the page shows t (five significant digits)."""
+        return f"{t * self.p.E / self.p.eta:.5g}"
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
@@ -361,7 +373,7 @@ class LiveSession(Controls):
     def _profile(self) -> None:
         fit, p = self.segment.fit, self.p
         V = fit.V if math.isfinite(fit.V) and fit.V > 0 else None
-        got = live_profile(self.sim, V)
+        got = live_profile(self.sim, V, t_stop=self._stop_due(), clock=self.clock)
         self._events()
         if got is None:
             return

@@ -126,23 +126,24 @@ def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
     return capture(sim, span=span, after_frac=after_frac)
 
 
-def live_profile(sim, V: float | None, *, budget_s: float = 0.05):
+def live_profile(sim, V: float | None, *, budget_s: float = 0.05, t_stop: float = math.inf,
+                 clock=time.perf_counter):
     """For the live view: (columns relative to the bond that broke, opening before,
     opening after) around the next tip break, or None when it does not come within
-    ``budget_s`` of wall time.
+    ``budget_s`` of ``clock`` or before the simulated time ``t_stop``.
 
     'Before' is at most an eighth of the time between tip breaks (``d / V``) ahead
     of the break, 'after' the same time after it.  The caller drains the events."""
     p = sim.p
     per_break = (p.d / V / sim.dt) if V else 400.0
     k = int(min(max(per_break / 8.0, 1), 4000))
-    deadline = time.perf_counter() + budget_s
+    deadline = clock() + budget_s
     before = layer_opening(sim)
     while True:
-        code = sim.advance(max_steps=k, stop_on_tip=True)
+        code = sim.advance(max_steps=k, t_stop=t_stop, stop_on_tip=True)
         if code == K.STOP_TIP_BREAK:
             break
-        if code == K.STOP_NONFINITE or time.perf_counter() > deadline:
+        if code in (K.STOP_NONFINITE, K.STOP_TIME) or clock() > deadline:
             return None
         before = layer_opening(sim)
     ref = sim.tip_count - 1  # global column of the bond that just broke

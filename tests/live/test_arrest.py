@@ -1,0 +1,49 @@
+"""The arrest preset, scripted (``live/scripted.py``, so it repeats exactly): the stop
+comes at the first step the rule holds (the tip idle for the strip's relaxation time),
+says when, and the last stats before the stop show that same instant."""
+
+from __future__ import annotations
+
+import pytest
+
+from crackscope.live.scripted import ScriptedSession
+from crackscope.run import ARREST_RELAXATION_TIMES
+
+pytestmark = pytest.mark.timeout(120)
+
+
+def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
+    run = ScriptedSession()
+    run.control(type="start", scene="arrest")
+    session, sim = run.session, run.session.sim
+    p = session.p
+    run.run_until(lambda: False)  # until it is no longer running
+    assert session.state == "arrested"
+    stop, = run.of_type("stopped")
+    assert stop["reason"] == "arrested"
+    t_last = session.segment.t_last_tip
+    due = ARREST_RELAXATION_TIMES * p.relaxation_time
+    assert stop["t"] == sim.t and stop["idle"] == pytest.approx(sim.t - t_last, abs=1e-9)
+    assert due <= stop["idle"] < due + 1.5 * sim.dt  # the first step past the rule, not a chunk on
+    tau = p.eta / p.E
+    assert f"at t/τ = {sim.t / tau:.5g} " in stop["message"]
+    assert f"not moved for t/τ = {stop['idle'] / tau:.5g} " in stop["message"]
+    assert f"since t/τ = {t_last / tau:.5g};" in stop["message"]
+    after = run.messages[run.messages.index(stop) + 1:]
+    stats = [m for m in after if m["type"] == "stats"]
+    assert stats and stats[0]["t"] == stop["t"] and stats[0]["state"] == "arrested"
+    assert stats[0]["V"] == 0
+    points = run.of_type("point")
+    assert points[-1]["arrested"] and points[-1]["final"]
+    assert run.messages.index(points[-1]) < run.messages.index(stop)
+    assert session._force_frame  # the session's loop sends a frame of that instant next
+
+
+def test_a_scripted_arrest_repeats_exactly():
+    stops = []
+    for _ in range(2):
+        run = ScriptedSession()
+        run.control(type="start", scene="arrest")
+        run.run_until(lambda: False)
+        stops.append(run.of_type("stopped"))
+    assert stops[0] == stops[1]
