@@ -8,10 +8,13 @@ sized to the canvas in device pixels).  Targets at 1920x1080: one page >= 30 dra
 
     .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
         [--sizes 1920x1080,1280x800,390x844] [--scale 1] [--query "view=tip"]
-        [--frame-rate 60] [--frontend DIR] [--watch] [--cpu]
+        [--frame-rate 60] [--frontend DIR] [--watch] [--cpu] [--session-nice 10]
 
 ``--watch``: the first page shares its session and the others watch it (one simulation);
-``--cpu``: after each row, where the CPU went (``browser_cpu``).  The last column is the
+``--cpu``: after each row, where the CPU went (``browser_cpu``).  ``--session-nice``: the
+server (in this process) leads a session of its own at that nice value, as under
+``scripts/serve.sh`` (0: it shares the caller's session, as ``crackscope serve`` run from a
+terminal does).  The last column is the
 machine's 1-minute load average at the end of the row (the figures depend on what else
 runs).
 """
@@ -26,6 +29,7 @@ import time
 from pathlib import Path
 
 from browser_cpu import PAGE_READ, PAGE_TIMERS, cpu_shares, format_page, format_shares, sample
+from crackscope.api.priority import yield_to_browsers
 from crackscope.api.testing import running_server
 from crackscope.settings import Settings
 
@@ -119,13 +123,19 @@ def main() -> None:
     ap.add_argument("--watch", action="store_true",
                     help="one shared session: the first page presents, the others watch")
     ap.add_argument("--cpu", action="store_true", help="print where the CPU went per row")
+    ap.add_argument("--session-nice", type=int, default=10,
+                    help="the server's session nice value, as scripts/serve.sh gives it (0: none)")
     args = ap.parse_args()
+    if args.session_nice > 0 and os.getsid(0) != os.getpid():
+        os.execvp("setsid", ["setsid", "-w", sys.executable, *sys.argv])
     sys.stdout.reconfigure(line_buffering=True)
     sizes = [tuple(int(x) for x in s.split("x")) for s in args.sizes.split(",")]
     from playwright.sync_api import sync_playwright
 
     extra = {k: v for k, v in (("frame_rate", args.frame_rate), ("frontend_dir", args.frontend))
              if v is not None}
+    cpu_note = yield_to_browsers(args.session_nice) if args.session_nice > 0 else \
+        "CPU: the server shares the caller's session"
     settings = Settings(max_live=max(2, args.pages), warmup=True,
                         db_path=".crackscope/bench-browser.db", **extra)
     with running_server(settings) as (url, _), \
@@ -134,7 +144,7 @@ def main() -> None:
         rows = [measure(browser, url, args, w, h) for w, h in sizes]
         browser.close()
     print(f"live pages in Chromium, {args.query or 'default view'}, frame clock "
-          f"{settings.frame_rate:g}/s")
+          f"{settings.frame_rate:g}/s; {cpu_note}")
     print("| screen | pages | canvas (device px) | frame cells | frame bytes "
           "| drawn frames/s per page | received frames/s | eps0 -> picture: median / max | load |")
     print("|---|---|---|---|---|---|---|---|---|")
