@@ -10,7 +10,8 @@ after a control message, so a changed ``eps0`` shows in the next frame.  The
 simulation thread (and the OpenMP workers it starts) runs at a lower priority
 (``nice``) than the server's sockets and anything else niced alike.  Live runs always
 use a moving window: the lattice is an unbounded strip and a live run never stops at
-an edge.
+an edge.  What the thread does is in the mixins: ``Controls`` (control messages),
+``Work`` (chunks, events, stops) and ``Output`` (frames, stats, profiles).
 """
 
 from __future__ import annotations
@@ -24,14 +25,9 @@ from typing import Callable
 
 import numpy as np
 
-from .. import kernels as K
 from ..accuracy import Accuracy
-from ..observers.frames import (FLAG_ARRESTED, FLAG_PAUSED, LabWindow, Viewport, encode_frame,
-                                encode_frames)
-from ..observers.shape import live_profile
-from ..observers.tip import ligament_jumps, tip_moves
+from ..observers.frames import LabWindow, Viewport, encode_frame
 from ..params import RunParams
-from ..run import ARREST_RELAXATION_TIMES
 from ..steperror import OffLineBreaks
 from ..stepcontrol import StepController
 from ..stepper import Effects, Simulation, Window
@@ -39,14 +35,10 @@ from . import messages as M
 from .controls import Controls
 from .inbox import Inbox
 from .outbox import Outbox
+from .output import STATS_EVERY, Output
 from .segment import Segment
+from .work import Work
 
-STATS_EVERY = 0.1         # s between stats messages
-PROFILE_EVERY = 1.0       # s between tip-profile captures
-FIT_EVERY = 0.25          # s between speed fits
-CHUNK_TARGET = 0.008      # s of compiled work between looks at the controls
-BREAKS_FLUSH = 2000       # breaks per batch at most
-POINT_REFRESH = 3.0       # s between refreshed (non-final) V-G points
 HOLD_POLL = 0.005         # s between looks at the controls while a run is held
 
 
@@ -80,14 +72,7 @@ def idle_error(idle_s: float) -> M.Error:
         "closed to free its slot (CRACKSCOPE_LIVE_IDLE_S)"))
 
 
-def take_events(sim: Simulation) -> np.ndarray:
-    """Break events since the last call (and forget them: a live run is endless)."""
-    ev = sim.events()
-    sim._events.clear()  # the Simulation keeps every event; a live session must not
-    return ev
-
-
-class LiveSession(Controls):
+class LiveSession(Controls, Work, Output):
     """One live simulation, driven by control messages, feeding an Outbox."""
 
     def __init__(self, *, frame_rate: float = 30.0, queue_limit: int = 64,
@@ -253,169 +238,3 @@ class LiveSession(Controls):
                 f"this live run reached its maximum of {self.max_s:g} s and is paused; "
                 "resume to run again (CRACKSCOPE_LIVE_MAX_S)")))
         return False
-
-    # -- work ---------------------------------------------------------------------
-    def _work(self) -> None:
-        sim = self.sim
-        stepping = self.step_left > 0
-        t0 = self.clock()
-        code = sim.advance(max_steps=self._chunk, t_stop=self._stop_due(), stop_on_tip=stepping)
-        el = self.clock() - t0
-        self._steps_rate = 0.8 * self._steps_rate + 0.2 * (self._chunk / max(el, 1e-9))
-        if el > 0:
-            self._chunk = int(min(max(self._chunk * min(CHUNK_TARGET / el, 4.0), 1), 1 << 20))
-        self._events()
-        if self.ctl is not None and self.ctl.look():
-            self.segment.restart(sim.t, sim.x_tip)
-        if code == K.STOP_AHEAD:  # a branch ran ahead of the tip, further than the window follows
-            self._shatter(sim.t - self.segment.t_last_tip)
-            return
-        if code == K.STOP_NONFINITE:
-            self._stop("stopped", "non_finite", f"non-finite displacement at t/τ = "
-                       f"{self._over_tau(sim.t)}")
-            return
-        if stepping and (code == K.STOP_TIP_BREAK or self.clock() > self.step_deadline):
-            self.step_left -= 1 if code == K.STOP_TIP_BREAK else self.step_left
-            self._force_frame = self._force_frame or self.step_left == 0
-        idle = sim.t - self.segment.t_last_tip
-        verdict = self.off_line.verdict(sim.x_tip, idle, self.stall_after, self._arrest_after())
-        if verdict is not None:
-            (self._shatter if verdict == "shattered" else self._arrest)(idle)
-            return
-        now = self.clock()
-        if self.state == "running" and now - self._last_profile >= PROFILE_EVERY:
-            self._last_profile = now
-            self._profile()
-        if self.speed < 1.0:
-            self._slow_down(el * (1.0 / self.speed - 1.0))
-
-    def _arrest_after(self) -> float:
-        return ARREST_RELAXATION_TIMES * self.p.relaxation_time
-
-    def _stop_due(self) -> float:
-        """The simulated time at which a still tip stops the run: no advance goes past it,
-        so the stop comes at the first step its rule holds."""
-        return self.segment.t_last_tip + self.off_line.idle_allowed(
-            self.sim.x_tip, self.stall_after, self._arrest_after())
-
-    def _arrest(self, idle: float) -> None:
-        self.segment.refit()
-        self.state = "arrested"
-        self._point(final=True)
-        since = self.sim.t - idle
-        self._stop("arrested", "arrested", (
-            f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved for t/τ = "
-            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), "
-            f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
-            f"the strip's relaxation time: the crack arrested "
-            f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
-            f"{self.p.lower_bound_G_over_G0():.4g})"), idle)
-
-    def _shatter(self, idle: float) -> None:
-        """Bonds broke off the crack line: no V-G point, the stop says what and where."""
-        self._stop("stopped", "shattered", (
-            f"the lattice broke off the crack line at G/G0 = {self.p.G_over_G0:.4g}: "
-            f"{self.off_line.describe(self.sim.x_tip)}, where it stayed for "
-            f"t/τ = {self._over_tau(idle)} until t/τ = {self._over_tau(self.sim.t)}"), idle)
-
-    def _stop(self, state: str, reason: str, message: str, idle: float | None = None) -> None:
-        """End the run now: the stop, then stats and a frame of the same instant."""
-        self.state, self.step_left = state, 0
-        self.segment.steady = False
-        self._flush_breaks()
-        self._send(M.Stopped(reason=reason, message=message, t=self.sim.t, idle=idle))
-        self._stats(self.clock())
-        self._force_frame = True
-
-    def _over_tau(self, t: float) -> str:
-        """A time in units of τ = η/E, as the page shows t (five significant digits)."""
-        return f"{t * self.p.E / self.p.eta:.5g}"
-
-    def _slow_down(self, pause: float) -> None:
-        """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
-        msg = self.controls.get(timeout=min(pause, 0.5))
-        if msg is not None:
-            self._handle(msg)
-
-    def _events(self) -> None:
-        ev = take_events(self.sim)
-        if not len(ev):
-            return
-        self.off_line.add(ev)
-        self._ligaments(ev)
-        t, tips = tip_moves(ev, self._prev_tip)
-        if len(t):
-            self.segment.add(t.copy(), tips * self.p.d)
-            self._prev_tip = int(tips[-1])
-            self.off_line.forget_behind(self.sim.x_tip)
-        rows = ev[:, [K.EV_T, K.EV_KIND, K.EV_COL, K.EV_ROW, K.EV_TIP]]
-        self._breaks.extend(rows.tolist())
-        if len(self._breaks) >= BREAKS_FLUSH:
-            self._flush_breaks()
-
-    def _ligaments(self, ev: np.ndarray) -> None:
-        t, first, broke = ligament_jumps(ev, self._prev_tip, self.p.crack_row)
-        if not len(t):
-            return
-        d = self.p.d
-        bonds = int(np.sum(broke - first))
-        self._send(M.Ligament(t=float(t[-1]), jumps=len(t), bonds=bonds,
-                              x_from=float(first.min()) * d, x_to=float(broke.max()) * d,
-                              message=(
-            f"the tip passed {bonds} intact crack-layer bond(s) between x = "
-            f"{first.min() * d:g} and {broke.max() * d:g}: a ligament left behind it")))
-
-    def _flush_breaks(self) -> None:
-        while self._breaks:
-            batch, self._breaks = self._breaks[:BREAKS_FLUSH], self._breaks[BREAKS_FLUSH:]
-            self._send(M.Breaks(items=batch))
-
-    def _profile(self) -> None:
-        fit, p = self.segment.fit, self.p
-        V = fit.V if math.isfinite(fit.V) and fit.V > 0 else None
-        got = live_profile(self.sim, V, t_stop=self._stop_due(), clock=self.clock)
-        self._events()
-        if got is None:
-            return
-        x, before, after = got
-        self.outbox.put_latest("profile", M.Profile(
-            t=self.sim.t, x=x.astype(float).tolist(), before=before.tolist(),
-            after=after.tolist(), G_over_G0=p.G_over_G0,
-            V_over_V0=(V / p.V0) if V else None).model_dump_json())
-
-    # -- output --------------------------------------------------------------------------
-    def _frame(self, now: float) -> None:
-        self.seq += 1
-        flags = {"paused": FLAG_PAUSED, "arrested": FLAG_ARRESTED}.get(self.state, 0)
-        self.outbox.put_frame(*encode_frames(self.sim, self.vp, self.sizes, seq=self.seq,
-                                             flags=flags, lab=self.lab))
-        period = 1.0 / self.frame_rate  # on a clock: a late frame does not delay the next
-        late = now - self._next_frame
-        self._next_frame = (self._next_frame if 0 <= late < period else now) + period
-        self._force_frame = False
-
-    def _stats(self, now: float) -> None:
-        self._last_stats = now
-        self._flush_breaks()
-        seg = self.segment
-        if now - self._last_fit > FIT_EVERY and self.state in ("running", "paused"):
-            self._last_fit = now
-            was = seg.steady
-            seg.refit()
-            if seg.steady and (not was or not seg.point_sent
-                               or now - self._last_point > POINT_REFRESH):
-                self._last_point = now
-                self._point(final=False)
-        if now - self._fps_t >= 1.0:
-            self.fps = (self.frames_sent - self._fps_n) / (now - self._fps_t)
-            self._fps_t, self._fps_n = now, self.frames_sent
-        sim, p, fit = self.sim, self.p, seg.fit
-        V = 0.0 if self.state == "arrested" else (fit.V if math.isfinite(fit.V) else None)
-        s, h = sim.breaks
-        self.outbox.put_latest("stats", M.Stats(
-            t=sim.t, x_tip=sim.x_tip, V=V,
-            V_err=fit.V_err if V and math.isfinite(fit.V_err) else None,
-            V_over_V0=V / p.V0 if V is not None else None, G_over_G0=p.G_over_G0,
-            eps0=p.eps0, breaks_stretch=s, breaks_shear=h, steady=seg.steady,
-            state=self.state, segment=seg.number, fps=self.fps,
-            steps_per_s=self._steps_rate).model_dump_json())

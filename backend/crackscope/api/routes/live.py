@@ -2,132 +2,35 @@
 
 A presenter may share its session (``{"type": "share"}``: answered with a short code);
 ``/ws/live?watch=CODE`` then receives the same frames and events without a simulation of
-its own, and may not drive it.  When the presenter leaves, every viewer is told.
+its own, and may not drive it (``watch.py``).  When the presenter leaves, every viewer
+is told.  ``livesocket.py`` moves the session's messages to the socket.
 """
 
 from __future__ import annotations
 
 import asyncio
-import json
 import logging
 
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
-from ...accuracy import PRESETS
 from ...live import LiveSession
 from ...live.controls import needs_simulation
 from ...live.session import idle_error
-from ...observers.frames import size_bucket
-from ...scene import preset_catalog
-from ...sweeps.spec import SWEEPABLE
 from .. import schemas as S
 from ..client import limit_key
 from ..settings import SettingsDep
-from ..share import FrameFlow, Share, ShareHub, Viewer
+from ..share import FrameFlow, ShareHub
 from ..slots import LiveSlots
 from ..waiting import Seat, WaitingLine, place_message, refusal
-from .jobs import kernels_loaded
+from .livesocket import (MAX_JSON_DEPTH, POLICY_VIOLATION, call_soon, close_after_outbox, hello,
+                         json_depth, message_type, origin_allowed, put, send_outbox)
+from .watch import watch
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
 
-#: Nesting of a control message's JSON beyond which it is refused (and the socket closed).
-MAX_JSON_DEPTH = 32
-POLICY_VIOLATION = 1008
 TRY_AGAIN_LATER = 1013
-
-
-async def _sender(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
-                  share: Share, flow: FrameFlow) -> None:
-    """Move the outbox to the socket and through its share (to its viewers, if it is
-    published); a page that has not drawn its last frames (``flow``) gets no new frame
-    made (``Outbox.frame_wanted``) unless viewers watch, and a slow socket makes frames
-    replace each other.  Once the session's thread has ended (idle,
-    failed), send what it left and close."""
-    frame = None
-    while True:
-        await wake.wait()
-        wake.clear()
-        ended = session.ended
-        if ended is not None:
-            await asyncio.to_thread(session.join, 2.0)  # it is in its last lines
-        for kind, payload in session.outbox.take():
-            if kind == "bytes":
-                share.relay_frame(payload)
-                frame = payload
-            elif kind == "sized":
-                share.relay_sized(payload)
-            else:
-                share.relay_text(payload)
-                await ws.send_text(payload)
-        if frame is not None and flow.may_send():
-            flow.sent()
-            await ws.send_bytes(frame)
-            session.frames_sent += 1
-            session.bytes_sent += len(frame)
-            frame = None
-        # the next frame is made once it can go at once (to the page or to viewers)
-        session.outbox.frame_wanted = frame is None and flow.may_send() or bool(share.viewers)
-        if ended is not None:
-            await ws.close(code=1011 if ended == "failed" else 1000, reason=f"session {ended}")
-            return
-
-
-async def _close_after_outbox(ws: WebSocket, session: LiveSession, reason: str,
-                              code: int = POLICY_VIOLATION) -> None:
-    """Send what waits (the message saying why), then close (policy violation by default)."""
-    for kind, payload in session.outbox.take():
-        if kind == "text":
-            await ws.send_text(payload)
-    await ws.close(code=code, reason=reason)
-
-
-def origin_allowed(ws: WebSocket, allowed: list[str]) -> bool:
-    """Same origin (the Origin header names this Host), or one of ``allowed``; a client
-    that sends no Origin (not a browser) is let in."""
-    origin = ws.headers.get("origin")
-    if origin is None:
-        return True
-    host = ws.headers.get("host", "")
-    return origin in allowed or origin in (f"http://{host}", f"https://{host}")
-
-
-def json_depth(text: str, limit: int) -> int:
-    """Nesting depth of a JSON text, counted up to ``limit + 1`` (brackets in strings too:
-    an over-count only refuses a message that is odd anyway)."""
-    depth = deepest = 0
-    for ch in text:
-        if ch in "[{":
-            depth += 1
-            if depth > deepest:
-                deepest = depth
-                if deepest > limit:
-                    break
-        elif ch in "]}":
-            depth -= 1
-    return deepest
-
-
-async def _put(session: LiveSession, msg) -> None:
-    """Queue a must-arrive message from the event loop without blocking it."""
-    while not session.outbox.has_room() and not session.outbox.closed:
-        await asyncio.sleep(0.01)
-    session.outbox.put_must(msg.model_dump_json(), block=False)
-
-
-def _hello(settings, watching: str | None = None) -> str:
-    return S.Hello(frame_rate=settings.frame_rate, scenes=preset_catalog(),
-                   accuracy=list(PRESETS), sweepable=list(SWEEPABLE),
-                   watching=watching, kernels_ready=kernels_loaded()).model_dump_json()
-
-
-def _kind(text: str) -> str | None:
-    try:
-        kind = json.loads(text).get("type")
-    except (ValueError, AttributeError, RecursionError):
-        return None
-    return kind if isinstance(kind, str) else None
 
 
 @router.websocket("/ws/live")
@@ -137,7 +40,7 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         await ws.close(code=POLICY_VIOLATION, reason="origin not allowed")  # before accept: 403
         return
     if "watch" in ws.query_params:
-        await _watch(ws, settings, ws.query_params["watch"])
+        await watch(ws, settings, ws.query_params["watch"])
         return
     slots: LiveSlots = ws.app.state.live
     hub: ShareHub = ws.app.state.shares
@@ -149,7 +52,7 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     session = LiveSession(
         frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
         default_accuracy=settings.live_accuracy,
-        wake=lambda: _call_soon(loop, wake.set),
+        wake=lambda: call_soon(loop, wake.set),
         control_limit=settings.live_controls, idle_s=settings.live_idle_s,
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
         nice=settings.live_nice, hold_s=settings.live_hold_s,
@@ -160,10 +63,10 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     slots.sessions.add(session)
     share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
     flow = FrameFlow()
-    sender = asyncio.create_task(_sender(ws, session, wake, share, flow))
+    sender = asyncio.create_task(send_outbox(ws, session, wake, share, flow))
     receive: asyncio.Future | None = None
     try:
-        await ws.send_text(_hello(settings))
+        await ws.send_text(hello(settings))
         while True:
             if receive is None:
                 receive = asyncio.ensure_future(ws.receive())
@@ -174,8 +77,8 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 await _turn_away(ws, session, slots, hub, seat.turned.result())
                 break
             if not done:  # no start, and no message for live_idle_s
-                await _put(session, idle_error(settings.live_idle_s))
-                await _close_after_outbox(ws, session, "idle", code=1000)
+                await put(session, idle_error(settings.live_idle_s))
+                await close_after_outbox(ws, session, "idle", code=1000)
                 break
             if receive not in done:
                 continue
@@ -184,51 +87,51 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 break
             text = msg.get("text")
             if text is None:
-                await _put(session, S.Error(message="binary messages are not accepted; "
-                                                    "send JSON text tagged by 'type'"))
+                await put(session, S.Error(message="binary messages are not accepted; "
+                                                   "send JSON text tagged by 'type'"))
                 continue
             if json_depth(text, MAX_JSON_DEPTH) > MAX_JSON_DEPTH:
-                await _put(session, S.Error(message=f"message nested deeper than "
-                                                    f"{MAX_JSON_DEPTH} levels: refused"))
-                await _close_after_outbox(ws, session, "message too deeply nested")
+                await put(session, S.Error(message=f"message nested deeper than "
+                                                   f"{MAX_JSON_DEPTH} levels: refused"))
+                await close_after_outbox(ws, session, "message too deeply nested")
                 break
-            if _kind(text) == "seen":  # the page drew (or dropped) a frame
+            if message_type(text) == "seen":  # the page drew (or dropped) a frame
                 flow.ack()
                 wake.set()
                 continue
-            if _kind(text) == "share":
+            if message_type(text) == "share":
                 if hub.publish(share):
-                    await _put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
+                    await put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
                 else:
-                    await _put(session, S.Error(message=(
+                    await put(session, S.Error(message=(
                         f"all {hub.max_shares} shared sessions of this server are in use")))
                 continue
             try:
                 parsed = S.CLIENT_MESSAGE.validate_json(text)
             except ValidationError as exc:
                 message, detail = S.describe_error(exc)
-                kind = _kind(text)
+                kind = message_type(text)
                 if kind is not None and kind not in S.CONNECTION_TYPES:
                     message = (f"unknown message type {kind!r}; expected one of "
                                f"{', '.join(S.CONNECTION_TYPES)}")
-                await _put(session, S.Error(message=message, detail=detail))
+                await put(session, S.Error(message=message, detail=detail))
                 continue
             first_start = False
             if not session.started:  # no simulation thread and no slot (yet)
                 if parsed.type == "ping":
-                    await _put(session, S.Ack(of="ping",
-                                              state="waiting" if seat.waiting else "idle"))
+                    await put(session, S.Ack(of="ping",
+                                             state="waiting" if seat.waiting else "idle"))
                     continue
                 why = None if seat.waiting else needs_simulation(parsed.type)
                 if why is not None:
-                    await _put(session, S.Error(message=why))
+                    await put(session, S.Error(message=why))
                     continue
                 first_start = parsed.type == "start" and not seat.waiting
             if not session.submit(parsed):  # before a slot: kept for the thread, in order
-                await _put(session, S.Error(message=(
+                await put(session, S.Error(message=(
                     f"more than {settings.live_controls} control messages waiting: this "
                     "client sends faster than its session works (CRACKSCOPE_LIVE_CONTROLS)")))
-                await _close_after_outbox(ws, session, "too many control messages")
+                await close_after_outbox(ws, session, "too many control messages")
                 break
             if first_start:
                 refused = line.ask(seat)
@@ -254,15 +157,6 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
             pass
         except Exception:  # a broken socket while sending: the client has gone
             log.debug("sender ended", exc_info=True)
-
-
-def _call_soon(loop: asyncio.AbstractEventLoop, fn) -> None:
-    """``fn`` on the event loop, from any thread; nothing once the loop has closed (a
-    session's last lines may run after the server stopped)."""
-    try:
-        loop.call_soon_threadsafe(fn)
-    except RuntimeError:
-        pass
 
 
 def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:
@@ -293,63 +187,7 @@ def _free_when_ended(loop, session: LiveSession, slots: LiveSlots, line: Waiting
 
 async def _turn_away(ws: WebSocket, session: LiveSession, slots: LiveSlots, hub: ShareHub,
                      refused: str) -> None:
-    await _put(session, refusal(slots, len(hub.shares), refused))
-    await _close_after_outbox(ws, session, "busy", code=TRY_AGAIN_LATER)
+    await put(session, refusal(slots, len(hub.shares), refused))
+    await close_after_outbox(ws, session, "busy", code=TRY_AGAIN_LATER)
 
 
-async def _watch(ws: WebSocket, settings, code: str) -> None:
-    """A viewer: the shared session's frames and events, no slot, no driving."""
-    hub: ShareHub = ws.app.state.shares
-    await ws.accept()
-    share = hub.get(code)
-    viewer = Viewer(ws.send_text, ws.send_bytes, limit=settings.live_queue * 4)
-    if share is None or not share.add(viewer):
-        why = (f"no shared session {code!r} (it may have ended)" if share is None else
-               f"shared session {share.code} has its {share.max_viewers} viewers already")
-        await ws.send_text(S.Ended(message=why).model_dump_json())
-        await ws.close(code=4404, reason="no such session")
-        return
-    await ws.send_text(_hello(settings, watching=share.code))
-    task = asyncio.create_task(viewer.run())
-    refusal = S.Error(message=(f"this page watches shared session {share.code}: only its "
-                               "presenter drives it")).model_dump_json()
-    try:
-        while not task.done():
-            receive = asyncio.ensure_future(ws.receive())
-            done, _ = await asyncio.wait({receive, task}, return_when=asyncio.FIRST_COMPLETED)
-            if receive not in done:
-                receive.cancel()
-                break
-            msg = receive.result()
-            if msg["type"] == "websocket.disconnect":
-                break
-            text = msg.get("text") or ""
-            kind = _kind(text)
-            if kind == "seen":
-                viewer.ack()
-            elif kind == "view":  # its canvas: frames of its size bucket from now on
-                try:
-                    vp = S.SetView.model_validate_json(text)
-                    share.set_size(viewer, size_bucket(vp.width, vp.height))
-                except ValidationError as exc:
-                    viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
-            elif kind != "ping":
-                viewer.push_text(refusal)
-    except WebSocketDisconnect:
-        pass
-    finally:
-        share.discard(viewer)
-        viewer.close()
-        if not task.done():
-            task.cancel()
-        try:
-            await task
-        except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
-            pass
-        except Exception:
-            log.debug("viewer ended", exc_info=True)
-        if viewer.overflowed or share.ended:
-            try:
-                await ws.close(code=1000 if share.ended else 1008)
-            except (RuntimeError, OSError):
-                pass
