@@ -21,10 +21,22 @@ VIEW = {"width": 200, "height": 30, "mode": "window"}
 
 
 @pytest.fixture(scope="module")
-def client():
+def module_client():
     app = create_app(Settings(max_live=3, warmup=True))
     with TestClient(app) as c:
         yield c
+
+
+@pytest.fixture
+def client(module_client):
+    """The module's app, with every slot given back before the next test starts: a slot
+    follows its session's thread, which ends after the socket has closed, and all of
+    this module's sockets are one client (two slots at most)."""
+    yield module_client
+    deadline = time.monotonic() + 10.0
+    while module_client.get("/api/health").json()["live"]["active"]:
+        assert time.monotonic() < deadline, "a closed session kept its live slot"
+        time.sleep(0.02)
 
 
 def recv(ws, until, limit=20.0):

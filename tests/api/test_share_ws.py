@@ -36,6 +36,30 @@ async def until(ws, pred, limit=20.0):
     raise AssertionError(f"timed out after {[k for k, _ in got][-20:]}")
 
 
+async def same_instant(a, b, limit=20.0) -> tuple[bytes, bytes]:
+    """Two viewers' frames, read side by side (a viewer that is not read falls behind),
+    until both have one of the same instant: its bytes as each got them."""
+    got: tuple[dict, dict] = ({}, {})
+
+    async def read(i, ws):
+        while not got[0].keys() & got[1].keys():
+            raw = await ws.recv()
+            if isinstance(raw, bytes):
+                got[i][decode_frame(raw)["seq"]] = raw
+
+    readers = [asyncio.create_task(read(i, ws)) for i, ws in enumerate((a, b))]
+    done, waiting = await asyncio.wait(readers, timeout=limit,
+                                       return_when=asyncio.FIRST_COMPLETED)
+    for r in waiting:
+        r.cancel()
+    for r in done:
+        r.result()  # a reader's error (a closed socket) fails the test
+    common = got[0].keys() & got[1].keys()
+    assert common, f"no common instant in {limit} s: {sorted(got[0])} vs {sorted(got[1])}"
+    seq = max(common)
+    return got[0][seq], got[1][seq]
+
+
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     settings = Settings(max_live=1, warmup=True, db_path=tmp_path_factory.mktemp("s") / "j.db")
@@ -131,10 +155,8 @@ def test_viewers_get_frames_of_their_canvas_size_encoded_once_per_bucket(server)
         # the phone's bucket, 48 x 16 (the smallest covering its 40 x 14): within the bucket's
         # pixels and its budget of 48 * 16 / 8 cells
         assert a["sx"] >= 2 and a["gx"] <= 48 and a["gx"] * a["gy"] <= 2 * 48 * 16 / 8
-        for v in phone:  # same bucket, same bytes of the same instants
-            await v.send(json.dumps({"type": "ping"}))
-        x, y = await frames_of(phone[0], 3), await frames_of(phone[1], 3)
-        assert abs(x["seq"] - y["seq"]) <= 3 and x["gx"] == y["gx"] and x["gy"] == y["gy"]
+        x, y = await same_instant(*phone)  # same bucket, same bytes of the same instant
+        assert x == y and decode_frame(x)["gx"] == a["gx"]
         for ws in (*phone, plain, presenter):
             await ws.close()
 

@@ -12,7 +12,8 @@ import httpx
 import pytest
 from attackhelpers import alive, running, tiny_spec, tree, wait_job, wait_until
 
-#: a point that runs for minutes on this machine (a slow crack on a tall strip)
+#: a tall strip: from the paper's homogeneous start a point runs for tens of seconds here
+#: (from the standard preset's own steady start it would be done in about four)
 LONG = {"L": 200, "W": 1600, "a0": 400}
 #: a lattice of 7e6 beads (preview window of 3500 columns x 2001 rows)
 LARGE = {"L": 2000, "W": 2900, "a0": 400}
@@ -38,6 +39,10 @@ def _corrupt(kind: str, tmp) -> str:
     elif kind == "read-only file system":
         path = "/proc/crackscope-attack/jobs.db"
     return str(path)
+
+
+def long_spec(values) -> dict:
+    return {**tiny_spec(values, accuracy="standard", **LONG), "start": "homogeneous"}
 
 
 @pytest.mark.parametrize("kind", ["garbage", "truncated", "directory", "parent is a file",
@@ -71,7 +76,7 @@ def test_two_servers_one_database(tmp_path):
         refused = cb.post("/api/jobs", json=tiny_spec([0.2]))
         assert refused.status_code == 503 and "stands by, read-only" in refused.json()["detail"]
         assert ha["run_by"] in refused.json()["detail"]
-        job = ca.post("/api/jobs", json=tiny_spec([0.2], accuracy="standard", **LONG)).json()
+        job = ca.post("/api/jobs", json=long_spec([0.2])).json()
         wait_job(ca, job["id"], 60, until=lambda j: j["progress"]["running"] == 1)
         cancel = cb.delete(f"/api/jobs/{job['id']}")
         assert cancel.status_code == 503 and "stands by" in cancel.json()["detail"]
@@ -89,7 +94,7 @@ def test_two_servers_one_database(tmp_path):
 def test_no_orphans_after_sigkill_of_the_server(tmp_path):
     with running(tmp_path, {"CRACKSCOPE_WORKERS": "2"}) as srv:
         c = httpx.Client(base_url=srv.url, timeout=30)
-        job = c.post("/api/jobs", json=tiny_spec([0.2, 0.21], accuracy="standard", **LONG)).json()
+        job = c.post("/api/jobs", json=long_spec([0.2, 0.21])).json()
         wait_job(c, job["id"], 120, until=lambda j: sum(
             (p.get("progress") or 0) > 0 for p in j["points"]) == 2)  # both workers compute
         procs = tree(srv.proc.pid)

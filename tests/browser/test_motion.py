@@ -39,9 +39,16 @@ def test_first_visit_runs_a_crack_you_can_see_move(live_server, chromium, artifa
         }
         return { ...s, changed: n / (a.length / 4) };
     }"""
+    # the second shot once the drawn tip has moved 120 px on screen (however slowly a
+    # loaded machine steps it), or the stretch jumped meanwhile (then again from there)
+    moved_on = """([jumps, tip, pxPerCol]) => {
+        const v = window.crackscope.view;
+        return v.jumps !== jumps || (v.drawnFrame.tip - tip) * pxPerCol > 120;
+    }"""
     for attempt in range(30):
         first = page.evaluate(snap, True)
-        page.wait_for_timeout(600 if attempt < 3 else 150)  # a fast tip jumps sooner
+        page.wait_for_function(moved_on, arg=[first["jumps"], first["tip"], first["pxPerCol"]],
+                               timeout=30_000, polling="raf")
         second = page.evaluate(snap, False)
         if first["jumps"] == second["jumps"] and (second["tip"] - first["tip"]) * first["pxPerCol"] > 60:
             break
@@ -59,14 +66,24 @@ def test_first_visit_runs_a_crack_you_can_see_move(live_server, chromium, artifa
     # the still stretch is re-centred in visible jumps as the tip runs on
     page.wait_for_function("window.crackscope.view.jumps >= 1", timeout=30_000)
 
-    # following the tip, the numbered material columns stream past
+    # following the tip, the numbered material columns stream past: from a drawn frame of
+    # the tip view (its columns moved with the tip since the frame before) until the tip
+    # has run on as far as it crossed the lab view above (however slowly a loaded
+    # machine steps it)
     page.check("input[name=view][value=tip]")
-    page.wait_for_function("window.crackscope.view.mode === 'tip'")
-    page.wait_for_timeout(500)
-    page.evaluate(snap, True)
-    page.wait_for_timeout(1000)
-    changed_tip = page.evaluate(snap, False)["changed"]
-    print(f"tip view: {100 * changed_tip:.2f} % changed in 1 s")
+    page.wait_for_function("""() => {
+        const v = window.crackscope.view, f = v.drawnFrame, was = window.tipViewSeen;
+        window.tipViewSeen = { seq: f.seq, tip: f.tip, lead: f.tip - f.x0 };
+        return v.mode === 'tip' && was && f.seq !== was.seq && f.tip !== was.tip
+            && Math.abs(f.tip - f.x0 - was.lead) <= f.sx;
+    }""", timeout=30_000, polling="raf")
+    before = page.evaluate(snap, True)
+    page.wait_for_function(f"window.crackscope.view.drawnFrame.tip >= {before['tip']} + "
+                           f"60 / {before['pxPerCol']}", timeout=30_000)
+    after = page.evaluate(snap, False)
+    changed_tip = after["changed"]
+    print(f"tip view: {100 * changed_tip:.2f} % changed while the tip ran "
+          f"{after['tip'] - before['tip']} columns")
     assert changed_tip > 0.002, changed_tip
     page.close()
     problems = [p for p in problems if "willReadFrequently" not in p]  # this test's own readbacks
