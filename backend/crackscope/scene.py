@@ -195,6 +195,21 @@ def load_scene(ref: str | Path) -> Scene:
     return load_preset(ref_s)
 
 
+def check_preset_label(name: str, params: RunParams, field: str = "preset") -> None:
+    """Raise ValueError, naming ``field``, unless ``params`` are the stored preset ``name``'s
+    own and it switches on no effect (a run started by its parameters is then that preset)."""
+    if name not in preset_names():
+        raise ValueError(f"{field}: no scene preset {name!r}; presets: {', '.join(preset_names())}")
+    preset = load_preset(name)
+    if preset.effects != SceneEffects():
+        raise ValueError(f"{field}: preset {name!r} switches on effects; start it by its scene")
+    own = preset.params.model_dump()
+    differ = [f"{k}={v:g} (the preset's {own[k]:g})" for k, v in params.model_dump().items()
+              if not math.isclose(v, own[k], rel_tol=1e-9)]
+    if differ:
+        raise ValueError(f"{field}: these parameters are not preset {name!r}'s: {', '.join(differ)}")
+
+
 def all_presets() -> dict[str, Scene]:
     return {name: load_preset(name) for name in preset_names()}
 
@@ -209,5 +224,5 @@ def preset_catalog() -> dict[str, dict]:
 
 
 __all__ = ["Scene", "SceneEffects", "Inertia", "Disorder", "Outputs",
-           "scene_to_run", "load_scene", "load_preset", "preset_names", "all_presets",
+           "scene_to_run", "load_scene", "load_preset", "check_preset_label", "preset_names", "all_presets",
            "preset_catalog", "PRESETS"]

@@ -12,6 +12,7 @@ import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
 import { PlayState } from './views/playstate.js';
 import { captionFor, headerLine, figureLines } from './views/captions.js';
+import { presetStill } from './views/presetlabel.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
 // the page offers the scenes it can run as plain parameters
@@ -53,9 +54,6 @@ controls.set(setup);
 view.setExaggeration(setup.x);
 syncView();
 
-// the preset a run's parameters are (a presenter's page starts presets as plain parameters)
-const presetOf = (p) => Object.keys(SCENES).find((name) => Object.entries(SCENES[name].params)
-  .every(([k, v]) => Math.abs(p[k] - v) <= 1e-9 * Math.abs(v))) || '';
 const sentence = (text) => text.charAt(0).toUpperCase() + text.slice(1);
 
 function persist() { if (watchCode) return; setup = { ...controls.get(), present: setup.present, paused: setup.paused }; writeSetup(setup); }
@@ -68,19 +66,27 @@ function showCaption(text = captionFor(setup.view, setup.zoom)) { document.getEl
 
 // presenter mode keeps the picture's aspect (a cell as wide as it is tall): the canvas has
 // the height the layout gives it, and as many columns as fill its box at that aspect (at
-// most the window's); a window narrower than that gets a narrower canvas.  Returns the
-// columns shown (at zoom 1; the strip's n rows are drawn in all but the renderer's 3 %
-// margins above and below).
+// most the window's); a window narrower than that gets a narrower canvas, and columns the
+// box cannot hold at that height (the whole window, a viewer's presenter's picture) a
+// lower one.  A viewer draws the presenter's columns (`watchedCols`, from its frames).
+// Returns the columns shown (at zoom 1; the strip's n rows are drawn in all but the
+// renderer's 3 % margins above and below).
+let watchedCols = null;
 function fitPicture() {
+  canvas.style.height = '';
   if (!setup.present) { canvas.style.width = ''; return setup.span; }
   const box = canvas.parentElement.clientWidth;
   const h = canvas.clientHeight;
   if (box < 8 || h < 8) { canvas.style.width = ''; return setup.span; } // not laid out
   const rows = (started ? started.derived.n : Math.round(setup.L / setup.d)) / 0.94;
   const windowCols = started ? started.derived.window_columns : Infinity;
-  const cols = setup.view === 'window' ? windowCols : Math.min(Math.round((box / h) * rows), windowCols);
-  canvas.style.width = `${Math.floor(Math.min(box, (h * cols) / rows))}px`;
-  return Number.isFinite(cols) ? cols : setup.span;
+  const cols = app.watching ? watchedCols || setup.span
+    : setup.view === 'window' ? windowCols : Math.min(Math.round((box / h) * rows), windowCols);
+  if (!Number.isFinite(cols)) { canvas.style.width = ''; return setup.span; }
+  const w = (h * cols) / rows;
+  canvas.style.width = `${Math.floor(Math.min(box, w))}px`;
+  if (w > box) canvas.style.height = `${Math.floor((box * rows) / cols)}px`;
+  return cols;
 }
 
 // what the server should send, in device pixels: the lab and tip views get the columns
@@ -113,7 +119,9 @@ function start() {
   clearPanels();
   const paused = !!setup.paused && !everPlayed;
   play.expect(paused ? 'paused' : 'running');
-  socket.send({ type: 'start', params: runParams(setup), accuracy: setup.acc, paused, viewport: viewport() });
+  const params = runParams(setup);
+  const preset = presetStill(SCENES, setup.scene, params) || undefined; // named only while it is one
+  socket.send({ type: 'start', params, preset, accuracy: setup.acc, paused, viewport: viewport() });
   socket.send({ type: 'speed', factor: setup.speed });
 }
 
@@ -144,7 +152,7 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   play.reset('idle');
   started = null; // no frame's time or tip is shown again
   clearPanels();
-  controls.clearNote();
+  controls.showNoRun();
   showCaption('The shared session has ended: nothing runs on this page.');
   document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${sentence(m.message)}.`, 'warn');
@@ -179,7 +187,7 @@ socket.on('started', (m) => {
   vgPlot.setLattice(m.params);
   tipPlot.setLattice(m.params);
   if (app.watching) { // show the presenter's parameters in the (disabled) controls
-    setup = { ...setup, ...m.params, acc: m.accuracy, scene: m.scene || presetOf(m.params) };
+    setup = { ...setup, ...m.params, acc: m.accuracy, scene: presetStill(SCENES, m.scene, m.params) };
     controls.set(setup);
     showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
     play.finish('running');
@@ -215,7 +223,7 @@ socket.on('stats', (s) => {
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
   if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
     setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
-    setup.scene = presetOf(setup); // a preset's eps0 moved is no longer that preset
+    setup.scene = presetStill(SCENES, started.scene, { ...started.params, eps0: s.eps0 });
     controls.set(setup);
     showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
   }
@@ -226,12 +234,22 @@ socket.on('frame', (f) => {
   app.frames++;
   app.unacked++;
   view.setFrame(f);
+  const cover = f.gx * f.sx; // a viewer's canvas takes the presenter's columns at square cells
+  if (app.watching && setup.present && !(Math.abs(cover - watchedCols) <= 0.02 * cover)) {
+    watchedCols = cover;
+    socket.send({ type: 'view', ...viewport() });
+  }
 });
 
 // controls -> server
 controls.bindEps0((eps0, note) => { // sent at once: the server keeps only the latest waiting
   if (!(eps0 > 0) || eps0 >= setup.eps_c) return;
   persist();
+  if (started) { // a preset's ε0 moved is no longer that preset (and moved back, is again)
+    setup.scene = presetStill(SCENES, started.scene, { ...started.params, eps0 });
+    controls.showScene(setup.scene);
+    writeSetup(setup);
+  }
   showMessage(note ? `${note}. ${headerLine(setup, null)}` : headerLine(setup, null), note ? 'warn' : 'info');
   socket.send({ type: 'set_eps0', eps0 });
 });

@@ -124,6 +124,12 @@ def test_bad_messages_get_errors_and_connection_stays_usable(client):
              "below eps_c"),
             (json.dumps({"type": "start", "params": {"L": 40.5}}), "L/d"),
             (json.dumps({"type": "start", "scene": "nope"}), "no scene preset"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "nope"}),
+             "preset: no scene preset 'nope'"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "mid-regime"}),
+             "preset: these parameters are not preset 'mid-regime'"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "inertia-demo"}),
+             "preset: preset 'inertia-demo' switches on effects"),
             (json.dumps({"type": "speed", "factor": 3}), "factor"),
         ]
         for text, needle in cases:
@@ -154,6 +160,26 @@ def test_scene_start_and_controls(client):
         got = recv(ws, lambda k, p: k == "started")
         ws.send_json({"type": "pause"})
         assert recv(ws, lambda k, p: k == "ack" and p["of"] == "pause")["ack"][-1]["state"] == "paused"
+
+
+def test_a_start_by_params_names_its_preset_in_started(client):
+    """A page starts presets by their parameters: the preset it names is echoed as the run's
+    scene (and a start that names none has none, even with a preset's parameters)."""
+    from crackscope.scene import preset_catalog
+
+    arrest = preset_catalog()["arrest"]["params"]
+    with client.websocket_connect("/ws/live") as ws:
+        ws.receive_json()
+        ws.send_json({"type": "start", "params": arrest, "preset": "arrest", "paused": True,
+                      "viewport": VIEW})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] == "arrest"
+        ws.send_json({"type": "reset"})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] == "arrest"
+        ws.send_json({"type": "set_eps0", "eps0": 0.1})  # no longer the preset: a reset says so
+        ws.send_json({"type": "reset"})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] is None
+        ws.send_json({"type": "start", "params": arrest, "paused": True, "viewport": VIEW})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] is None
 
 
 def until(ws, pred):

@@ -7,12 +7,13 @@ TypeError it raises goes back to the client as an ``error`` message.
 from __future__ import annotations
 
 import logging
+import math
 
 from ..accuracy import PRESETS
 from ..lattice import rescale_strain
 from ..observers.frames import LabWindow, Viewport
 from ..params import RunParams
-from ..scene import load_preset, scene_to_run
+from ..scene import check_preset_label, load_preset, scene_to_run
 from ..stepcontrol import StepController, prior_speed
 from ..steperror import (OffLineBreaks, is_step_limited, single_run_sites_per_step,
                          stall_time)
@@ -56,14 +57,18 @@ class Controls:
     def _on_start(self, msg: M.Start) -> None:
         if msg.params is not None and msg.scene is not None:
             raise ValueError("start takes either params or scene, not both")
+        if msg.scene is not None and msg.preset is not None:
+            raise ValueError("preset: labels a start by params; a start by scene names its scene")
         if msg.scene:
             params, self.effects, _ = scene_to_run(load_preset(msg.scene))
         else:
             params, self.effects = RunParams(**(msg.params or {})), Effects()
+            if msg.preset is not None:
+                check_preset_label(msg.preset, params)
         if msg.viewport is not None:
             self.vp = msg.viewport
         self.acc = PRESETS[msg.accuracy or self.default_accuracy]
-        self.scene = msg.scene
+        self.scene = msg.scene or msg.preset
         self._build(params, paused=msg.paused)
 
     def _on_view(self, msg: M.SetView) -> bool:
@@ -105,6 +110,9 @@ class Controls:
             self.step_deadline = self.clock() + STEP_TIMEOUT
 
     def _on_reset(self, msg: M.Reset) -> None:
+        if self.scene and not math.isclose(self.p.eps0, load_preset(self.scene).params.eps0,
+                                           rel_tol=1e-9):
+            self.scene = None  # its eps0 moved: the run is no longer the preset
         self._build(self.p, paused=self.state == "paused")
 
     def _on_speed(self, msg: M.Speed) -> None:

@@ -28,6 +28,8 @@ class Start(Msg):
     type: Literal["start"]
     params: dict[str, Any] | None = Field(None, description="RunParams fields")
     scene: str | None = Field(None, description="a named scene instead of params")
+    preset: str | None = Field(None, description="the stored preset these params are (a label, "
+                               "echoed as started's scene); refused unless they are its own")
     accuracy: AccuracyName | None = None
     paused: bool = False
     viewport: Viewport | None = None

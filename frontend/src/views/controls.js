@@ -56,6 +56,7 @@ export class Controls {
   }
 
   set(s) {
+    $('controls').classList.remove('no-run');
     for (const k of PARAMS) $(k).value = s[k];
     this.syncEpsRange();
     this.eps0 = Number(s.eps0);
@@ -68,12 +69,26 @@ export class Controls {
     this.el.speed.value = s.speed; this.el.speedOut.textContent = `${Math.round(100 * s.speed)} %`;
     this.el.span.value = s.span;
     this.el.zoom.value = s.zoom; this.el.zoomOut.textContent = `×${s.zoom}`;
-    this.el.scene.value = s.scene in this.scenes ? s.scene : '';
-    this.el.note.textContent = this.scenes[s.scene]?.note || '';
+    this.showScene(s.scene);
     this.readout();
   }
 
-  clearNote() { this.el.note.textContent = ''; }
+  // the preset menu and its note name the run's preset, or custom ('')
+  showScene(name) {
+    this.el.scene.value = name in this.scenes ? name : '';
+    this.el.note.textContent = this.scenes[name]?.note || '';
+  }
+
+  // no run on this page (a watched session ended): no value of an old run stays in a control
+  showNoRun() {
+    this.el.scene.selectedIndex = -1;
+    this.el.note.textContent = '';
+    for (const k of PARAMS) $(k).value = '';
+    this.el.eps0Num.value = '';
+    this.el.acc.selectedIndex = -1;
+    $('controls').classList.add('no-run');
+    this.el.gRead.textContent = 'G/G0 = –';
+  }
 
   syncEpsRange() {
     const ec = this.num('eps_c');
