@@ -2,7 +2,7 @@
 import { LiveSocket } from './socket.js';
 import { NetworkView } from './render/network.js';
 import { gradientCss } from './render/colormap.js';
-import { canvasRatio } from './render/viewframe.js';
+import { canvasRatio, viewOfFrames } from './render/viewframe.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
@@ -46,6 +46,7 @@ const play = new PlayState((state, pending) => {
 const app = {
   frames: 0, unacked: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
   points: () => vgPlot.list(), profile: () => profilePlot.profile, view, socket, vgPlot, tipPlot, profilePlot, play,
+  figure: () => figureLines(setup, started, lastStats, view.drawnFrame), // the PNG's read-outs: its picture's instant
 };
 window.crackscope = app; // for the browser tests and the curious
 
@@ -138,6 +139,7 @@ socket.on('hello', (h) => {
   }
   showMessage(h.kernels_ready ? 'Connected; starting a simulation…'
     : 'The server is compiling its kernels (only on its first start after installing: up to a few minutes); the crack starts when they are ready.');
+  waitForKernels(!h.kernels_ready); // the note and a disabled Play/Pause stay until a first frame
   start();
 });
 socket.on('shared', (m) => {
@@ -152,6 +154,7 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   play.reset('idle');
   started = null; // no frame's time or tip is shown again
   clearPanels();
+  vgPlot.clearLive(); // its points went with it; job points stay
   controls.showNoRun();
   showCaption('The shared session has ended: nothing runs on this page.');
   document.getElementById('stat-state').textContent = 'ended';
@@ -195,10 +198,12 @@ socket.on('started', (m) => {
   }
   if (setup.present) socket.send({ type: 'view', ...viewport() }); // its columns now that the window is known
   controls.setEnabled(true);
+  controls.showAccuracy(m.accuracy); // the run's, whatever the box said
+  setup.acc = m.accuracy;
   play.confirm();
-  const sc = SCENES[setup.scene];
-  showMessage(headerLine(setup, sc));
+  if (!controls.waiting) showMessage(headerLine(setup, SCENES[setup.scene]));
 });
+function waitForKernels(on) { controls.waiting = on; play.emit(); }
 socket.on('ack', (m) => play.ack(m.of, m.state));
 // the tip passed intact crack-layer bonds: said under the read-outs (the run goes on, and
 // the header keeps saying what runs)
@@ -210,6 +215,7 @@ socket.on('stopped', (m) => { // arrested, shattered (bonds off the crack line b
   play.reset(m.reason === 'arrested' || m.reason === 'shattered' ? m.reason : 'stopped');
   showMessage(m.reason === 'shattered' ? `Shattered — no V–G point: ${m.message}` : sentence(m.message),
     m.reason === 'arrested' ? 'warn' : 'error');
+  if (m.reason === 'arrested' && !profilePlot.profile) profilePlot.explain('No tip advance: nothing to show.');
 });
 socket.on('point', (p) => {
   if (!started) return;
@@ -233,13 +239,27 @@ socket.on('stats', (s) => {
 socket.on('frame', (f) => {
   app.frames++;
   app.unacked++;
+  if (controls.waiting) { waitForKernels(false); if (started && !app.watching) showMessage(headerLine(setup, SCENES[setup.scene])); }
   view.setFrame(f);
   const cover = f.gx * f.sx; // a viewer's canvas takes the presenter's columns at square cells
+  if (app.watching) showWatchedView(f, cover);
   if (app.watching && setup.present && !(Math.abs(cover - watchedCols) <= 0.02 * cover)) {
     watchedCols = cover;
     socket.send({ type: 'view', ...viewport() });
   }
 });
+
+// a viewer's (disabled) view controls show the presenter's view, as its frames tell it
+let watchedFrame = null;
+function showWatchedView(f, cover) {
+  const mode = viewOfFrames(f, watchedFrame) || setup.view;
+  watchedFrame = f;
+  const span = setup.present ? setup.span : Math.round(cover);
+  if (mode === setup.view && span === setup.span) return;
+  setup = { ...setup, view: mode, span };
+  controls.set(setup);
+  syncView();
+}
 
 // controls -> server
 controls.bindEps0((eps0, note) => { // sent at once: the server keeps only the latest waiting
@@ -256,7 +276,7 @@ controls.bindEps0((eps0, note) => { // sent at once: the server keeps only the l
 controls.bindScene((name) => {
   const sc = SCENES[name];
   if (!sc) return;
-  setup = { ...setup, ...catalog.defaults, ...sc.params, scene: name };
+  setup = { ...setup, ...catalog.defaults, ...sc.params, acc: sc.accuracy || setup.acc, scene: name };
   controls.set(setup);
   writeSetup(setup);
   start();
@@ -277,7 +297,7 @@ controls.bindSpeed((v) => { persist(); socket.send({ type: 'speed', factor: v })
 controls.bindView(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
 controls.bindZoom(() => { persist(); syncView(); socket.send({ type: 'view', ...viewport() }); });
 controls.bindExaggeration((x) => { persist(); view.setExaggeration(x); });
-controls.bindExportPNG(() => exportFigurePNG(canvas, figureLines(setup, started, lastStats),
+controls.bindExportPNG(() => exportFigurePNG(canvas, app.figure(),
   `crackscope-eps0-${setup.eps0}.png`));
 controls.bindExportCSV(() => exportCSV(vgPlot.csv()));
 document.getElementById('share').addEventListener('click', () => socket.send({ type: 'share' }));
@@ -376,6 +396,7 @@ function frameLoop(now) {
   }
   // frames drawn or replaced unseen: the server keeps at most two on their way
   for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });
+  controls.setExportable(!!view.frame, vgPlot.points.size > 0);
   if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
   const due = plots.some((p) => p.plot.dirty && now - p.last >= p.every);
   if (due && !plotQueued && (drewNew || now - lastNewDraw > 100)) { plotQueued = true; setTimeout(drawOnePlot, 0); }

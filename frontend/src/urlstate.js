@@ -10,7 +10,7 @@ export function readSetup(catalog, search = location.search) {
   const q = new URLSearchParams(search);
   const sc = catalog.scenes[q.get('scene')];
   const defaults = { ...catalog.defaults, acc: catalog.live_accuracy, ...VIEW_DEFAULTS };
-  const s = { ...defaults, ...(sc ? sc.params : {}) }; // a scene's values, then explicit ones
+  const s = { ...defaults, ...(sc ? { ...sc.params, acc: sc.accuracy || defaults.acc } : {}) }; // a scene's values, then explicit ones
   for (const [k, v] of q) {
     if (!(k in defaults)) continue;
     if (FLAGS.includes(k)) s[k] = v === '1' || v === 'true';

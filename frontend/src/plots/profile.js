@@ -12,8 +12,10 @@ export class ProfilePlot {
     Plotly().newPlot(el, this.traces(), this.layout(), CONFIG);
   }
 
-  set(p) { this.profile = p; this.dirty = true; }
-  clear() { this.profile = null; this.dirty = true; }
+  set(p) { this.profile = p; this.dirty = true; this.explain(''); }
+  clear() { this.profile = null; this.dirty = true; this.explain(''); }
+  // why the plot is empty, in its caption (an arrest before any break has no opening to show)
+  explain(why) { const note = document.getElementById('profile-note'); if (note) note.textContent = why; }
 
   parabola(x, y) {
     // least squares of opening^2 = a + b * s, s = -x >= 0 behind the tip

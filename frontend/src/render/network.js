@@ -46,7 +46,7 @@ export class NetworkView {
     this.lab = null;
     this.dirty = true;
   }
-  clear() { this.frame = null; this.lab = null; this.dirty = true; this.ctx.fillStyle = BG_CSS;
+  clear() { this.frame = null; this.drawnFrame = null; this.lab = null; this.dirty = true; this.ctx.fillStyle = BG_CSS;
     this.ctx.fillRect(0, 0, this.canvas.width, this.canvas.height); }
   setFrame(f) { this.frame = f; this.dirty = true; }
 
@@ -302,6 +302,7 @@ export class NetworkView {
     const label = `columns ${a}–${Math.round(g.c0 + g.cols) - 1}` + (f.sx > 1 ? ` (every ${f.sx})` : '') +
       ` · tip at column ${f.tip}` + (this.zoom > 1 ? ` · zoom ×${this.zoom}` : '');
     ctx.fillText(label, 8 * dpr, 5 * dpr + size);
+    this.label = label; // as drawn (the PNG's read-outs name the same instant)
     ctx.restore();
   }
 }

@@ -21,14 +21,17 @@ export function headerLine(s, scene) {
   return `${scene ? `${scene.label}: ` : ''}ε0 = ${showEps0(s.eps0)}, G/G0 = ${g.toFixed(4)} (lower bound 2.4 d/L = ${lb.toFixed(4)}; ${where})`;
 }
 
-export function figureLines(s, started, stats) {
+// the read-outs of the picture: time, tip and ε0 of the drawn `frame` (the instant its
+// lettering shows), V from the latest stats
+export function figureLines(s, started, stats, frame = null) {
   const p = started ? started.params : s;
   const tau = p.eta / p.E;
   const v = stats && stats.V_over_V0 !== null && stats.V_over_V0 !== undefined
     ? `${Number(stats.V_over_V0).toPrecision(4)}${stats.steady ? ' (steady)' : ''}` : '–';
-  const t = stats ? (stats.t / tau).toPrecision(5) : '–';
-  const x = stats ? (stats.x_tip / p.d).toPrecision(5) : '–';
-  const e = stats ? stats.eps0 : s.eps0;
+  const now = frame || (stats ? { t: stats.t, tip: (stats.x_tip / p.d).toPrecision(5), eps0: stats.eps0 } : null);
+  const t = now ? (now.t / tau).toPrecision(5) : '–';
+  const x = now ? String(now.tip) : '–';
+  const e = now ? now.eps0 : s.eps0;
   const g = (e / p.eps_c) ** 2;
   return [
     `ε0 = ${Number(e).toPrecision(4)}   G/G0 = ${g.toPrecision(4)}   V/V0 = ${v}   t/τ = ${t}   x_tip/d = ${x}`,

@@ -90,6 +90,15 @@ export class Controls {
     this.el.gRead.textContent = 'G/G0 = –';
   }
 
+  showAccuracy(name) { this.el.acc.value = name; }
+
+  // exports only of what there is: a picture on the canvas, points on the plot
+  setExportable(png, csv) {
+    if (this.el.png.disabled === !png && this.el.csv.disabled === !csv) return;
+    this.el.png.disabled = !png;
+    this.el.csv.disabled = !csv;
+  }
+
   syncEpsRange() {
     const ec = this.num('eps_c');
     // the largest step of the slider below 0.999 εc, so that box and slider end at one value
@@ -108,14 +117,16 @@ export class Controls {
     $('stat-g').textContent = g.toFixed(4);
   }
 
-  // the server's state; `pending` while a play/pause is on its way (button disabled)
+  // the server's state; `pending` while a play/pause is on its way, `waiting` while the
+  // server compiles its kernels (no frame yet): the button disabled and saying so
   setPlaying(playing, pending = null) {
     const b = this.el.play;
-    b.textContent = pending === 'running' ? 'Starting…' : pending === 'paused' ? 'Pausing…'
-      : playing ? 'Pause' : 'Play';
-    b.setAttribute('aria-pressed', String(playing));
-    b.setAttribute('aria-busy', String(!!pending));
-    b.disabled = !!pending || !this.enabled;
+    b.textContent = this.waiting ? 'Waiting for kernels…' : pending === 'running' ? 'Starting…'
+      : pending === 'paused' ? 'Pausing…' : playing ? 'Pause' : 'Play';
+    b.setAttribute('aria-pressed', String(playing && !this.waiting));
+    b.setAttribute('aria-busy', String(!!pending || !!this.waiting));
+    b.classList.toggle('waiting', !!this.waiting);
+    b.disabled = !!pending || !!this.waiting || !this.enabled;
   }
 
   // everything that drives the simulation: off until the page has one
