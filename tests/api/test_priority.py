@@ -1,6 +1,6 @@
 """The server yields the CPU to a browser on the same machine (Linux autogroup scheduling):
-started by scripts/serve.sh it leads a session of its own at CRACKSCOPE_SESSION_NICE and
-stops on Ctrl-C; started in a terminal's session it leaves that session alone.  Real server
+started by scripts/serve.sh it leads a session of its own, lowered to CRACKSCOPE_SESSION_NICE,
+and stops on Ctrl-C; started in a terminal's session it leaves that session alone.  Real server
 processes."""
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def autogroup_nice(pid: int) -> int:
 def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on_ctrl_c(tmp_path):
     ours = session_nice()
     port, log = free_port(), tmp_path / "serve.log"
-    env = {"CRACKSCOPE_DB_PATH": str(tmp_path / "c.db")}
+    env = {"CRACKSCOPE_DB_PATH": str(tmp_path / "c.db"), "CRACKSCOPE_SESSION_NICE": "10"}
     with open(log, "wb") as out:
         script = subprocess.Popen(["bash", "scripts/serve.sh", "--port", str(port)], cwd=REPO,
                                   env={**os.environ, **env}, stdout=out,
@@ -64,7 +64,7 @@ def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on
     try:
         wait_answering(f"http://127.0.0.1:{port}")
         line = wait_for_line(log, "CPU:")
-        nice = 10  # scripts/serve.sh's default
+        nice = 10
         assert f"session runs at nice {nice}" in line
         (server,) = children(script.pid)
         assert autogroup_nice(server) == nice

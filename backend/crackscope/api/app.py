@@ -56,13 +56,29 @@ async def lifespan(app: FastAPI):
         await service.stop()
 
 
+WARMING_NOTE_EVERY_S = 30.0
+
+
 def _warm_up(said: logging.Logger, where: str) -> None:
     from ..live import warm_up
 
     t0 = time.monotonic()
-    warm_up()
+    done = threading.Event()
+    threading.Thread(target=_tell_while_warming, args=(said, done, t0), daemon=True,
+                     name="crackscope-warm-up-note").start()
+    try:
+        warm_up()
+    finally:
+        done.set()
     said.info("crackscope kernels ready (%.1f s): live runs on %s start at once",
               time.monotonic() - t0, where)
+
+
+def _tell_while_warming(said: logging.Logger, done: threading.Event, t0: float) -> None:
+    while not done.wait(WARMING_NOTE_EVERY_S):
+        said.info("crackscope kernels still compiling (%.0f s so far; only on a first start "
+                  "after installing): pages answer meanwhile, live runs start once they are ready",
+                  time.monotonic() - t0)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

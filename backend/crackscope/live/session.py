@@ -42,14 +42,23 @@ from .work import Work
 HOLD_POLL = 0.005         # s between looks at the controls while a run is held
 
 
+#: set while warm_up() compiles or loads the kernels: a session started meanwhile waits
+#: for them where a closed page can still end it, instead of inside numba's compile lock
+WARMING = threading.Event()
+
+
 def warm_up() -> None:
     """Compile (or load from the disk cache) the kernels for both live dtypes."""
-    p = RunParams(L=8, W=24, a0=6, eps0=0.3)
-    for dtype in (np.float32, np.float64):
-        sim = Simulation(p, dtype=dtype, window=Window(2.0, 1.0))
-        sim.advance(max_steps=50)
-        sim.advance(max_steps=5, stop_on_tip=True)
-        encode_frame(sim, Viewport(), seq=0)
+    WARMING.set()
+    try:
+        p = RunParams(L=8, W=24, a0=6, eps0=0.3)
+        for dtype in (np.float32, np.float64):
+            sim = Simulation(p, dtype=dtype, window=Window(2.0, 1.0))
+            sim.advance(max_steps=50)
+            sim.advance(max_steps=5, stop_on_tip=True)
+            encode_frame(sim, Viewport(), seq=0)
+    finally:
+        WARMING.clear()
 
 
 def lower_thread_priority(nice: int) -> int | None:
@@ -168,6 +177,8 @@ class LiveSession(Controls, Work, Output):
     def _main(self) -> None:
         try:
             self.thread_nice = lower_thread_priority(self.nice)  # before its first kernel
+            while WARMING.is_set() and not self._closed.wait(0.25):
+                pass  # its start is handled once the kernels are ready
             self._loop()
             self.ended = self.ended or "closed"
         except BaseException as exc:  # report, never die silently
