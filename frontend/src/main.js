@@ -133,6 +133,7 @@ socket.on('hello', (h) => {
   jobsMounted = true;
   if (h.watching) {
     app.watching = h.watching;
+    controls.lockView();
     socket.send({ type: 'view', ...viewport() }); // frames of this canvas's size
     showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
     return;
@@ -314,7 +315,7 @@ function applyPresenter(on) {
   presenterBtn.setAttribute('aria-pressed', String(on));
   presenterBtn.textContent = on ? 'Leave presenter mode' : 'Presenter mode';
   const span = document.getElementById('span'); // presenter mode draws the columns its aspect needs
-  span.disabled = on;
+  span.disabled = on || new URLSearchParams(location.search).has('watch'); // a viewer's is the presenter's
   span.title = on ? 'presenter mode draws as many columns as keep the picture’s aspect' : '';
 }
 function togglePresenter() {

@@ -86,11 +86,16 @@ export class Controls {
     for (const k of PARAMS) $(k).value = '';
     this.el.eps0Num.value = '';
     this.el.acc.selectedIndex = -1;
+    this.el.span.value = '';
+    for (const r of this.el.view) r.checked = false;
     $('controls').classList.add('no-run');
     this.el.gRead.textContent = 'G/G0 = –';
   }
 
   showAccuracy(name) { this.el.acc.value = name; }
+
+  // a viewer's view is the presenter's: shown, not chosen
+  lockView() { for (const e of [...this.el.view, this.el.span]) e.disabled = true; }
 
   // exports only of what there is: a picture on the canvas, points on the plot
   setExportable(png, csv) {
