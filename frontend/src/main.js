@@ -2,7 +2,7 @@
 import { LiveSocket } from './socket.js';
 import { NetworkView } from './render/network.js';
 import { gradientCss } from './render/colormap.js';
-import { canvasRatio } from './render/viewframe.js';
+import { startDrawLoop } from './render/drawloop.js';
 import { TipPlot } from './plots/tip.js';
 import { VGPlot } from './plots/vg.js';
 import { ProfilePlot } from './plots/profile.js';
@@ -13,6 +13,9 @@ import { mountJobsPanel } from './views/jobs.js';
 import { PlayState } from './views/playstate.js';
 import { captionFor, headerLine, figureLines } from './views/captions.js';
 import { presetStill } from './views/presetlabel.js';
+import { viewport as viewportOf, applyPresenter, relayoutPlots } from './views/picture.js';
+import { watchingLine, watchedSetup, followEps0, presenterColumns } from './views/viewer.js';
+import { bindKeys, pauseWhileHidden } from './views/pageevents.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
 // the page offers the scenes it can run as plain parameters
@@ -21,7 +24,6 @@ const SCENES = Object.fromEntries(Object.entries(catalog.scenes).filter(([, sc])
 catalog.scenes = SCENES;
 
 let setup = readSetup(catalog);
-const presenterBtn = document.getElementById('presenter');
 applyPresenter(setup.present); // before the plots: they take their size and type from it
 
 const canvas = document.getElementById('network');
@@ -64,48 +66,19 @@ function syncView() {
 }
 function showCaption(text = captionFor(setup.view, setup.zoom)) { document.getElementById('caption').textContent = text; }
 
-// presenter mode keeps the picture's aspect (a cell as wide as it is tall): the canvas has
-// the height the layout gives it, and as many columns as fill its box at that aspect (at
-// most the window's); a window narrower than that gets a narrower canvas, and columns the
-// box cannot hold at that height (the whole window, a viewer's presenter's picture) a
-// lower one.  A viewer draws the presenter's columns (`watchedCols`, from its frames).
-// Returns the columns shown (at zoom 1; the strip's n rows are drawn in all but the
-// renderer's 3 % margins above and below).
+// the picture's setup (views/picture.js); a viewer draws the presenter's columns
+// (`watchedCols`, from its frames)
 let watchedCols = null;
-function fitPicture() {
-  canvas.style.height = '';
-  if (!setup.present) { canvas.style.width = ''; return setup.span; }
-  const box = canvas.parentElement.clientWidth;
-  const h = canvas.clientHeight;
-  if (box < 8 || h < 8) { canvas.style.width = ''; return setup.span; } // not laid out
-  const rows = (started ? started.derived.n : Math.round(setup.L / setup.d)) / 0.94;
-  const windowCols = started ? started.derived.window_columns : Infinity;
-  const cols = app.watching ? watchedCols || setup.span
-    : setup.view === 'window' ? windowCols : Math.min(Math.round((box / h) * rows), windowCols);
-  if (!Number.isFinite(cols)) { canvas.style.width = ''; return setup.span; }
-  const w = (h * cols) / rows;
-  canvas.style.width = `${Math.floor(Math.min(box, w))}px`;
-  if (w > box) canvas.style.height = `${Math.floor((box * rows) / cols)}px`;
-  return cols;
-}
-
-// what the server should send, in device pixels: the lab and tip views get the columns
-// shown; zoom asks for more rows (the view then shows the middle of the strip)
-function viewport() {
-  const shown = fitPicture();
-  const vp = view.resize();
-  const dpr = canvasRatio(); // the canvas's own device pixels
-  const z = setup.zoom || 1;
-  const cap = (x) => Math.max(8, Math.min(8192, Math.round(x)));
-  const whole = setup.view === 'window';
-  return {
-    width: cap(vp.width * dpr * (whole ? z : 1)), height: cap(vp.height * dpr * z),
-    mode: whole ? 'window' : setup.view, span: Math.max(8, Math.round(shown / z)),
-  };
-}
+const pictureSetup = () => ({
+  present: setup.present, view: setup.view, span: setup.span, zoom: setup.zoom,
+  rows: (started ? started.derived.n : Math.round(setup.L / setup.d)) / 0.94,
+  windowCols: started ? started.derived.window_columns : Infinity,
+  watchedCols: app.watching ? watchedCols || 0 : null,
+});
+const viewport = () => viewportOf(canvas, view, pictureSetup());
 
 function clearPanels() {
-  for (const p of plots) p.last = -Infinity; // a cleared plot is redrawn at the next ticks, not on its clock
+  loop.clearClocks();
   document.getElementById('events').textContent = '';
   tipPlot.clear();
   profilePlot.clear();
@@ -187,9 +160,9 @@ socket.on('started', (m) => {
   vgPlot.setLattice(m.params);
   tipPlot.setLattice(m.params);
   if (app.watching) { // show the presenter's parameters in the (disabled) controls
-    setup = { ...setup, ...m.params, acc: m.accuracy, scene: presetStill(SCENES, m.scene, m.params) };
+    setup = watchedSetup(setup, m, SCENES);
     controls.set(setup);
-    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
+    showMessage(watchingLine(app.watching, setup, SCENES));
     play.finish('running');
     return;
   }
@@ -221,11 +194,11 @@ socket.on('stats', (s) => {
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
-  if (app.watching && Math.abs(setup.eps0 - s.eps0) > 1e-7) {
-    setup = { ...setup, eps0: Number(s.eps0.toPrecision(6)) };
-    setup.scene = presetStill(SCENES, started.scene, { ...started.params, eps0: s.eps0 });
+  const followed = app.watching && followEps0(setup, started, s, SCENES);
+  if (followed) {
+    setup = followed;
     controls.set(setup);
-    showMessage(`Watching shared session ${app.watching}: ${headerLine(setup, SCENES[setup.scene])}`);
+    showMessage(watchingLine(app.watching, setup, SCENES));
   }
   document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
   play.observe(s.state);
@@ -234,11 +207,8 @@ socket.on('frame', (f) => {
   app.frames++;
   app.unacked++;
   view.setFrame(f);
-  const cover = f.gx * f.sx; // a viewer's canvas takes the presenter's columns at square cells
-  if (app.watching && setup.present && !(Math.abs(cover - watchedCols) <= 0.02 * cover)) {
-    watchedCols = cover;
-    socket.send({ type: 'view', ...viewport() });
-  }
+  const cols = app.watching && setup.present ? presenterColumns(f, watchedCols) : null;
+  if (cols !== null) { watchedCols = cols; socket.send({ type: 'view', ...viewport() }); }
 });
 
 // controls -> server
@@ -287,101 +257,28 @@ controls.bindCopyLink(async () => {
   catch { showMessage(href); }
 });
 
-// presenter mode: large type in page and plots, plots sized to the screen
-function applyPresenter(on) {
-  document.documentElement.classList.toggle('presenter', on);
-  document.body.classList.toggle('presenter', on);
-  presenterBtn.setAttribute('aria-pressed', String(on));
-  presenterBtn.textContent = on ? 'Leave presenter mode' : 'Presenter mode';
-  const span = document.getElementById('span'); // presenter mode draws the columns its aspect needs
-  span.disabled = on;
-  span.title = on ? 'presenter mode draws as many columns as keep the picture’s aspect' : '';
-}
 function togglePresenter() {
   setup = { ...setup, present: !setup.present };
   writeSetup(setup);
   applyPresenter(setup.present);
-  relayoutPlots();
+  relayoutPlots(tipPlot, vgPlot, profilePlot);
   socket.send({ type: 'view', ...viewport() });
 }
-presenterBtn.addEventListener('click', togglePresenter);
+document.getElementById('presenter').addEventListener('click', togglePresenter);
 
-function relayoutPlots() {
-  tipPlot.relayout = true; tipPlot.dirty = true; vgPlot.dirty = true; profilePlot.dirty = true;
-  for (const id of ['tip-plot', 'vg-plot', 'profile-plot']) window.Plotly.Plots.resize(document.getElementById(id));
-}
-
-// keyboard: space plays/pauses, s steps, r resets, p presenter (not while typing in a field)
-document.addEventListener('keydown', (e) => {
-  const tag = (e.target.tagName || '').toLowerCase();
-  if (['input', 'select', 'textarea', 'button'].includes(tag) || e.ctrlKey || e.metaKey || e.altKey) return;
-  if (e.key === ' ') { e.preventDefault(); document.getElementById('play').click(); }
-  else if (e.key === 's') document.getElementById('step').click();
-  else if (e.key === 'r') document.getElementById('reset').click();
-  else if (e.key === 'p') togglePresenter();
-});
+bindKeys(togglePresenter);
+pauseWhileHidden(socket, play);
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {
   clearTimeout(resizeTimer);
-  resizeTimer = setTimeout(() => { relayoutPlots(); socket.send({ type: 'view', ...viewport() }); }, 150);
+  resizeTimer = setTimeout(() => { relayoutPlots(tipPlot, vgPlot, profilePlot); socket.send({ type: 'view', ...viewport() }); }, 150);
 });
 
-// a hidden tab pauses its run and picks it up again when shown
-let resumeOnShow = false;
-document.addEventListener('visibilitychange', () => {
-  if (document.hidden && play.state === 'running') {
-    resumeOnShow = true;
-    socket.send({ type: 'pause' });
-    play.request('paused');
-  } else if (!document.hidden && resumeOnShow) {
-    resumeOnShow = false;
-    socket.send({ type: 'resume' });
-    play.request('running');
-  }
+const loop = startDrawLoop({
+  view, socket, app, plots: { tip: tipPlot, vg: vgPlot, profile: profilePlot },
+  onNewFrame: () => { if (started) showFrameStats(view.drawnFrame, started, view.lastGeom.cols); },
 });
-
-// drawing decoupled from the stream: one requestAnimationFrame loop
-// a plotly redraw takes 10-150 ms of the main thread on a slow machine whatever the call
-// (react, restyle and extendTraces all replot), and each one costs the canvas a frame or
-// two: each plot at most this often (the x_tip history and the tip opening change slowly;
-// the V-G plot's points are rare, its "now" mark moves with V), one per turn, in a task of
-// its own just after a new frame was painted, none while hidden
-const PLOT_EVERY_MS = { tip: 2500, vg: 1000, profile: 2000 };
-const plots = [['tip', tipPlot], ['vg', vgPlot], ['profile', profilePlot]].map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
-let plotTurn = 0;
-let plotQueued = false;
-let lastNewDraw = 0;
-let fpsT = performance.now();
-let fpsN = 0;
-function drawOnePlot() {
-  plotQueued = false;
-  if (document.hidden) return;
-  const now = performance.now();
-  for (let i = 0; i < plots.length; i++) {
-    const p = plots[(plotTurn + i) % plots.length];
-    if (p.plot.dirty && now - p.last >= p.every) {
-      p.last = now;
-      p.plot.draw();
-      plotTurn += i + 1;
-      return;
-    }
-  }
-}
-function frameLoop(now) {
-  let drewNew = false;
-  if (view.draw() && view.lastDrawnSeq !== app.lastSeq) {
-    app.lastSeq = view.lastDrawnSeq; app.drawn++; drewNew = true; lastNewDraw = now;
-    if (started) showFrameStats(view.drawnFrame, started, view.lastGeom.cols);
-  }
-  // frames drawn or replaced unseen: the server keeps at most two on their way
-  for (; app.unacked > 0; app.unacked--) socket.send({ type: 'seen' });
-  if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
-  const due = plots.some((p) => p.plot.dirty && now - p.last >= p.every);
-  if (due && !plotQueued && (drewNew || now - lastNewDraw > 100)) { plotQueued = true; setTimeout(drawOnePlot, 0); }
-  requestAnimationFrame(frameLoop);
-}
-requestAnimationFrame(frameLoop);
 
 // the sweep form's choices (accuracy presets, sweepable parameters) come with `hello`
 function mountJobs(hello) {

@@ -2,6 +2,7 @@
 export const HEADER_SIZE = 56;
 export const STRAIN_SCALE = 250;
 export const STRAIN_BROKEN = 255;
+export const STRAIN_OUTSIDE = 254; // a cell behind the simulated window (the lab view's stretch)
 export const FLAG_PAUSED = 1;
 export const FLAG_ARRESTED = 2;
 

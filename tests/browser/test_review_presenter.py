@@ -24,6 +24,8 @@ SEEN_JS = """() => {
     seen, message: msg.textContent, messageCut: msg.scrollHeight > msg.clientHeight + 1 || msg.scrollWidth > msg.clientWidth + 1,
     aspect: g.kx / (g.ky * window.crackscope.started().params.d * (1 + g.X * f.eps0)),
     cols: g.cols, windowCols: window.crackscope.started().derived.window_columns,
+    frame: [f.sx, f.gy, f.n], canvas: document.getElementById('network').clientWidth,
+    box: document.getElementById('network').parentElement.clientWidth,
     drawn: document.getElementById('stat-window').textContent,
     label: document.querySelector('#stat-window').previousElementSibling.textContent,
   };
@@ -46,7 +48,12 @@ def test_presenter_mode_fits_the_screen_and_keeps_the_pictures_aspect(live_serve
     assert 0.85 <= got["aspect"] <= 1.18, got
     # the read-out names what is drawn: the canvas's columns of the window's
     assert got["label"] == "columns drawn"
-    assert got["drawn"] == f"{min(round(got['cols']), got['windowCols'])} of {got['windowCols']}", got
+    drawn, wc = round(got["cols"]), got["windowCols"]
+    sx, gy, n = got["frame"]
+    assert got["drawn"] == (f"{min(drawn, wc)} of {wc}" if drawn < wc + sx else f"{wc} + {drawn - wc}"), got
+    # as fine as the canvas allows (every column and row of the strip), filling its box
+    assert sx == 1 and gy == n + 1, got
+    assert got["canvas"] >= got["box"] - 2, got
     page.close()
     assert not problems, problems
 

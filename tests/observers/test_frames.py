@@ -11,7 +11,8 @@ from crackscope import kernels as K
 from crackscope.observers.frames import (LAB_LEFT, LAB_RIGHT, QUANT_UINT16, STRAIN_BROKEN,
                                          STRAIN_SCALE, LabWindow, Viewport, decode_frame,
                                          encode_frame, encode_frames, shown_columns,
-                                         size_bucket, grid_caps, PX_PER_CELL)
+                                         size_bucket, grid_caps, PX_PER_CELL,
+                                         MAX_FRAME_CELLS, STRAIN_OUTSIDE)
 from crackscope.params import RunParams
 from crackscope.stepper import Simulation, Window
 
@@ -59,7 +60,7 @@ def cracked():
     Viewport(width=1000, height=1000, mode="window"),   # every bead: sx = sy = 1
     Viewport(width=37, height=9, mode="window"),        # coarse cells, a ragged last one
     Viewport(width=50, height=12, mode="tip", span=120),
-    Viewport(width=64, height=30, mode="lab", span=90),
+    Viewport(width=64, height=30, mode="lab", span=16),  # inside the window
 ])
 def test_compiled_cells_match_numpy(cracked, vp):
     f = decode_frame(encode_frame(cracked, vp, seq=3, quant=QUANT_UINT16))
@@ -82,17 +83,17 @@ def test_frames_shrink_with_the_canvas(cracked):
     assert sizes[0] > sizes[1] > sizes[2]
 
 
-def test_lab_window_holds_still_then_jumps():
+def test_lab_window_holds_still_then_jumps_by_most_of_its_width():
     lab = LabWindow()
-    c0, cols = lab.columns(cover0=100, cover=500, tip=300, span=240)
+    c0, cols = lab.columns(tip=300, span=240)
     assert cols == 240 and c0 == round(300 - LAB_LEFT * 240)
     for tip in range(300, int(c0 + LAB_RIGHT * cols) + 1, 7):   # the tip crosses it: still
-        assert lab.columns(100, 500, tip, 240) == (c0, cols)
-    later = lab.columns(150, 500, int(c0 + LAB_RIGHT * cols) + 1, 240)
-    assert later[0] > c0 and lab.jumps == 1
-    # never beyond what the window covers, however far ahead the tip is
-    c0, cols = lab.columns(150, 500, 640, 240)
-    assert 150 <= c0 and c0 + cols <= 650 and c0 <= 640
+        assert lab.columns(tip, 240) == (c0, cols)
+    tip = int(c0 + LAB_RIGHT * cols) + 1
+    later = lab.columns(tip, 240)
+    assert later == (round(tip - LAB_LEFT * 240), 240) and lab.jumps == 1
+    assert later[0] - c0 >= 0.9 * 240 - 1   # a jump moves the stretch by 0.9 of its width
+    assert lab.columns(tip, 300)[1] == 300 and lab.jumps == 2  # a new width: a new stretch
 
 
 def test_lab_frames_follow_the_stretch(cracked):
@@ -100,10 +101,53 @@ def test_lab_frames_follow_the_stretch(cracked):
     vp = Viewport(width=400, height=100, mode="lab", span=60)
     a = decode_frame(encode_frame(cracked, vp, seq=1, lab=lab))
     b = decode_frame(encode_frame(cracked, vp, seq=2, lab=lab))
-    assert a["x0"] == b["x0"] == lab.c0 and a["gx"] == lab.cols <= 60 and a["sx"] == 1
+    assert a["x0"] == b["x0"] == lab.c0 and a["gx"] == lab.cols == 60 and a["sx"] == 1
     tip = cracked.tip_count
     assert lab.c0 <= tip <= lab.c0 + LAB_RIGHT * 60
     assert int(cracked.state.ist[K.TIP]) - 1 + cracked.state.col_offset == tip
+
+
+def test_a_lab_stretch_wider_than_the_window_shows_the_strip_outside_it(cracked):
+    """Ahead of the window the stretch shows the strip as the window takes its columns in
+    (homogeneous at eps0), behind it cells marked as no longer simulated; inside it the
+    cells are the window's own."""
+    s, p = cracked.state, cracked.p
+    nc = s.u.shape[0]
+    lab = LabWindow()
+    lab.c0, lab.cols = s.col_offset - 40, nc + 100   # 40 columns behind, 60 ahead
+    lab_vp = Viewport(width=2000, height=400, mode="lab", span=nc + 100)
+    f = decode_frame(encode_frame(cracked, lab_vp, seq=1, lab=lab))
+    w = decode_frame(encode_frame(cracked, Viewport(width=2000, height=400, mode="window"), seq=1))
+    assert f["sx"] == w["sx"] == 1 and f["gx"] == nc + 100 and f["x0"] == s.col_offset - 40
+    assert np.array_equal(f["rows"], w["rows"]) and f["u_scale"] == w["u_scale"]
+    inside = slice(40, 40 + nc)
+    for k in ("u", "stretch", "shear"):
+        assert np.array_equal(f[k][inside], w[k]), k
+    rows = f["rows"].astype(int)
+    assert np.allclose(f["u"][40 + nc:], s.eps0 * p.d * rows, atol=f["u_scale"])
+    code = round(s.eps0 / p.eps_c * STRAIN_SCALE)
+    assert np.all(f["stretch"][40 + nc:, :-1] == code) and np.all(f["shear"][40 + nc:] == 0)
+    assert np.all(f["stretch"][:40] == STRAIN_OUTSIDE) and np.all(f["shear"][:40] == STRAIN_OUTSIDE)
+    assert np.all(w["stretch"] != STRAIN_OUTSIDE)  # no code of a simulated cell
+
+
+def test_a_finer_cell_budget_is_asked_for_and_bounded():
+    """cell_px = 1 (presenter mode): as many cells as the canvas has pixels, up to the
+    columns and rows shown; never more than MAX_FRAME_CELLS however large the canvas."""
+    assert grid_caps(501, 201, Viewport(width=640, height=272)) < (501, 201)   # the default budget
+    assert grid_caps(501, 201, Viewport(width=640, height=272, cell_px=1)) == (501, 201)
+    gx, gy = grid_caps(100_000, 8192, Viewport(width=8192, height=8192, cell_px=1))
+    assert gx * gy <= MAX_FRAME_CELLS
+
+
+def test_viewers_get_the_default_budget_whatever_the_presenters(cracked):
+    fine = Viewport(width=40, height=12, mode="window", cell_px=1)
+    bucket = size_bucket(40, 12)
+    own, by_size = encode_frames(cracked, fine, [bucket], seq=1)
+    default = encode_frame(cracked, Viewport(width=bucket[0], height=bucket[1], mode="window"), seq=1)
+    assert by_size[bucket] == default
+    own, viewer = decode_frame(own), decode_frame(default)
+    assert own["gx"] * own["gy"] > viewer["gx"] * viewer["gy"]   # the presenter's is finer
 
 
 def test_one_encoding_per_size_bucket(cracked):

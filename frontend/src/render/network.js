@@ -6,14 +6,17 @@
 // View modes: 'lab' keeps a stretch of material still while the tip crosses it and
 // jumps ahead when the tip nears the right edge (the server picks the stretch and
 // sends only it); 'tip' follows the tip (tracer columns stream past); 'window' shows
-// the whole simulated window.
-import { STRAIN_BROKEN, STRAIN_SCALE } from '../protocol.js';
+// the whole simulated window.  The lab view's stretch may reach past the window: ahead
+// of it the strip as the window takes it in, behind it grey (no longer simulated).
+import { STRAIN_BROKEN, STRAIN_OUTSIDE, STRAIN_SCALE } from '../protocol.js';
 import { codeLut, cssColor } from './colormap.js';
 import { niceStep, canvasRatio } from './viewframe.js';
 
 
 const BG = 0xff17110d; // #0d1117 as little-endian RGBA
 const BG_CSS = '#0d1117';
+const OUTSIDE = 0xff4a4440; // #40444a: behind the simulated window
+const OUTSIDE_CSS = '#40444a';
 const BUCKETS = 16;
 const BOND_PX = 7; // device pixels per cell from which beads and bonds are drawn
 
@@ -23,6 +26,7 @@ export class NetworkView {
     // opaque: every pixel is drawn each frame, so the compositor need not blend it
     this.ctx = canvas.getContext('2d', { alpha: false });
     this.lut = codeLut(STRAIN_SCALE);
+    this.lut[STRAIN_OUTSIDE] = OUTSIDE;
     this.exaggeration = 1;
     this.zoom = 1;
     this.mode = 'lab';
@@ -181,7 +185,10 @@ export class NetworkView {
     const paths = Array.from({ length: BUCKETS }, () => new Path2D());
     const broken = new Path2D();
     const bucket = (code) => Math.min(BUCKETS - 1, Math.floor((code / STRAIN_SCALE) * BUCKETS));
-    const [ca, cb] = this.visibleCells(f, g);
+    const [cv, cb] = this.visibleCells(f, g);
+    let ca = cv; // cells behind the simulated window: a grey block, no beads or bonds
+    while (ca < cb && stretch[ca * gy] === STRAIN_OUTSIDE) ca++;
+    if (ca > cv) { ctx.fillStyle = OUTSIDE_CSS; ctx.fillRect(0, 0, g.px(f.x0 + ca * f.sx), g.H); }
     const visible = (y) => y > -g.ky && y < g.H + g.ky;
     for (let c = ca; c < cb; c++) {
       const x = g.px(f.x0 + c + 0.5);
@@ -281,6 +288,25 @@ export class NetworkView {
       ctx.lineTo(g.W, yc);
       ctx.stroke();
       ctx.setLineDash([]);
+    }
+    if (this.mode === 'lab') { // the simulated window's edges: the lab stretch may reach past them
+      ctx.strokeStyle = 'rgba(255,196,80,0.75)';
+      ctx.lineWidth = 1.5 * dpr;
+      ctx.setLineDash([3 * dpr, 5 * dpr]);
+      for (const edge of [f.win0, f.win0 + f.winNc]) {
+        const x = g.px(edge);
+        if (x > 1 && x < g.W - 1) { ctx.beginPath(); ctx.moveTo(x, 0); ctx.lineTo(x, g.H); ctx.stroke(); }
+      }
+      ctx.setLineDash([]);
+      const grey = g.px(f.win0); // what the grey block behind the window is, where it fits
+      ctx.font = `${this.letterPx(12)}px system-ui, sans-serif`;
+      const text = 'behind the simulated window';
+      if (grey - 16 * dpr > ctx.measureText(text).width) {
+        ctx.fillStyle = 'rgba(230,237,243,0.85)';
+        ctx.textAlign = 'center';
+        ctx.fillText(text, grey / 2, g.H * 0.25);
+        ctx.textAlign = 'start';
+      }
     }
     if (xt >= 0 && xt <= g.W) { // carets above and below the tip, clear of its bond
       const s = 8 * dpr;

@@ -1,6 +1,6 @@
 // One-line texts: what the canvas shows, the header's G/G0 line, the PNG's read-outs.
 const VIEWS = {
-  lab: 'Lattice held still: the crack (black gap) runs right through it; the view jumps ahead near the edge.',
+  lab: 'Lattice held still: the crack (black gap) runs through it; the view jumps ahead near the edge; grey: behind the simulated window.',
   tip: 'The view follows the tip: the numbered white material columns stream past as the crack runs.',
   window: 'The whole simulated window, which moves with the tip; the numbered white lines are material columns.',
 };

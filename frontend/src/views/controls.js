@@ -208,7 +208,11 @@ export function showStats(s, started, g = null) {
 export function showFrameStats(f, started, cols) {
   $('stat-t').textContent = Number(f.t / (started.params.eta / started.params.E)).toPrecision(5);
   $('stat-x').textContent = String(f.tip);
-  $('stat-window').textContent = `${Math.min(Math.round(cols), started.derived.window_columns)} of ${started.derived.window_columns}`;
+  const drawn = Math.round(cols); // the frame's whole cells may reach sx - 1 past what is shown
+  const wc = started.derived.window_columns; // the lab view's stretch may be wider than the window
+  const beyond = drawn < wc + f.sx ? 0 : drawn - wc;
+  $('stat-window').textContent = beyond ? `${wc} + ${beyond}` : `${Math.min(drawn, wc)} of ${wc}`;
+  $('stat-window').title = beyond ? `${drawn} columns drawn: the simulated window's ${wc} and ${beyond} beyond it` : '';
 }
 
 export function clearStats() {
