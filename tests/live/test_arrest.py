@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 
+from crackscope.live.messages import as_page_writes
 from crackscope.live.scripted import ScriptedSession
 from crackscope.run import ARREST_RELAXATION_TIMES
 
@@ -26,9 +27,9 @@ def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
     assert stop["t"] == sim.t and stop["idle"] == pytest.approx(sim.t - t_last, abs=1e-9)
     assert due <= stop["idle"] < due + 1.5 * sim.dt  # the first step past the rule, not a chunk on
     tau = p.eta / p.E
-    assert f"at t/τ = {sim.t / tau:.5g} " in stop["message"]
-    assert f"not moved for t/τ = {stop['idle'] / tau:.5g} " in stop["message"]
-    assert f"since t/τ = {t_last / tau:.5g};" in stop["message"]
+    assert f"at t/τ = {as_page_writes(sim.t / tau)} " in stop["message"]
+    assert f"not moved for t/τ = {as_page_writes(stop['idle'] / tau)} " in stop["message"]
+    assert f"since t/τ = {as_page_writes(t_last / tau)};" in stop["message"]
     after = run.messages[run.messages.index(stop) + 1:]
     stats = [m for m in after if m["type"] == "stats"]
     assert stats and stats[0]["t"] == stop["t"] and stats[0]["state"] == "arrested"
@@ -47,3 +48,11 @@ def test_a_scripted_arrest_repeats_exactly():
         run.run_until(lambda: False)
         stops.append(run.of_type("stopped"))
     assert stops[0] == stops[1]
+
+
+# what JavaScript's toPrecision(5) writes (the page's t/τ read-out)
+@pytest.mark.parametrize("x, page", [(10000.125, "10000"), (9985.5, "9985.5"), (3.6, "3.6000"),
+                                     (0.0036, "0.0036000"), (0, "0.0000"), (123456.0, "1.2346e+5"),
+                                     (99999.9, "1.0000e+5"), (1.2345e-8, "1.2345e-8")])
+def test_times_in_messages_are_written_as_the_page_writes_them(x, page):
+    assert as_page_writes(x) == page

@@ -181,6 +181,16 @@ class Stopped(Msg):
     idle: float | None = None
 
 
+def as_page_writes(x: float, digits: int = 5) -> str:
+    """``x`` as the page's read-outs write it (JavaScript's ``x.toPrecision(digits)``), so
+    that a message and the read-out beside it say the same number the same way."""
+    mantissa, exp = f"{x:.{digits - 1}e}".split("e")
+    e = int(exp)
+    if -7 < e < digits:
+        return f"{x:.{digits - 1 - e}f}"
+    return f"{mantissa}e{e:+d}"
+
+
 def describe_error(exc: Exception) -> tuple[str, Any]:
     """A short message and a JSON-able detail for a rejected client message."""
     if isinstance(exc, ValidationError):

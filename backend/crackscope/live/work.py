@@ -103,8 +103,8 @@ class Work:
         self._force_frame = True
 
     def _over_tau(self, t: float) -> str:
-        """A time in units of τ = η/E, as the page shows t (five significant digits)."""
-        return f"{t * self.p.E / self.p.eta:.5g}"
+        """A time in units of τ = η/E, written as the page writes its t/τ read-out."""
+        return M.as_page_writes(t * self.p.E / self.p.eta)
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
