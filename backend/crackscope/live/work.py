@@ -80,9 +80,10 @@ class Work:
         since = self.sim.t - idle
         self._stop("arrested", "arrested", (
             f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved for t/τ = "
-            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), "
+            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), as long as "
             f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
-            f"the strip's relaxation time: the crack arrested "
+            f"the strip's relaxation time (t/τ = {self._over_tau(self.p.relaxation_time)}), "
+            f"so the crack arrested "
             f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})"), idle)
 
