@@ -80,9 +80,10 @@ class Work:
         since = self.sim.t - idle
         self._stop("arrested", "arrested", (
             f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved for t/τ = "
-            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), "
+            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), as long as "
             f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
-            f"the strip's relaxation time: the crack arrested "
+            f"the strip's relaxation time (t/τ = {self._over_tau(self.p.relaxation_time)}), "
+            f"so the crack arrested "
             f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
             f"{self.p.lower_bound_G_over_G0():.4g})"), idle)
 
@@ -103,8 +104,8 @@ class Work:
         self._force_frame = True
 
     def _over_tau(self, t: float) -> str:
-        """A time in units of τ = η/E, as the page shows t (five significant digits)."""
-        return f"{t * self.p.E / self.p.eta:.5g}"
+        """A time in units of τ = η/E, written as the page writes its t/τ read-out."""
+        return M.as_page_writes(t * self.p.E / self.p.eta)
 
     def _slow_down(self, pause: float) -> None:
         """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
