@@ -26,6 +26,8 @@ int main(int argc, char **argv) {
 }
 """
 TINY = RunParams(L=8, W=16, a0=4, eps0=0.2)
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
+                              reason="no C compiler on this machine: the anchor column is skipped")
 
 
 def test_no_loop_no_anchor(tmp_path):
@@ -35,8 +37,7 @@ def test_no_loop_no_anchor(tmp_path):
         build_anchor(tmp_path / "missing.c")
 
 
-@pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
-                    reason="no C compiler on this machine: the anchor column is skipped")
+@needs_cc
 def test_loop_built_run_and_read(tmp_path):
     src = tmp_path / "loop.c"
     src.write_text(LOOP)
@@ -63,3 +64,25 @@ def test_table_without_anchor_has_every_mode():
         assert all(row[m]["wall"] > 0 and row[m]["cpu"] > 0 for m in MODES)
     text = table_report(table, "no C loop given")
     assert "no C column" in text and text.count("   17 x 9 ") == 4
+
+
+@needs_cc
+def test_table_ratios_are_taken_round_by_round(tmp_path):
+    (tmp_path / "loop.c").write_text(LOOP)
+    anchor = build_anchor(tmp_path / "loop.c")
+    try:
+        table = anchor_table(anchor, lattices=(TINY,), repeat=3, work=2e4)
+    finally:
+        anchor.close()
+    for row in table["rows"]:
+        assert row["C"]["wall"] == pytest.approx(1.25e9)
+        for m in MODES:
+            runs, c_runs = row[m]["runs"], row["C"]["runs"]
+            assert len(runs) == len(c_runs) == 3
+            for clock in ("wall", "cpu"):
+                ratios = sorted(r[clock] / c[clock] for r, c in zip(runs, c_runs))
+                assert row[m]["ratio"][clock] == pytest.approx(
+                    {"median": ratios[1], "min": ratios[0], "max": ratios[2]})
+                assert row[m][clock] == pytest.approx(sorted(r[clock] for r in runs)[1])
+    text = table_report(table)
+    assert text.count("x [") == 8 and "median of 3 interleaved rounds" in text

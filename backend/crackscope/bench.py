@@ -47,53 +47,81 @@ def kernel_throughput(dtype="float64", steps: int = 400, p: RunParams = PAPER,
 TABLE_LATTICES = (PAPER, RunParams(eps0=0.2, L=800, W=1600, a0=400))
 #: bead-updates each figure of the C comparison measures
 TABLE_WORK = 4e8
+#: the two clocks of every kernel figure (``kernel_throughput``, ``Anchor.throughput``)
+CLOCKS = ("wall", "cpu")
 
 
 def anchor_table(anchor, lattices=TABLE_LATTICES, repeat: int = 3,
                  work: float = TABLE_WORK) -> dict:
     """Bead-updates/s of the C loop (``anchor.Anchor``, or None: no C column) and of
-    our kernel in each mode, float64 and float32, on each lattice.  The figures of
-    one row are taken in turn, ``repeat`` times, and the best of each kept, so the
-    ratio compares them in the same minute."""
+    our kernel in each mode, float64 and float32, on each lattice.
+
+    Each of the ``repeat`` rounds measures the C loop and every mode back to back,
+    in an order that reverses from one round to the next, and each ratio is taken
+    within one round: it compares figures of the same few seconds, so a machine
+    whose speed swings between rounds moves both sides.  A figure is the median of
+    the rounds; a ratio is given as its median and its range over the rounds."""
     from numba import get_num_threads
 
     threads = get_num_threads()
+    names = ("C", *MODES) if anchor is not None else tuple(MODES)
     rows = []
     for p in lattices:
         steps = max(20, int(work / p.beads))
         for dtype in ("float64", "float32"):
-            best = {name: (0.0, 0.0) for name in ("C", *MODES)}
-            for _ in range(repeat):
-                if anchor is not None:
-                    c = anchor.throughput(dtype, steps, p.n, p.columns - 1, threads)
-                    best["C"] = tuple(map(max, best["C"], c))
-                for mode, all_bonds in MODES.items():
-                    ours = kernel_throughput(dtype, steps, p, all_bonds)
-                    best[mode] = tuple(map(max, best[mode], ours))
-            rows.append({"lattice": [p.columns, p.n + 1], "dtype": dtype, "steps": steps,
-                         **{name: {"wall": w, "cpu": c} for name, (w, c) in best.items()
-                            if name != "C" or anchor is not None}})
+            runs = {name: [] for name in names}
+            for r in range(repeat):
+                for name in names if r % 2 == 0 else names[::-1]:
+                    if name == "C":
+                        runs[name].append(anchor.throughput(dtype, steps, p.n, p.columns - 1,
+                                                            threads))
+                    else:
+                        runs[name].append(kernel_throughput(dtype, steps, p, MODES[name]))
+            row = {"lattice": [p.columns, p.n + 1], "dtype": dtype, "steps": steps}
+            for name, figures in runs.items():
+                row[name] = {clock: median([f[k] for f in figures])
+                             for k, clock in enumerate(CLOCKS)}
+                row[name]["runs"] = [dict(zip(CLOCKS, f)) for f in figures]
+                if name != "C" and anchor is not None:
+                    row[name]["ratio"] = {clock: spread([f[k] / c[k] for f, c in
+                                                         zip(figures, runs["C"])])
+                                          for k, clock in enumerate(CLOCKS)}
+            rows.append(row)
     return {"threads": threads, "repeat": repeat, "rows": rows}
+
+
+def median(xs: list[float]) -> float:
+    return float(np.median(xs))
+
+
+def spread(xs: list[float]) -> dict:
+    """Median, least and largest of a measured quantity."""
+    return {"median": median(xs), "min": min(xs), "max": max(xs)}
 
 
 def table_report(table: dict, anchor_note: str = "") -> str:
     """The C comparison as text: one line per lattice and dtype, per wall second and
-    per CPU second, each of our modes with its ratio to the C loop."""
-    lines = [f"bead-updates/s, {table['threads']} threads, best of {table['repeat']}; "
-             "ratio = ours / C loop"]
+    per CPU second, each of our modes with its ratio to the C loop (median of the
+    rounds, and its range)."""
+    lines = [f"bead-updates/s, {table['threads']} threads, median of {table['repeat']} "
+             "interleaved rounds; ratio = ours / C loop in the same round: median [range]"]
     if anchor_note:
         lines.append(f"  (no C column: {anchor_note})")
-    for clock in ("wall", "cpu"):
+    for clock in CLOCKS:
         lines.append(f"per {'wall' if clock == 'wall' else 'CPU'} second:")
         head = f"  {'lattice':<12} {'dtype':<8} {'C loop':>9}"
-        lines.append(head + "".join(f"  {m:>11} {'ratio':>6}" for m in MODES))
+        lines.append(head + "".join(f"  {m:>11} {'ratio':>18}" for m in MODES))
         for row in table["rows"]:
             c = row["C"][clock] if "C" in row else None
             cols, rows = row["lattice"]
             line = f"  {cols:>5} x {rows:<4} {row['dtype']:<8} " + (f"{c:9.3g}" if c else f"{'-':>9}")
             for m in MODES:
-                ours = row[m][clock]
-                line += f"  {ours:11.3g} " + (f"{ours / c:5.2f}x" if c else f"{'-':>6}")
+                line += f"  {row[m][clock]:11.3g} "
+                if c:
+                    r = row[m]["ratio"][clock]
+                    line += f"{r['median']:5.2f}x [{r['min']:.2f}-{r['max']:.2f}]"
+                else:
+                    line += f"{'-':>18}"
             lines.append(line)
     return "\n".join(lines)
 

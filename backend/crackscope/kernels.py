@@ -104,6 +104,8 @@ ENERGY_FIELDS = 5
 #: the only ones: numba proves their arrays free of aliasing, which LLVM needs
 #: to vectorise the sweep, and on one thread they cost nothing extra)
 PARALLEL_MIN_BEADS = 40_000
+#: more rows than any lattice holds (a bound the compiled loops can rely on)
+ROWS_MAX = 1 << 40
 
 
 def threads_for_beads(beads: int) -> int:
@@ -145,23 +147,27 @@ def bead(I, j, src, dst, vsrc, vdst, sp_on, sm_on, hl_on, hr_on, ths, thh,
 @jit(inline="always")
 def column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
                  SHEAR, ALL, DIS, INERTIA):
-    """Step the free beads of column I; return how many crossings they see.
+    """Step the free beads of column I; return whether a bond they check crosses.
 
     A *clean* column (``column_is_clean``) has every bond intact but perhaps
     its crack-layer bond: it reads no masks (the crack layer's is one byte).
+    Nothing in its loop is wider than 32 bits (the row test in int32, a boolean
+    for the crossings), so float32 gets vectors twice as many lanes wide as
+    float64 (an int64 row test would set the width at four).
     """
     hc, h, mu, th, z = coef[0], coef[1], coef[2], coef[3], coef[4]
     n = src.shape[1] - 1
-    crossed = 0  # a count of booleans: the form LLVM vectorises best
+    crossed = False
     if clean:
-        m = m_row
-        wm = ws[I, m] != 0
+        m0, m1 = np.int32(m_row), np.int32(m_row + 1)  # the rows the crack layer joins
+        wm = ws[I, m_row] != 0
         for j in range(1, n):
-            crossed += bead(I, j, src, dst, vsrc, vdst, (j != m) | wm, (j != m + 1) | wm, 1, 1,
-                            ths, thh, hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA)
+            jj = np.int32(j)
+            crossed |= bead(I, j, src, dst, vsrc, vdst, (jj != m0) | wm, (jj != m1) | wm,
+                            True, True, ths, thh, hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA)
     else:
         for j in range(1, n):
-            crossed += bead(I, j, src, dst, vsrc, vdst, ws[I, j], ws[I, j - 1], wh[I, j],
+            crossed |= bead(I, j, src, dst, vsrc, vdst, ws[I, j], ws[I, j - 1], wh[I, j],
                             wh[I + 1, j], ths, thh, hc, h, mu, th, z, SHEAR, ALL, DIS, INERTIA)
     return crossed
 
@@ -169,7 +175,7 @@ def column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
 @jit(inline="always")
 def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, clean,
                  SHEAR, ALL, DIS, INERTIA):
-    """Step column I of src into dst; return how many of its bonds cross.
+    """Step column I of src into dst; return whether a bond of src crosses.
 
     The effects get loops of their own, with the flags as constants: LLVM
     vectorises those, where it would not unswitch them all.  Disorder changes
@@ -188,16 +194,11 @@ def sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check, 
         crossed = column_beads(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, clean,
                                False, False, False, False)
     if not check:
-        return 0
+        return False
     th, z = coef[3], coef[4]
-    if ALL:
-        e = src[I, 1] - src[I, 0] if ws[I, 0] else z
-        crossed += e >= (ths[I, 0] if DIS else th)
-    else:
-        crossed = 0
-        e = src[I, m_row + 1] - src[I, m_row] if ws[I, m_row] else z
-        crossed += e >= (ths[I, m_row] if DIS else th)
-    return crossed
+    j = 0 if ALL else m_row  # with ALL the grip row's bond, else the crack layer's alone
+    e = src[I, j + 1] - src[I, j] if ws[I, j] else z
+    return crossed | (e >= (ths[I, j] if DIS else th))
 
 
 @jit(inline="always")
@@ -237,8 +238,8 @@ def sweep(src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row,
         c = sweep_column(I, src, dst, vsrc, vdst, ws, wh, ths, thh, coef, m_row, check,
                          clean[I], SHEAR, ALL, DIS, INERTIA)
         if check:
-            flags[I] = c > 0
-            hits += c > 0
+            flags[I] = c
+            hits += c
     return hits
 
 

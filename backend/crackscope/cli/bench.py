@@ -27,7 +27,8 @@ def parser(name: str = "bench") -> T.Parser:
                     help="C source of the loop --table compares with (default: "
                          "CRACKSCOPE_ANCHOR_C; without one the table has no C column)")
     ap.add_argument("--repeat", type=T.count, default=3, metavar="N",
-                    help="--table: figures taken in turn N times, the best kept")
+                    help="--table: N rounds, each measuring the C loop and our kernel "
+                         "back to back; medians and the ratio's range over the rounds")
     ap.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     return ap
 
