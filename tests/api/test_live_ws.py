@@ -21,10 +21,22 @@ VIEW = {"width": 200, "height": 30, "mode": "window"}
 
 
 @pytest.fixture(scope="module")
-def client():
+def module_client():
     app = create_app(Settings(max_live=3, warmup=True))
     with TestClient(app) as c:
         yield c
+
+
+@pytest.fixture
+def client(module_client):
+    """The module's app, with every slot given back before the next test starts: a slot
+    follows its session's thread, which ends after the socket has closed, and all of
+    this module's sockets are one client (two slots at most)."""
+    yield module_client
+    deadline = time.monotonic() + 10.0
+    while module_client.get("/api/health").json()["live"]["active"]:
+        assert time.monotonic() < deadline, "a closed session kept its live slot"
+        time.sleep(0.02)
 
 
 def recv(ws, until, limit=20.0):
@@ -124,6 +136,12 @@ def test_bad_messages_get_errors_and_connection_stays_usable(client):
              "below eps_c"),
             (json.dumps({"type": "start", "params": {"L": 40.5}}), "L/d"),
             (json.dumps({"type": "start", "scene": "nope"}), "no scene preset"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "nope"}),
+             "preset: no scene preset 'nope'"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "mid-regime"}),
+             "preset: these parameters are not preset 'mid-regime'"),
+            (json.dumps({"type": "start", "params": SMALL, "preset": "inertia-demo"}),
+             "preset: preset 'inertia-demo' switches on effects"),
             (json.dumps({"type": "speed", "factor": 3}), "factor"),
         ]
         for text, needle in cases:
@@ -154,6 +172,26 @@ def test_scene_start_and_controls(client):
         got = recv(ws, lambda k, p: k == "started")
         ws.send_json({"type": "pause"})
         assert recv(ws, lambda k, p: k == "ack" and p["of"] == "pause")["ack"][-1]["state"] == "paused"
+
+
+def test_a_start_by_params_names_its_preset_in_started(client):
+    """A page starts presets by their parameters: the preset it names is echoed as the run's
+    scene (and a start that names none has none, even with a preset's parameters)."""
+    from crackscope.scene import preset_catalog
+
+    arrest = preset_catalog()["arrest"]["params"]
+    with client.websocket_connect("/ws/live") as ws:
+        ws.receive_json()
+        ws.send_json({"type": "start", "params": arrest, "preset": "arrest", "paused": True,
+                      "viewport": VIEW})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] == "arrest"
+        ws.send_json({"type": "reset"})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] == "arrest"
+        ws.send_json({"type": "set_eps0", "eps0": 0.1})  # no longer the preset: a reset says so
+        ws.send_json({"type": "reset"})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] is None
+        ws.send_json({"type": "start", "params": arrest, "paused": True, "viewport": VIEW})
+        assert recv(ws, lambda k, p: k == "started")["started"][-1]["scene"] is None
 
 
 def until(ws, pred):

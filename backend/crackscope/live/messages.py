@@ -28,6 +28,8 @@ class Start(Msg):
     type: Literal["start"]
     params: dict[str, Any] | None = Field(None, description="RunParams fields")
     scene: str | None = Field(None, description="a named scene instead of params")
+    preset: str | None = Field(None, description="the stored preset these params are (a label, "
+                               "echoed as started's scene); refused unless they are its own")
     accuracy: AccuracyName | None = None
     paused: bool = False
     viewport: Viewport | None = None
@@ -169,9 +171,14 @@ class Profile(Msg):
 
 
 class Stopped(Msg):
+    """The run stopped at simulated time ``t`` (the stats and the frame sent with it show
+    the same ``t``); ``idle``: how long the tip had not moved, where the rule was that."""
+
     type: Literal["stopped"] = "stopped"
     reason: Literal["arrested", "shattered", "non_finite", "instant"]
     message: str
+    t: float
+    idle: float | None = None
 
 
 def describe_error(exc: Exception) -> tuple[str, Any]:
