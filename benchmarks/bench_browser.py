@@ -8,7 +8,7 @@ sized to the canvas in device pixels).  Targets at 1920x1080: one page >= 30 dra
 
     .venv/bin/python benchmarks/bench_browser.py [--pages 1] [--seconds 6] [--trials 6]
         [--sizes 1920x1080,1280x800,390x844] [--scale 1] [--query "view=tip"]
-        [--frame-rate 60] [--frontend DIR] [--watch] [--cpu] [--session-nice 0]
+        [--frame-rate 60] [--frontend DIR] [--watch] [--cpu] [--session-nice 10]
 
 ``--watch``: the first page shares its session and the others watch it (one simulation);
 ``--cpu``: after each row, where the CPU went (``browser_cpu``).  ``--session-nice``: the
@@ -123,7 +123,7 @@ def main() -> None:
     ap.add_argument("--watch", action="store_true",
                     help="one shared session: the first page presents, the others watch")
     ap.add_argument("--cpu", action="store_true", help="print where the CPU went per row")
-    ap.add_argument("--session-nice", type=int, default=0,
+    ap.add_argument("--session-nice", type=int, default=10,
                     help="the server's session nice value, as scripts/serve.sh gives it (0: none)")
     args = ap.parse_args()
     if args.session_nice > 0 and os.getsid(0) != os.getpid():

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Start `crackscope serve` (arguments go to it) in a session of its own, so that with
-# CRACKSCOPE_SESSION_NICE (e.g. 10) it yields the CPU to a browser on this machine without
-# lowering this terminal's session (backend/crackscope/api/priority.py).  Ctrl-C, a hang-up or
+# Start `crackscope serve` (arguments go to it) in a session of its own, so that once its
+# kernels are ready it yields the CPU to a browser on this machine without lowering this
+# terminal's session (CRACKSCOPE_SESSION_NICE, here 10 unless set; 0 keeps the priority;
+# backend/crackscope/api/priority.py).  Ctrl-C, a hang-up or
 # a TERM stops the server as it would stop it in the foreground.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+export CRACKSCOPE_SESSION_NICE="${CRACKSCOPE_SESSION_NICE:-10}"
 if ! command -v setsid >/dev/null 2>&1; then
   exec .venv/bin/crackscope serve "$@"
 fi

@@ -78,9 +78,9 @@ class Settings(BaseModel):
         "nice value of each live simulation's threads (Linux): the server's event loop "
         "comes first, the simulations take what is left of the server's share"))
     session_nice: int = Field(0, ge=0, le=19, description=(
-        "nice value crackscope serve gives its session where it leads one (Linux autogroup "
-        "scheduling): a browser on the same machine draws before the simulations, and other "
-        "work on the machine comes before the server, its kernel compile included (0: keep it)"))
+        "nice value crackscope serve gives its session, once its kernels are ready, where it "
+        "leads one (Linux autogroup scheduling; scripts/serve.sh: 10): a browser on the same "
+        "machine draws before the simulations, and other work comes first too (0: keep it)"))
     live_hold_s: float = Field(0.0, ge=0, le=1, description=(
         "a live run whose page has not drawn its last frames waits up to this long for it "
         "(0: it runs on regardless): it computes about one frame period per frame drawn"))

@@ -22,11 +22,11 @@ pytestmark = pytest.mark.skipif(session_nice() is None,
                                 reason="this kernel has no autogroup scheduling to yield in")
 
 
-def wait_for_line(log: Path, start: str, timeout: float = 60.0) -> str:
+def wait_for_line(log: Path, start: str, timeout: float = 120.0) -> str:
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         for line in log.read_text().splitlines():
-            if line.startswith(start):
+            if start in line:
                 return line
         time.sleep(0.1)
     raise AssertionError(f"no line starting {start!r} in the log:\n{log.read_text()}")
@@ -56,7 +56,7 @@ def autogroup_nice(pid: int) -> int:
 def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on_ctrl_c(tmp_path):
     ours = session_nice()
     port, log = free_port(), tmp_path / "serve.log"
-    env = {"CRACKSCOPE_DB_PATH": str(tmp_path / "c.db"), "CRACKSCOPE_SESSION_NICE": "10"}
+    env = {"CRACKSCOPE_DB_PATH": str(tmp_path / "c.db")}
     with open(log, "wb") as out:
         script = subprocess.Popen(["bash", "scripts/serve.sh", "--port", str(port)], cwd=REPO,
                                   env={**os.environ, **env}, stdout=out,
@@ -64,7 +64,7 @@ def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on
     try:
         wait_answering(f"http://127.0.0.1:{port}")
         line = wait_for_line(log, "CPU:")
-        nice = 10
+        nice = 10  # scripts/serve.sh's own default
         assert f"session runs at nice {nice}" in line
         (server,) = children(script.pid)
         assert autogroup_nice(server) == nice

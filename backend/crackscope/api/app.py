@@ -15,6 +15,7 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
+from .priority import yield_to_browsers
 from .. import __version__
 from ..sweeps.service import JobService
 from . import client
@@ -39,11 +40,13 @@ async def lifespan(app: FastAPI):
     said = logging.getLogger("uvicorn.error")  # the server's own log, where its start is told
     where = f"http://{settings.host}:{settings.port}/"
     if settings.warmup:
-        warming = threading.Thread(target=_warm_up, args=(said, where), daemon=True,
-                                   name="crackscope-warm-up")
+        warming = threading.Thread(target=_warm_up, args=(said, where, settings.session_nice),
+                                   daemon=True, name="crackscope-warm-up")
         warming.start()  # compile or load the cached kernels once
         if not settings.serve_while_warming:
             await asyncio.to_thread(warming.join)
+    else:
+        said.info(yield_to_browsers(settings.session_nice))
     app.state.jobs = service = JobService(settings)
     await service.start()
     said.info("crackscope explorer %s on %s (API docs at /docs)",
@@ -59,7 +62,8 @@ async def lifespan(app: FastAPI):
 WARMING_NOTE_EVERY_S = 30.0
 
 
-def _warm_up(said: logging.Logger, where: str) -> None:
+def _warm_up(said: logging.Logger, where: str, session_nice: int) -> None:
+    """Compile or load the kernels at the server's full priority, then yield the CPU."""
     from ..live import warm_up
 
     t0 = time.monotonic()
@@ -72,6 +76,7 @@ def _warm_up(said: logging.Logger, where: str) -> None:
         done.set()
     said.info("crackscope kernels ready (%.1f s): live runs on %s start at once",
               time.monotonic() - t0, where)
+    said.info(yield_to_browsers(session_nice))
 
 
 def _tell_while_warming(said: logging.Logger, done: threading.Event, t0: float) -> None:

@@ -3,9 +3,10 @@
 Linux schedules by session first (``sched_autogroup_enabled``): a browser, a session of its
 own, gets no more CPU than the server's session however its threads are niced.  A server
 that leads its session (``scripts/serve.sh``, a service manager, a container) lowers that
-session's weight when ``CRACKSCOPE_SESSION_NICE`` asks, so the pages drawn on this machine
-come before its simulations and jobs, and so does any other work (a first start's kernel
-compile then waits for a busy machine: off by default); one
+session's weight once its kernels are ready (a first start's compile would otherwise wait
+for whatever else runs), when ``CRACKSCOPE_SESSION_NICE`` asks (scripts/serve.sh: 10), so
+the pages drawn on this machine come before its simulations and jobs, and so does any other
+work; one
 that shares a terminal's session leaves it alone, as the lower weight would outlast the
 server in that terminal.
 """

@@ -5,7 +5,6 @@ from __future__ import annotations
 import uvicorn
 
 from .app import create_app
-from .priority import yield_to_browsers
 from .settings import get_settings
 from .wsprotocol import BoundedWebSocketProtocol
 
@@ -34,7 +33,6 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
     print(f"crackscope explorer starting on http://{settings.host}:{settings.port}/ "
           "(pages open at once; the first start after installing compiles the kernels, up to "
           "a few minutes, and the log says when they are ready)", flush=True)
-    print(yield_to_browsers(settings.session_nice), flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
                 **uvicorn_options(settings))
 
