@@ -44,6 +44,12 @@ def wait_answering(url: str, timeout: float = 60.0) -> None:
     raise AssertionError(f"{url} never answered")
 
 
+def as_in_a_terminal() -> None:
+    """Ctrl-C as a terminal's foreground job gets it: a test run in the background (a CI job)
+    starts with SIGINT ignored, which its children would inherit and bash could not trap."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def children(pid: int) -> list[int]:
     out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
     return [int(x) for x in out.split()]
@@ -60,7 +66,7 @@ def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on
     with open(log, "wb") as out:
         script = subprocess.Popen(["bash", "scripts/serve.sh", "--port", str(port)], cwd=REPO,
                                   env={**os.environ, **env}, stdout=out,
-                                  stderr=subprocess.STDOUT)
+                                  stderr=subprocess.STDOUT, preexec_fn=as_in_a_terminal)
     try:
         wait_answering(f"http://127.0.0.1:{port}")
         line = wait_for_line(log, "CPU:")
@@ -74,8 +80,9 @@ def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on
         assert not Path(f"/proc/{server}").exists()
     finally:
         if script.poll() is None:
+            left = children(script.pid)  # before the script goes, while they are still its own
             script.kill()
-            for pid in children(script.pid):
+            for pid in left:
                 subprocess.run(["kill", "-9", str(pid)])
 
 

@@ -28,8 +28,9 @@ def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
     assert due <= stop["idle"] < due + 1.5 * sim.dt  # the first step past the rule, not a chunk on
     tau = p.eta / p.E
     assert f"at t/τ = {as_page_writes(sim.t / tau)} " in stop["message"]
-    assert f"not moved for t/τ = {as_page_writes(stop['idle'] / tau)} " in stop["message"]
-    assert f"since t/τ = {as_page_writes(t_last / tau)};" in stop["message"]
+    since = "the start" if t_last <= 0 else f"t/τ = {as_page_writes(t_last / tau)}"
+    assert f"not moved since {since}, for the strip's relaxation time " \
+        f"({as_page_writes(due / tau)} τ, τ = η/E)" in stop["message"]
     after = run.messages[run.messages.index(stop) + 1:]
     stats = [m for m in after if m["type"] == "stats"]
     assert stats and stats[0]["t"] == stop["t"] and stats[0]["state"] == "arrested"

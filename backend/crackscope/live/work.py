@@ -78,14 +78,14 @@ class Work:
         self.state = "arrested"
         self._point(final=True)
         since = self.sim.t - idle
+        relax = f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}" \
+            f"the strip's relaxation time"
         self._stop("arrested", "arrested", (
-            f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved for t/τ = "
-            f"{self._over_tau(idle)} (since t/τ = {self._over_tau(since)}; τ = η/E), as long as "
-            f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}"
-            f"the strip's relaxation time (t/τ = {self._over_tau(self.p.relaxation_time)}), "
-            f"so the crack arrested "
-            f"at G/G0 = {self.p.G_over_G0:.4g} (lower bound 2.4 d/L = "
-            f"{self.p.lower_bound_G_over_G0():.4g})"), idle)
+            f"at t/τ = {self._over_tau(self.sim.t)} the tip had not moved since "
+            f"{'the start' if since <= 0 else f't/τ = {self._over_tau(since)}'}, for {relax} "
+            f"({self._over_tau(ARREST_RELAXATION_TIMES * self.p.relaxation_time)} τ, "
+            f"τ = η/E): the crack arrested at G/G0 = {self.p.G_over_G0:.4g} (lower bound "
+            f"2.4 d/L = {self.p.lower_bound_G_over_G0():.4g})"), idle)
 
     def _shatter(self, idle: float) -> None:
         """Bonds broke off the crack line: no V-G point, the stop says what and where."""
