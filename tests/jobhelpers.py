@@ -37,6 +37,12 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def as_in_a_terminal() -> None:
+    """A child's Ctrl-C as a terminal's foreground job gets it (``preexec_fn``): a test run in
+    the background (a CI job) may start with SIGINT ignored, which its children inherit."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_group(cmd, env=None, log: Path | None = None) -> subprocess.Popen:
     """A process in its own process group (end it with stop_group)."""
     out = open(log, "ab") if log is not None else subprocess.DEVNULL

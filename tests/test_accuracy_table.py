@@ -14,6 +14,7 @@ from crackscope.accuracy import PRESETS
 from crackscope.accuracy_table import LADDERS, settings
 from crackscope.cli import main
 from crackscope.run import STOP_REASONS
+from jobhelpers import as_in_a_terminal
 
 
 def test_default_ladder_states_its_cost_and_meets_the_bounds(tmp_path, capsys):
@@ -38,7 +39,8 @@ def test_an_interrupted_ladder_keeps_its_finished_rows(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "backend")}
     proc = subprocess.Popen([sys.executable, "-m", "crackscope.cli", "accuracy", "--ladder",
                              "long", "--out", str(tmp_path)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=as_in_a_terminal)
     rows_file = tmp_path / "accuracy.csv"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:

@@ -16,7 +16,7 @@ import httpx
 import pytest
 
 from crackscope.api.priority import session_nice
-from jobhelpers import REPO, free_port
+from jobhelpers import REPO, as_in_a_terminal, free_port
 
 pytestmark = pytest.mark.skipif(session_nice() is None,
                                 reason="this kernel has no autogroup scheduling to yield in")
@@ -42,12 +42,6 @@ def wait_answering(url: str, timeout: float = 60.0) -> None:
             pass
         time.sleep(0.2)
     raise AssertionError(f"{url} never answered")
-
-
-def as_in_a_terminal() -> None:
-    """Ctrl-C as a terminal's foreground job gets it: a test run in the background (a CI job)
-    starts with SIGINT ignored, which its children would inherit and bash could not trap."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def children(pid: int) -> list[int]:
