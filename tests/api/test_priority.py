@@ -49,10 +49,6 @@ def children(pid: int) -> list[int]:
     return [int(x) for x in out.split()]
 
 
-def autogroup_nice(pid: int) -> int:
-    return int(Path(f"/proc/{pid}/autogroup").read_text().split("nice")[1])
-
-
 def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on_ctrl_c(tmp_path):
     ours = session_nice()
     port, log = free_port(), tmp_path / "serve.log"
@@ -67,7 +63,7 @@ def test_serve_script_gives_the_server_a_lowered_session_of_its_own_and_stops_on
         nice = 10  # scripts/serve.sh's own default
         assert f"session runs at nice {nice}" in line
         (server,) = children(script.pid)
-        assert autogroup_nice(server) == nice
+        assert session_nice(server) == nice
         assert session_nice() == ours  # the caller's session (this terminal) is untouched
         script.send_signal(signal.SIGINT)
         assert script.wait(20) == 0, log.read_text()
@@ -91,7 +87,7 @@ def test_a_server_in_the_callers_session_leaves_that_session_alone(tmp_path):
     try:
         wait_answering(f"http://127.0.0.1:{port}")
         assert "shares this terminal's session" in wait_for_line(log, "CPU:")
-        assert autogroup_nice(server.pid) == ours == session_nice()
+        assert session_nice(server.pid) == ours == session_nice()
     finally:
         server.terminate()
         server.wait(20)

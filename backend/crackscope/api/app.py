@@ -15,11 +15,11 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
-from .priority import yield_to_browsers
 from .. import __version__
 from ..sweeps.service import JobService
 from . import client
 from .limits import BodyLimit, validation_error
+from .priority import yield_to_browsers
 from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
 from .waiting import WaitingLine

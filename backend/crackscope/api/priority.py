@@ -6,9 +6,8 @@ that leads its session (``scripts/serve.sh``, a service manager, a container) lo
 session's weight once its kernels are ready (a first start's compile would otherwise wait
 for whatever else runs), when ``CRACKSCOPE_SESSION_NICE`` asks (scripts/serve.sh: 10), so
 the pages drawn on this machine come before its simulations and jobs, and so does any other
-work; one
-that shares a terminal's session leaves it alone, as the lower weight would outlast the
-server in that terminal.
+work; one that shares a terminal's session leaves it alone, as the lower weight would
+outlast the server in that terminal.
 """
 
 from __future__ import annotations
@@ -19,10 +18,11 @@ from pathlib import Path
 AUTOGROUP = Path("/proc/self/autogroup")
 
 
-def session_nice() -> int | None:
-    """This session's nice value under autogroup scheduling, or None where there is none."""
+def session_nice(pid: int | str = "self") -> int | None:
+    """The nice value of a process's session (this one's by default) under autogroup
+    scheduling, or None where there is none."""
     try:
-        return int(AUTOGROUP.read_text().split("nice")[1])
+        return int(Path(f"/proc/{pid}/autogroup").read_text().split("nice")[1])
     except (OSError, IndexError, ValueError):
         return None
 
