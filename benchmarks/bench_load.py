@@ -1,24 +1,28 @@
 """``crackscope run`` against ``bench`` on the same lattice and steps, with and without
 competing CPU hogs, with the kernels' thread count picked while the run goes and fixed.
 
-    python benchmarks/bench_load.py [--hogs 2] [--repeat 2] [-- run flags ...]
+    python benchmarks/bench_load.py [--hogs 2] [--repeat 2] [--threads both|picked|fixed]
+                                    [-- run flags ...]
 
 For each load (none, then ``--hogs`` processes spinning in a Python loop) and each
-thread mode (*picked*: ``threads.ThreadPicker``; *fixed*: numba's count, with
+thread mode (``--threads``; *picked*: ``threads.ThreadPicker``; *fixed*: numba's count, with
 ``CRACKSCOPE_PICK_THREADS=0``), in turn, ``--repeat`` times:
 
 * *run*: a ``crackscope run --json --profile`` process (default flags
   ``--eps0 0.2 --start homogeneous``: the paper's point and start, the ``standard``
   preset); its whole wall time (start, imports, the kernels' load, the point) and
   the point's own (``wall_s``);
-* *bench*: a process that runs ``kernels.sweep_loop`` (the figure ``crackscope bench``
-  prints) for the run's steps on the run's lattice (its moving window), all of
-  numba's threads, timed after a warm-up.
+* *kernel*: a process that runs, on the run's lattice (its moving window) and for the
+  run's steps, all of numba's threads, after a warm-up: ``kernels.sweep_loop`` (the
+  figure ``crackscope bench`` prints: two buffers in turn) and the run's own step loop
+  ``kernels.advance`` with no bond able to break (it keeps the previous state for the
+  break interpolation: three buffers in turn), in an order that alternates per row.
 
 Each row gives the wall seconds, the bead-updates per wall second of the point and of
-the bench and their ratio (*run/bench*: below 1 the run stepped slower than the bare
-kernel; steps with a break cost about 2.5 sweeps, so a run is at the kernel's pace
-near 0.8), the threads the run took most steps on and how many steps took fewer.
+the kernel, *point/kernel* (the point's wall over steps x beads / the kernel's rate: 1 at
+the bare kernel's pace; steps with a break cost about 2.5 sweeps)
+and *loop/kernel* (the run's loop against the bare kernel), the threads the run took most
+steps on and how many steps took fewer.
 The machine's load average is printed with each row: on a shared machine it is part
 of every figure.  Kernels load from numba's disk cache (run ``crackscope bench``
 once first).
@@ -35,18 +39,32 @@ import sys
 import time
 
 BENCH = r"""
-import json, sys, time
+import json, math, sys, time
+import numpy as np
 from crackscope import kernels as K
-from crackscope.bench import _coef
-from crackscope.lattice import initial_state
+from crackscope.accuracy import get_accuracy
 from crackscope.params import RunParams
-p, columns, steps = RunParams(**json.loads(sys.argv[1])), int(sys.argv[2]), int(sys.argv[3])
-s = initial_state(p, columns=columns)
-args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, _coef(s.buf.dtype), p.crack_row, s.flags)
+from crackscope.stepper import Simulation
+r, loop_first = json.loads(sys.argv[1]), sys.argv[2] == "1"
+p, acc, steps = RunParams(**r["params"]), get_accuracy(r["accuracy"]), r["steps"]
+sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, window=acc.window,
+                 pick_threads=False)
+sim.threshold = math.inf  # the run's loop without a break
+s = sim.state
+coef = np.array([sim.hc, sim.dt, 0.0, math.inf, 0.0], dtype=s.buf.dtype)
+args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags)
+def kernel():
+    K.sweep_loop(*args, steps, True)
+def loop():
+    sim.advance(max_steps=steps)
 K.sweep_loop(*args, 2, True)
-t0 = time.perf_counter()
-K.sweep_loop(*args, steps, True)
-print(json.dumps({"bench_s": time.perf_counter() - t0, "beads": s.buf[0].size}))
+sim.advance(max_steps=2)
+out = {"beads": s.buf[0].size}
+for name, f in (("loop", loop), ("kernel", kernel)) if loop_first else (("kernel", kernel), ("loop", loop)):
+    t0 = time.perf_counter()
+    f()
+    out[name + "_s"] = time.perf_counter() - t0
+print(json.dumps(out))
 """
 
 HOG = "while True: pass"
@@ -64,14 +82,11 @@ def run_point(flags: list[str], pick: bool) -> dict:
     return r
 
 
-def bench(r: dict) -> dict:
-    prof = r["profile"]
-    beads = prof["bead_updates"] / r["steps"]
-    columns = round(beads / (round(r["params"]["L"] / r["params"]["d"]) + 1)) - 2
-    out = subprocess.run([sys.executable, "-c", BENCH, json.dumps(r["params"]), str(columns),
-                          str(r["steps"])], capture_output=True, text=True, check=True)
+def bench(r: dict, loop_first: bool) -> dict:
+    out = subprocess.run([sys.executable, "-c", BENCH, json.dumps(r), "1" if loop_first else "0"],
+                         capture_output=True, text=True, check=True)
     b = json.loads(out.stdout)
-    assert b["beads"] == beads, (b["beads"], beads)  # the run's lattice
+    assert b["beads"] * r["steps"] == r["profile"]["bead_updates"], b  # the run's lattice
     return b
 
 
@@ -79,41 +94,46 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hogs", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--threads", choices=("both", "picked", "fixed"), default="both")
     ap.add_argument("run_flags", nargs="*", help="flags of crackscope run (after --)")
     a = ap.parse_args()
     flags = a.run_flags or RUN_FLAGS
-    print(f"crackscope run --json --profile {' '.join(flags)}; wall seconds, bead-updates per "
-          "wall second of the point and of the kernel alone (bench) on its lattice and steps")
-    print(f"{'load':<7} {'threads':<7} {'process':>7} {'point':>6} {'bench':>6} {'point/s':>8} "
-          f"{'bench/s':>8} {'ratio':>5} {'thr':>3} {'fewer':>6} {'steps':>6}  load avg")
-    rates: dict[tuple, list] = {}
-    for hogs in (0, a.hogs):
+    picks = {"both": (True, False), "picked": (True,), "fixed": (False,)}[a.threads]
+    print(f"crackscope run --json --profile {' '.join(flags)}; wall seconds; bead-updates per "
+          "wall second of the point and of the bare kernel on its lattice and steps")
+    print(f"{'load':<7} {'threads':<7} {'process':>7} {'point':>6} {'kernel':>6} {'loop':>6} "
+          f"{'point/s':>8} {'kernel/s':>8} {'point/kernel':>12} {'loop/kernel':>11} {'thr':>3} "
+          f"{'fewer':>6} {'steps':>6}  load avg")
+    rows: dict[tuple, list] = {}
+    for hogs in dict.fromkeys((0, a.hogs)):  # --hogs 0: the quiet rows alone
         procs = [subprocess.Popen([sys.executable, "-c", HOG]) for _ in range(hogs)]
         try:
             time.sleep(0.5 if hogs else 0.0)
-            for _ in range(a.repeat):
-                for pick in (True, False):
+            for i in range(a.repeat):
+                for pick in picks:
                     r = run_point(flags, pick)
-                    b = bench(r)
+                    b = bench(r, loop_first=i % 2 == 1)
                     prof = r["profile"]
-                    point, bench_rate = prof["bead_updates"] / r["wall_s"], \
-                        prof["bead_updates"] / b["bench_s"]
-                    rates.setdefault((hogs, pick), []).append((point, bench_rate, r["wall_s"]))
+                    ratios = (r["wall_s"] / b["kernel_s"], b["loop_s"] / b["kernel_s"],
+                              r["process_s"] / b["kernel_s"])
+                    rows.setdefault((hogs, pick), []).append((r["wall_s"], *ratios))
                     load = f"{hogs} hog" + ("s" if hogs != 1 else "")
                     print(f"{load:<7} {'picked' if pick else 'fixed':<7} {r['process_s']:7.2f} "
-                          f"{r['wall_s']:6.2f} {b['bench_s']:6.2f} {point:8.3g} {bench_rate:8.3g} "
-                          f"{point / bench_rate:5.2f} {prof['threads']:3d} "
+                          f"{r['wall_s']:6.2f} {b['kernel_s']:6.2f} {b['loop_s']:6.2f} "
+                          f"{prof['bead_updates'] / r['wall_s']:8.3g} "
+                          f"{prof['bead_updates'] / b['kernel_s']:8.3g} {ratios[0]:12.2f} "
+                          f"{ratios[1]:11.2f} {prof['threads']:3d} "
                           f"{prof['steps_fewer_threads']:6d} {r['steps']:6d}  "
                           f"{os.getloadavg()[0]:.1f}", flush=True)
         finally:
             for proc in procs:
                 proc.kill()
                 proc.wait()
-    print("medians: point wall s, point and bench bead-updates/s, their ratio")
-    for (hogs, pick), rows in rates.items():
-        point, bench_rate, wall = (statistics.median(c) for c in zip(*rows))
-        print(f"{hogs} hogs, {'picked' if pick else 'fixed':<6}  {wall:6.2f} s  {point:8.3g} "
-              f"{bench_rate:8.3g}  {point / bench_rate:5.2f}  ({len(rows)} runs)")
+    print("medians [range]: point wall s; point/kernel; loop/kernel; process/kernel")
+    for (hogs, pick), got in rows.items():
+        cols = [f"{statistics.median(c):.2f} [{min(c):.2f}-{max(c):.2f}]" for c in zip(*got)]
+        print(f"{hogs} hogs, {'picked' if pick else 'fixed':<6}  " + ";  ".join(cols)
+              + f"  ({len(got)} runs)")
 
 
 if __name__ == "__main__":
