@@ -60,7 +60,7 @@ def loop():
 K.sweep_loop(*args, 2, True)
 sim.advance(max_steps=2)
 out = {"beads": s.buf[0].size}
-for name, f in (("loop", loop), ("kernel", kernel)) if loop_first else (("kernel", kernel), ("loop", loop)):
+for name, f in (("loop", loop), ("kernel", kernel))[::1 if loop_first else -1]:
     t0 = time.perf_counter()
     f()
     out[name + "_s"] = time.perf_counter() - t0
