@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
 import os
 import sys
 import time
@@ -14,10 +16,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from jobhelpers import (REPO, TINY, VENV_BIN, free_port, start_group,  # noqa: E402
                         stop_group, tiny_spec, wait_http, wait_job)
 
-__all__ = ["REPO", "TINY", "VENV_BIN", "Server", "free_port", "running", "rss_mb", "start_group",
-           "stop_group", "tiny_spec", "wait_http", "wait_job", "tree"]
+__all__ = ["REPO", "TINY", "VENV_BIN", "Server", "free_port", "run_async", "running", "rss_mb",
+           "start_group", "stop_group", "tiny_spec", "wait_http", "wait_job", "tree"]
 
 PYTHON = sys.executable
+
+
+def run_async(coro):
+    """``asyncio.run`` in a thread of its own: once the session's Chromium is up, Playwright's
+    sync API keeps an event loop running in the main thread, where ``asyncio.run`` refuses."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coro).result()
 
 
 class Server:

@@ -12,7 +12,7 @@ import time
 import httpx
 import pytest
 import websockets
-from attackhelpers import rss_mb, running, wait_until
+from attackhelpers import rss_mb, run_async, running, wait_until
 from websockets.asyncio.client import connect
 
 pytestmark = pytest.mark.timeout(240)
@@ -71,7 +71,7 @@ def test_non_reading_flooder_is_bounded_then_closed(tmp_path):
                 rss2 = rss_mb(srv.proc.pid)
                 code = await close_code(ws)
                 return rss0, rss1, rss2, sent, closed, code
-        rss0, rss1, rss2, sent, closed, code = asyncio.run(scenario())
+        rss0, rss1, rss2, sent, closed, code = run_async(scenario())
         print(f"RSS {rss0:.0f} -> {rss1:.0f} MiB after 20000 set_eps0, {rss2:.0f} MiB after "
               f"{sent} pings; close code {code}")
         assert rss1 - rss0 < 50 and rss2 - rss0 < 50
@@ -113,7 +113,7 @@ def test_connect_start_close_storms_never_exceed_the_cap(tmp_path):
 
         w = threading.Thread(target=watch, daemon=True)
         w.start()
-        asyncio.run(storms())
+        run_async(storms())
         settle = wait_until(lambda: health(srv)["live"]["threads"] == 0, 10)
         stop.set()
         w.join(5)
@@ -162,7 +162,7 @@ def test_connections_without_start_hold_no_slot_and_idle_sessions_free_theirs(tm
             return first, ran_after, codes, closed_after, busy, started, joined_after, h, \
                 paused_codes
         (first, ran_after, codes, closed_after, busy, started, joined_after, h,
-         paused_codes) = asyncio.run(scenario())
+         paused_codes) = run_async(scenario())
         print(f"with 2 connections that never start (cap 2), a third start answered in "
               f"{ran_after * 1000:.0f} ms; the idle ones closed {closed_after:.2f} s after hello "
               f"(limit 1.5 s); behind 2 paused runs a client waited {joined_after:.2f} s in "
@@ -210,7 +210,7 @@ def test_many_clients_flooding_small_messages_without_reading_are_bounded(tmp_pa
             for ws in socks:
                 ws.transport.abort()
             return rss0, peak, unsent, ack
-        rss0, peak, unsent, ack = asyncio.run(scenario())
+        rss0, peak, unsent, ack = run_async(scenario())
         print(f"{clients} non-reading clients wrote 4 MiB each of {len(payload) + 6}-byte "
               f"messages ({min(unsent) / 2**20:.1f}-{max(unsent) / 2**20:.1f} MiB of it "
               f"still unsent in each client); server RSS {rss0:.0f} -> peak {peak:.0f} MiB")
@@ -235,7 +235,7 @@ def test_max_duration_pauses_the_run(tmp_path):
                 await asyncio.sleep(0.5)
                 later = await until_type(ws, "stats", 5)
                 return err, stats, later["t"] - t0
-        err, stats, advanced = asyncio.run(scenario())
+        err, stats, advanced = run_async(scenario())
         assert "maximum of 1 s" in err["message"] and stats["state"] == "paused"
         assert advanced == 0.0  # paused: the clock of the simulation stands
 
@@ -251,7 +251,7 @@ def test_foreign_origin_refused_and_trusted_hosts(tmp_path):
             for origin in (srv.url, "http://lab.example"):
                 async with connect(ws_url(srv), origin=origin) as ws:
                     assert (await until_type(ws, "hello"))["type"] == "hello"
-        asyncio.run(scenario())
+        run_async(scenario())
         r = httpx.get(srv.url + "/api/health", headers={"Host": "attacker.example"})
         assert r.status_code == 400
         assert httpx.get(srv.url + "/api/health").status_code == 200
@@ -284,7 +284,7 @@ def test_parser_attacks_get_clean_answers(tmp_path):
                 await ws.send('{"type": "ping", "id": "' + "x" * 100_000 + '"}')
                 too_big = await close_code(ws)
             return err, code, too_big
-        err, code, too_big = asyncio.run(scenario())
+        err, code, too_big = run_async(scenario())
         assert "nested" in err["message"] and code == 1008
         assert too_big == 1009  # over the 64 KiB message cap: closed by the protocol layer
         assert health(srv)["status"] == "ok"
@@ -355,6 +355,6 @@ def test_per_client_live_cap(tmp_path):
             await a.close()
             await b.close()
             return busy, code, hello
-        busy, code, hello = asyncio.run(scenario())
+        busy, code, hello = run_async(scenario())
         assert "CRACKSCOPE_MAX_LIVE_PER_CLIENT" in busy["message"] and code == 1013
         assert hello["type"] == "hello"

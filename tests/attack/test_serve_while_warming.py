@@ -12,7 +12,7 @@ import httpx
 import pytest
 from websockets.asyncio.client import connect
 
-from attackhelpers import running, wait_until
+from attackhelpers import run_async, running, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -40,12 +40,12 @@ def test_pages_open_while_the_kernels_compile(tmp_path):
         health = httpx.get(server.url + "/api/health", timeout=10).json()
         assert page.status_code == 200 and "crackscope" in page.text.lower()
         assert health["kernels_loaded"] is False  # still compiling
-        assert asyncio.run(hello(server.url))["kernels_ready"] is False
+        assert run_async(hello(server.url))["kernels_ready"] is False
         assert "answering on" in server.text()
-        asyncio.run(start_and_leave(server.url))
+        run_async(start_and_leave(server.url))
         wait_until(lambda: live_active(server.url) == 0, timeout=5)  # its slot came back
         assert httpx.get(server.url + "/api/health", timeout=10).json()["kernels_loaded"] is False
         wait_until(lambda: "kernels still compiling" in server.text(), timeout=60, step=1.0)
         wait_until(lambda: "kernels ready" in server.text(), timeout=600, step=1.0)
         assert httpx.get(server.url + "/api/health", timeout=10).json()["kernels_loaded"] is True
-        assert asyncio.run(hello(server.url))["kernels_ready"] is True
+        assert run_async(hello(server.url))["kernels_ready"] is True
