@@ -10,9 +10,11 @@ with no bond able to break, bead-updates per wall second:
 buffers  *kernel*: ``kernels.sweep_loop``, the figure ``crackscope bench`` prints (two
          buffers in turn, the check on the state it reads); *run loop*: ``kernels.advance``,
          the loop a run steps (it keeps the previous state for the break interpolation:
-         three buffers in turn); *new-state check*: a two-buffer design that checks the
-         state it writes instead, by a second pass over each column (compiled here, not
-         part of crackscope)
+         three buffers in turn); two designs compiled here, not part of crackscope:
+         *new-state check* (two buffers: each step checks the state it writes instead, by a
+         second pass over each column) and *safe 9 of 10* (three buffers, but a step writes
+         over the previous state, as two buffers would, unless it is the tenth: the best a
+         loop could do that proved most steps free of a crossing before taking them)
 threads  the run loop on one thread and on numba's count, in turn
 
 Each round runs every variant once (about 2e8 bead-updates each), the order reversed
@@ -85,6 +87,20 @@ def loop_checking_new(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps):
                            flags, clean)
 
 
+@njit
+def loop_mostly_two(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps, every):
+    clean = np.zeros(buf.shape[1], np.uint8)
+    K.mark_clean(ws, wh, m_row, clean)
+    prev, cur, spare, safe = 0, 1, 2, False
+    for s in range(steps):
+        dst = prev if safe else spare
+        K.sweep(buf[cur], buf[dst], vbuf[cur], vbuf[dst], ws, wh, ths, thh, coef, m_row, True,
+                flags, clean, True, True, False, False)
+        if not safe:
+            spare = prev
+        prev, cur, safe = cur, dst, s % every != 0
+
+
 def variants(L: float, dtype: str, part: str) -> tuple[dict, int]:
     acc = get_accuracy("standard")
     p = RunParams(eps0=0.2, L=L, W=2 * L, a0=L / 2)
@@ -98,7 +114,8 @@ def variants(L: float, dtype: str, part: str) -> tuple[dict, int]:
     run_loop = lambda: sim.advance(max_steps=steps)  # noqa: E731
     if part == "buffers":
         found = {"kernel": lambda: K.sweep_loop(*args, steps, True), "run loop": run_loop,
-                 "new-state check": lambda: loop_checking_new(*args, steps)}
+                 "new-state check": lambda: loop_checking_new(*args, steps),
+                 "safe 9 of 10": lambda: loop_mostly_two(*args, steps, 10)}
     else:
         def on(threads):
             def go():
