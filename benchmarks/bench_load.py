@@ -39,20 +39,14 @@ import sys
 import time
 
 BENCH = r"""
-import json, math, sys, time
-import numpy as np
+import json, sys, time
 from crackscope import kernels as K
-from crackscope.accuracy import get_accuracy
+from crackscope.bench import unbreakable_run
 from crackscope.params import RunParams
-from crackscope.stepper import Simulation
-r, loop_first = json.loads(sys.argv[1]), sys.argv[2] == "1"
-p, acc, steps = RunParams(**r["params"]), get_accuracy(r["accuracy"]), r["steps"]
-sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, window=acc.window,
-                 pick_threads=False)
-sim.threshold = math.inf  # the run's loop without a break
+r = json.loads(sys.argv[1])
+loop_first, steps = sys.argv[2] == "1", r["steps"]
+sim, args = unbreakable_run(RunParams(**r["params"]), r["accuracy"])
 s = sim.state
-coef = np.array([sim.hc, sim.dt, 0.0, math.inf, 0.0], dtype=s.buf.dtype)
-args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags)
 def kernel():
     K.sweep_loop(*args, steps, True)
 def loop():

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import os
 import time
 
@@ -36,9 +35,8 @@ from numba import get_num_threads, njit, prange
 
 import crackscope.stepper as stepper
 from crackscope import kernels as K
-from crackscope.accuracy import get_accuracy
+from crackscope.bench import unbreakable_run
 from crackscope.params import RunParams
-from crackscope.stepper import Simulation
 from crackscope.threads import running_on
 
 WORK = 2e8
@@ -102,15 +100,8 @@ def loop_mostly_two(buf, vbuf, ws, wh, ths, thh, coef, m_row, flags, steps, ever
 
 
 def variants(L: float, dtype: str, part: str) -> tuple[dict, int]:
-    acc = get_accuracy("standard")
-    p = RunParams(eps0=0.2, L=L, W=2 * L, a0=L / 2)
-    sim = Simulation(p, dt_frac=acc.dt_frac, dtype=np.dtype(dtype), window=acc.window,
-                     pick_threads=False)
-    sim.threshold = math.inf
-    s = sim.state
-    coef = np.array([sim.hc, sim.dt, 0.0, math.inf, 0.0], dtype=s.buf.dtype)
-    args = (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags)
-    steps = max(10, int(WORK / s.buf[0].size))
+    sim, args = unbreakable_run(RunParams(eps0=0.2, L=L, W=2 * L, a0=L / 2), dtype=dtype)
+    steps = max(10, int(WORK / sim.state.buf[0].size))
     run_loop = lambda: sim.advance(max_steps=steps)  # noqa: E731
     if part == "buffers":
         found = {"kernel": lambda: K.sweep_loop(*args, steps, True), "run loop": run_loop,
@@ -124,7 +115,7 @@ def variants(L: float, dtype: str, part: str) -> tuple[dict, int]:
             return go
         found = {f"{t} thread{'s' if t > 1 else ''}": on(t)
                  for t in sorted({1, get_num_threads()})}
-    return found, steps * s.buf[0].size
+    return found, steps * sim.state.buf[0].size
 
 
 def measure(found: dict, work: int, rounds: int) -> dict:

@@ -6,6 +6,7 @@ Figures are measured, never asserted: run it on a quiet machine.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -23,6 +24,22 @@ def _coef(dtype, hc=0.05, th=0.35):
 
 #: kernel modes: which bonds the sweep tests against the threshold
 MODES = {"crack layer": False, "all bonds": True}
+
+
+def unbreakable_run(p: RunParams, accuracy: str = "standard", dtype=None):
+    """A run's Simulation of ``p`` (the preset's step and moving window, numba's thread
+    count) in which no bond can break, and the arguments of ``kernels.sweep_loop`` on its
+    arrays: the run's own step loop (``sim.advance``) and the bare kernel on one lattice."""
+    from .accuracy import get_accuracy
+    from .stepper import Simulation
+
+    acc = get_accuracy(accuracy)
+    sim = Simulation(p, dt_frac=acc.dt_frac, dtype=np.dtype(dtype or acc.np_dtype),
+                     window=acc.window, pick_threads=False)
+    sim.threshold = math.inf
+    s = sim.state
+    coef = _coef(s.buf.dtype, hc=sim.hc, th=math.inf)
+    return sim, (s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, coef, p.crack_row, s.flags)
 
 
 def kernel_throughput(dtype="float64", steps: int = 400, p: RunParams = PAPER,

@@ -104,8 +104,6 @@ ENERGY_FIELDS = 5
 #: the only ones: numba proves their arrays free of aliasing, which LLVM needs
 #: to vectorise the sweep, and on one thread they cost nothing extra)
 PARALLEL_MIN_BEADS = 40_000
-#: more rows than any lattice holds (a bound the compiled loops can rely on)
-ROWS_MAX = 1 << 40
 
 
 def threads_for_beads(beads: int) -> int:

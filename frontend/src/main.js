@@ -301,12 +301,8 @@ window.addEventListener('resize', () => {
 const loop = startDrawLoop({
   view, socket, app, plots: { tip: tipPlot, vg: vgPlot, profile: profilePlot },
   onNewFrame: () => { if (started) showFrameStats(view.drawnFrame, started, view.lastGeom.cols); },
+  onTick: () => controls.setExportable(!!view.frame, vgPlot.points.size > 0), // only what there is
 });
-
-(function exportsFollow() { // exports only of what there is
-  controls.setExportable(!!view.frame, vgPlot.points.size > 0);
-  requestAnimationFrame(exportsFollow);
-}());
 
 // the sweep form's choices (accuracy presets, sweepable parameters) come with `hello`
 function mountJobs(hello) {

@@ -7,9 +7,10 @@
 const PLOT_EVERY_MS = { tip: 2500, vg: 1000, profile: 2000 };
 
 // `plots`: { tip, vg, profile }; `app` counts frames (`unacked`, `drawn`, `drawnFps`,
-// `lastSeq`); `onNewFrame()` after a frame not drawn before is on the canvas.  Returns
+// `lastSeq`); `onNewFrame()` after a frame not drawn before is on the canvas, `onTick()` every
+// turn of the loop.  Returns
 // `clearClocks()`: a cleared plot is redrawn at the next ticks, not on its clock.
-export function startDrawLoop({ view, socket, app, plots, onNewFrame }) {
+export function startDrawLoop({ view, socket, app, plots, onNewFrame, onTick = () => {} }) {
   const clocks = Object.entries(plots).map(([k, plot]) => ({ plot, every: PLOT_EVERY_MS[k], last: 0 }));
   let plotTurn = 0;
   let plotQueued = false;
@@ -41,6 +42,7 @@ export function startDrawLoop({ view, socket, app, plots, onNewFrame }) {
     if (now - fpsT >= 1000) { app.drawnFps = ((app.drawn - fpsN) * 1000) / (now - fpsT); fpsT = now; fpsN = app.drawn; }
     const due = clocks.some((p) => p.plot.dirty && now - p.last >= p.every);
     if (due && !plotQueued && (drewNew || now - lastNewDraw > 100)) { plotQueued = true; setTimeout(drawOnePlot, 0); }
+    onTick();
     requestAnimationFrame(frameLoop);
   }
   requestAnimationFrame(frameLoop);
