@@ -5,6 +5,7 @@ is serial."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from numba import get_num_threads, set_num_threads
 
 from crackscope import kernels as K
@@ -76,3 +77,32 @@ def test_small_lattices_and_a_fixed_count_are_not_probed():
         feed(picker, {1: 2e9, 2: 1e9}, 1.0)
         assert picker.probes == 0
     assert small.threads == 1 and fixed.threads == 2
+
+
+def test_a_probe_slot_is_short_whatever_the_caller_asks():
+    """During a probe a call takes the steps of about one slot at the count's last rate;
+    between probes the caller's chunk is untouched."""
+    beads, rate = 10**6, {1: 1e9, 2: 2e9}
+    picker = ThreadPicker(beads, most=2)
+    assert picker.slot_steps(beads) is None  # nothing measured yet
+    feed(picker, rate, SLOT_S)
+    n = picker.threads
+    assert picker.slot_steps(beads) == int(SLOT_S * rate[n] / beads)
+    feed(picker, rate, len(PROBE_ORDER) * SLOT_S * 1.5)
+    assert picker.probes == 1 and picker.slot_steps(beads) is None
+
+
+def test_a_run_probes_in_short_slots():
+    """Long calls on a big lattice: the steps on one thread are those of the probes'
+    slots (about SLOT_S each), not whole calls."""
+    p = RunParams(L=400, W=1600, a0=200, eps0=0.2)
+    sim = Simulation(p, pick_threads=True)
+    if len(sim._threads.ladder) < 2:
+        pytest.skip("one core: no thread counts to probe")
+    for _ in range(4):
+        sim.advance(max_steps=2000)
+    assert sim.steps == 8000
+    picker, beads = sim._threads, sim.state.buf[0].size
+    one_thread_slots = PROBE_ORDER.count(-1) * (picker.probes + 1)
+    most_per_slot = 4 * SLOT_S * max(picker._rate.values()) / beads + 1
+    assert 0 < picker.steps_on[1] <= one_thread_slots * most_per_slot < 2000

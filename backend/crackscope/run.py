@@ -37,8 +37,9 @@ SLOW_SITES_PER_STEP = 0.005
 SINGLE_DT_FRAC = 0.9
 #: ... and its controller lets the tip advance this much more per step than planned.
 SINGLE_MARGIN = 1.25
-#: Work between two looks from Python (~10 ms of compiled stepping).
-CHUNK_BEAD_UPDATES = 2e7
+#: Work between two looks from Python (~50 ms of compiled stepping): each call of the
+#: compiled loop first marks the lattice's clean columns, a third of a sweep.
+CHUNK_BEAD_UPDATES = 1e8
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
 #: if it has not become steady: stop reason "limit", said in the message.
 MAX_PATH_L = 48.0
@@ -295,7 +296,7 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                              ceiling_hc=ceiling, prior_V=prior)
     windowed = acc.window is not None
     x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
-    # chunks sized by work, down to one step, so a cancel lands within ~0.1 s at any size
+    # chunks sized by work, down to one step, so a cancel lands within ~0.2 s at any size
     chunk = max(1, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
     given_time = math.isfinite(max_sim_time)
     t_end = max_sim_time if given_time else default_time_budget(p, windowed)

@@ -242,18 +242,22 @@ class Simulation:
                 local_stop = min(target, s.col_offset + self._behind + self._chunk)
                 front_stop = s.col_offset + self._behind + self._front_margin
             threads, began = self._threads.threads, time.perf_counter()
+            slot = self._threads.slot_steps(s.buf[0].size)
+            steps_now = max_steps - taken if slot is None else min(max_steps - taken, slot)
             with running_on(threads):
                 code, steps = K.advance(
                     s.buf, s.vbuf, s.ws, s.wh, s.ths, s.thh, self.threshold,
                     self.hc, self.dt, self.mu, self.p.crack_row,
                     s.ist, s.fst, s.flags, self._ev, s.col_offset,
-                    max_steps - taken, t_stop, local_stop, front_stop, stop_on_tip,
+                    steps_now, t_stop, local_stop, front_stop, stop_on_tip,
                     eff.shear_breaks, eff.all_bonds, self.disorder, self.inertia,
                     self.est, self.p.k, self.p.eta, eff.energy)
             self._threads.record(threads, steps, steps * s.buf[0].size,
                                  time.perf_counter() - began)
             taken += steps
             self.steps += steps
+            if code == K.STOP_STEPS and taken < max_steps:
+                continue  # a probe's slot ended
             if code == K.STOP_EVENTS_FULL:
                 self._drain()
                 continue

@@ -5,7 +5,8 @@ the sweep.  On a machine with more runnable threads than cores (other processes,
 a sweep beside the explorer) one of them is often descheduled, and the others
 wait for it at every step: two threads can then step slower than one.  The
 result does not depend on the thread count (tests/test_threads.py), so a
-``ThreadPicker`` tries the counts in turn, a short slot of stepping each, keeps
+``ThreadPicker`` tries the counts in turn, a short slot of stepping each (a call in a
+probe is cut to a slot's steps), keeps
 the faster, and tries again every ``PROBE_EVERY_S`` of stepping
 (``CRACKSCOPE_PICK_THREADS=0`` keeps numba's count).
 """
@@ -51,6 +52,7 @@ class ThreadPicker:
         self._slot, self._slot_s = 0, 0.0
         self._since_probe = PROBE_EVERY_S  # the first calls are a probe
         self.steps_on = {n: 0 for n in self.ladder}    # steps taken on each count
+        self._rate = {}  # bead-updates per second of each count's last call
         self.probes = 0
         self.calls = 0
 
@@ -70,6 +72,16 @@ class ThreadPicker:
         """Steps taken on fewer threads than the most."""
         return sum(k for n, k in self.steps_on.items() if n < self.ladder[-1])
 
+    def slot_steps(self, beads: int) -> int | None:
+        """The most steps the next call may take: during a probe, those that fill about one
+        slot at the count's last measured rate (a caller's long call would otherwise make
+        the slot as long); None outside a probe."""
+        threads = self.threads
+        if not self.pick or self._since_probe < PROBE_EVERY_S or not self._rate:
+            return None
+        rate = self._rate.get(threads, max(self._rate.values()))
+        return max(1, int(SLOT_S * rate / beads))
+
     def _probed_at(self, slot: int) -> int:
         return min(max(self._at + PROBE_ORDER[slot], 0), len(self.ladder) - 1)
 
@@ -80,6 +92,8 @@ class ThreadPicker:
         self.calls += 1
         if not self.pick or self.calls == 1:
             return  # in a fresh process the first call also loads the kernels
+        if seconds > 0:
+            self._rate[threads] = work / seconds
         if self._since_probe < PROBE_EVERY_S:
             self._since_probe += seconds
             return

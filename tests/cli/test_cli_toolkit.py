@@ -83,8 +83,8 @@ def _communicate(p) -> tuple[str, str]:
 @pytest.mark.timeout(300)
 def test_run_writes_no_progress_into_a_log(tmp_path):
     """The same run (long enough for a bar) with stderr into a file: a bar only on --progress."""
-    args = ["run", "--L", "40", "--W", "800", "--a0", "60", "--eps0", "0.16", "--full-strip",
-            "--accuracy", "precise", "--until-steady", "0.0001"]
+    args = ["run", "--L", "60", "--W", "1200", "--a0", "90", "--eps0", "0.16", "--full-strip",
+            "--accuracy", "precise", "--until-steady", "0.0001", "--start", "homogeneous"]
     plain, forced = _cli(*args, cwd=tmp_path), _cli(*args, "--progress", cwd=tmp_path)
     (out, err), (out_forced, err_forced) = _communicate(plain), _communicate(forced)
     assert plain.returncode == 0 and forced.returncode == 0, err + err_forced
