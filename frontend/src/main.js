@@ -129,9 +129,10 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   play.reset('idle');
   started = null; // no frame's time or tip is shown again
   clearPanels();
-  vgPlot.clearLive(); // its points went with it; job points stay
+  profilePlot.clear(false);
+  vgPlot.clearLive(); // its points and lower bound went with it; job points stay
   controls.showNoRun();
-  showCaption('The shared session has ended: nothing runs on this page.');
+  showCaption('Nothing runs on this page any more. To watch again, open the presenter’s new link.');
   document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${sentence(m.message)}.`, 'warn');
 });

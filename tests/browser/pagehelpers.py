@@ -22,6 +22,25 @@ def open_page(chromium, url: str, width: int, height: int):
     return page, problems
 
 
+def share_and_watch(chromium, url, size, watch_query, viewer_size):
+    """A presenter's page at ``url`` shares its run; a viewer's page watches it."""
+    presenter, problems = open_page(chromium, url, *size)
+    presenter.wait_for_function("!document.getElementById('share').disabled", timeout=30_000)
+    presenter.click("#share")
+    presenter.wait_for_function("window.crackscope.shareCode", timeout=10_000)
+    code = presenter.evaluate("window.crackscope.shareCode")
+    base = url.split("/?")[0]
+    viewer, more = open_page(chromium, f"{base}/?watch={code}{watch_query}", *viewer_size)
+    return presenter, viewer, problems + more
+
+
+def job_point_js(job: str, name: str, L: float) -> str:
+    """A function putting a sweep job's point at G/G0 0.3265 on the page's V-G plot."""
+    return f"""() => window.crackscope.vgPlot.upsert({{ segment: 'job:{job}:0', source: 'job', job: '{job}',
+  jobName: '{name}', accuracy: 'preview', eps0: 0.2, G_over_G0: 0.3265, V: 0.5, V_err: 0.01, V_over_V0: 0.4,
+  arrested: false, params: {{ E: 100, eta: 80, eps_c: 0.35, d: 1, L: {L}, W: {8 * L}, a0: {2 * L}, eps0: 0.2 }} }})"""
+
+
 #: every plot's axis titles and tick labels, the page's text, against their boxes
 CUT_OFF_JS = """() => {
   const out = [];

@@ -11,7 +11,7 @@ import re
 
 import pytest
 
-from pagehelpers import READY, open_page
+from pagehelpers import READY, job_point_js, open_page, share_and_watch
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(150)]
 
@@ -87,18 +87,11 @@ def test_the_arrest_preset_shows_its_accuracy_and_why_the_opening_plot_is_empty(
 
 
 def share(live_server, chromium, query):
-    presenter, problems = open_page(chromium, f"{live_server}/?{query}", 1280, 800)
-    presenter.wait_for_function("!document.getElementById('share').disabled", timeout=20_000)
-    presenter.click("#share")
-    presenter.wait_for_function("window.crackscope.shareCode", timeout=10_000)
-    viewer, more = open_page(chromium, f"{live_server}/?watch={presenter.evaluate('window.crackscope.shareCode')}", 1280, 800)
-    return presenter, viewer, problems + more
+    return share_and_watch(chromium, f"{live_server}/?{query}", (1280, 800), "", (1280, 800))
 
 
 #: a job's point on the viewer's V-G plot (it is not the ended run's, so it stays)
-JOB_POINT_JS = """() => window.crackscope.vgPlot.upsert({ segment: 'job:j1:0', source: 'job', job: 'j1', jobName: 'a sweep',
-  accuracy: 'preview', eps0: 0.2, G_over_G0: 0.3265, V: 0.5, V_err: 0.01, V_over_V0: 0.4, arrested: false,
-  params: { E: 100, eta: 80, eps_c: 0.35, d: 1, L: 100, W: 800, a0: 200, eps0: 0.2 } })"""
+JOB_POINT_JS = job_point_js("j1", "a sweep", 100)
 
 VG_JS = """() => document.getElementById('vg-plot').data.filter((t) => t.x.length && t.showlegend !== false).map((t) => t.name)"""
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagehelpers import READY, open_page
+from pagehelpers import READY, open_page, share_and_watch
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(120)]
 
@@ -67,18 +67,6 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems
-
-
-def share_and_watch(chromium, url, size, watch_query, viewer_size):
-    """A presenter's page at ``url`` shares its run; a viewer's page watches it."""
-    presenter, problems = open_page(chromium, url, *size)
-    presenter.wait_for_function("!document.getElementById('share').disabled", timeout=30_000)
-    presenter.click("#share")
-    presenter.wait_for_function("window.crackscope.shareCode", timeout=10_000)
-    code = presenter.evaluate("window.crackscope.shareCode")
-    base = url.split("/?")[0]
-    viewer, more = open_page(chromium, f"{base}/?watch={code}{watch_query}", *viewer_size)
-    return presenter, viewer, problems + more
 
 
 def test_a_viewer_at_a_laptops_size_gets_the_presenters_picture_and_a_clean_end(live_server, chromium, artifacts):

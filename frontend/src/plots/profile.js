@@ -13,7 +13,8 @@ export class ProfilePlot {
   }
 
   set(p) { this.profile = p; this.dirty = true; this.explain(''); }
-  clear() { this.profile = null; this.dirty = true; this.explain(''); }
+  // `running` false: no run will bring a break (a watched session ended), so no key waits for one
+  clear(running = true) { this.profile = null; this.running = running; this.dirty = true; this.explain(''); }
   // why the plot is empty, in its caption (an arrest before any break has no opening to show)
   explain(why) { const note = document.getElementById('profile-note'); if (note) note.textContent = why; }
 
@@ -33,7 +34,7 @@ export class ProfilePlot {
 
   traces() {
     const p = this.profile;
-    if (!p) return [{ x: [], y: [], mode: 'lines', name: 'waiting for a break' }];
+    if (!p) return [{ x: [], y: [], mode: 'lines', name: 'waiting for a break', showlegend: this.running !== false }];
     const behind = p.x.filter((xi) => xi <= 0);
     const par = this.parabola(p.x, p.after);
     return [

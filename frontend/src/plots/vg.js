@@ -15,7 +15,7 @@ export class VGPlot {
     this.points = new Map();   // merge key -> point (repeated points merged)
     this.segments = new Map(); // live segment -> merge key
     this.live = null;
-    this.dOverL = 1 / 200;
+    this.dOverL = 1 / 200; // the run's d/L: the paper's before a run, null once it has gone
     this.dirty = true;
     Plotly().newPlot(el, this.traces(), this.layout(), CONFIG);
   }
@@ -35,10 +35,12 @@ export class VGPlot {
     this.dirty = true;
   }
 
+  // the run has gone: its points, its marker and its lower bound (a job's L/d keeps its own)
   clearLive() {
     for (const [k, p] of this.points) if (p.source === 'live') this.points.delete(k);
     for (const [s, k] of this.segments) if (!this.points.has(k)) this.segments.delete(s);
     this.live = null;
+    this.dOverL = null;
     this.dirty = true;
   }
 
@@ -54,7 +56,8 @@ export class VGPlot {
 
   traces() {
     const pts = this.list();
-    const ratios = [...new Set([...pts.map((p) => p.params.L / p.params.d), 1 / this.dOverL])].sort((a, b) => a - b);
+    const lattice = this.dOverL !== null ? [1 / this.dOverL] : [];
+    const ratios = [...new Set([...pts.map((p) => p.params.L / p.params.d), ...lattice])].sort((a, b) => a - b);
     const symbol = (r) => SYMBOLS[ratios.indexOf(r) % SYMBOLS.length];
     const jobs = [...new Set(pts.filter((p) => p.source === 'job').map((p) => p.job))];
     const colour = (p) => (p.source === 'live' ? LIVE_COLOUR : SOURCE_COLOURS[jobs.indexOf(p.job) % SOURCE_COLOURS.length]);
@@ -96,6 +99,7 @@ export class VGPlot {
     // its fill lets the point it sits on show through (the run's own, once it is steady)
     const biggest = Math.max(0, ...out.map((t) => t.marker?.size || 0));
     out.push({ x: this.live ? [this.live.g] : [], y: this.live ? [this.live.v] : [], mode: 'markers', name: 'now (live, not yet a point)',
+      showlegend: this.dOverL !== null, // not in a caption's key once the run has gone
       marker: { size: Math.max(15 * fontScale(), 1.4 * biggest), symbol: 'star-diamond', color: 'rgba(230, 119, 0, 0.5)', line: { width: 2, color: '#1b1f24' } },
       hoverinfo: 'x+y' });
     this.ratios = ratios;
@@ -104,7 +108,7 @@ export class VGPlot {
 
   layout() {
     const s = fontScale();
-    const notes = (this.ratios || [1 / this.dOverL]).map((r, i) => ({ // one under the other
+    const notes = this.ratios.map((r, i) => ({ // one under the other
       x: Math.log10(K1 / r), y: 1, yshift: -i * 3.2 * 11.5 * s, yref: 'paper', yanchor: 'top', xanchor: 'left', showarrow: false,
       text: `2.4 d/L<br>(L/d ${r})`, font: { size: 11.5 * s, color: '#b3261e' }, align: 'left',
     }));

@@ -79,8 +79,11 @@ export class Controls {
     this.el.note.textContent = this.scenes[name]?.note || '';
   }
 
-  // no run on this page (a watched session ended): no value of an old run stays in a control
+  // no run on this page (a watched session ended): no value of an old run stays in a
+  // control, and none that acts on a run (its picture's zoom and exaggeration, the link to
+  // its setup) is offered
   showNoRun() {
+    for (const e of [this.el.zoom, this.el.x, this.el.link]) e.disabled = true;
     this.el.scene.selectedIndex = -1;
     this.el.note.textContent = '';
     for (const k of PARAMS) $(k).value = '';
