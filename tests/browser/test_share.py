@@ -145,3 +145,23 @@ def test_a_viewer_names_the_run_as_it_is_keeps_square_cells_and_shows_no_run_whe
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems
+
+
+def test_a_presenter_mode_viewer_of_a_plain_presenter_fills_its_box(live_server, chromium, artifacts):
+    """A presenter outside presenter mode shows 240 of its columns; a viewer in presenter mode
+    at a projector's size draws them across its picture's box (as a plain page does), not as
+    a narrow picture of square cells beside a blank."""
+    presenter, viewer, problems = share_and_watch(
+        chromium, f"{live_server}/?acc=preview", (1280, 800), "&present=1", (1920, 1080))
+    viewer.wait_for_function("window.crackscope.started() && window.crackscope.view.lastGeom", timeout=20_000)
+    viewer.wait_for_timeout(1500)  # its canvas refitted to the presenter's columns
+    got = viewer.evaluate(PICTURE_JS)
+    width = viewer.evaluate("[document.getElementById('network').clientWidth,"
+                            " document.querySelector('.canvas-box').clientWidth]")
+    viewer.screenshot(path=str(artifacts / "viewer-presenter-mode-of-plain-presenter-1920x1080.png"))
+    assert abs(got["cols"] - 240) <= 5, got
+    assert width[0] >= width[1] - 2, (width, got)
+    presenter.close()
+    viewer.close()
+    problems = [p for p in problems if "WebSocket" not in p]
+    assert not problems, problems

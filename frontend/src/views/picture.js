@@ -5,12 +5,16 @@
 // (`watchedCols`; null on a presenter's).
 import { canvasRatio } from '../render/viewframe.js';
 
+// a viewer keeps square cells while they fill at least this share of its box
+const SQUARE_FILL_MIN = 0.75;
+
 // presenter mode keeps the picture's aspect (a cell as wide as it is tall): the canvas has
 // the height the layout gives it, and as many columns as fill its box at that aspect (the
 // lab view's stretch may reach past the window, the tip view at most the window's); a
 // window narrower than that gets a narrower canvas, and columns the box cannot hold at
-// that height (the whole window, a viewer's presenter's picture) a lower one.  Returns the
-// columns shown (at zoom 1).
+// that height (the whole window, a viewer's presenter's picture) a lower one; a viewer
+// whose presenter shows far fewer columns than its box holds stretches them across it.
+// Returns the columns shown (at zoom 1).
 export function fitPicture(canvas, s) {
   canvas.style.height = '';
   if (!s.present) { canvas.style.width = ''; return s.span; }
@@ -22,8 +26,11 @@ export function fitPicture(canvas, s) {
     : s.view === 'window' ? s.windowCols : s.view === 'lab' ? fill : Math.min(fill, s.windowCols);
   if (!Number.isFinite(cols)) { canvas.style.width = ''; return s.span; }
   const w = (h * cols) / s.rows;
-  canvas.style.width = `${Math.floor(Math.min(box, w))}px`;
   if (w > box) canvas.style.height = `${Math.floor((box * s.rows) / cols)}px`;
+  // a presenter's columns that leave a wide blank at square cells (a plain page's 240):
+  // drawn across the box, as a plain page does; a presenter-mode screen's keep their cells
+  const across = s.watchedCols !== null && w < SQUARE_FILL_MIN * box;
+  canvas.style.width = `${Math.floor(across ? box : Math.min(box, w))}px`;
   return cols;
 }
 
