@@ -31,8 +31,10 @@ export function setupQuery(s) {
   return q.toString();
 }
 
+// a viewer's page keeps its `watch` code: reloaded or its link copied, it watches again
 export function writeSetup(s) {
-  const url = `${location.pathname}?${setupQuery(s)}`;
+  const watch = new URLSearchParams(location.search).get('watch');
+  const url = `${location.pathname}?${watch ? `watch=${encodeURIComponent(watch)}&` : ''}${setupQuery(s)}`;
   history.replaceState(null, '', url);
   return location.href;
 }

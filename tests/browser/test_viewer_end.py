@@ -1,6 +1,7 @@
 """When the presenter leaves, a viewer's page offers nothing that acts on the ended run: every
 control of the panel disabled (but the V-G export of the job points that stay), no lower
-bound of the ended run on the V-G plot, and one plain message that the presenter left."""
+bound of the ended run on the V-G plot, and one plain message that the presenter left; its
+URL and copied link keep the watch code."""
 
 from __future__ import annotations
 
@@ -26,10 +27,14 @@ ENABLED_JS = """() => [...document.querySelectorAll('#controls button, #controls
 def test_an_ended_viewer_page_offers_nothing_that_acts_on_the_ended_run(live_server, chromium, artifacts):
     presenter, viewer, problems = share_and_watch(
         chromium, f"{live_server}/?L=100&eps0=0.2&acc=preview", (1280, 800), "", (1920, 1080))
+    code = presenter.evaluate("window.crackscope.shareCode")
     viewer.evaluate(JOB_POINT_JS)
     viewer.wait_for_function(f"({BOUNDS_JS})().lines.some((t) => t.includes('L/d = 100'))", timeout=20_000)
     # while the presenter is there, the viewer zooms, exaggerates and copies the link itself
     assert sorted(viewer.evaluate(ENABLED_JS)) == ["copy-link", "exaggeration", "export-csv", "export-png", "zoom"]
+    viewer.click("#copy-link")  # the link a viewer copies watches the shared session
+    viewer.wait_for_function("/Link copied|watch=/.test(document.getElementById('message').textContent)", timeout=5_000)
+    assert viewer.evaluate("new URLSearchParams(location.search).get('watch')") == code
 
     presenter.close()
     viewer.wait_for_function("document.getElementById('stat-state').textContent === 'ended'", timeout=10_000)
@@ -51,6 +56,9 @@ def test_an_ended_viewer_page_offers_nothing_that_acts_on_the_ended_run(live_ser
     keys = viewer.evaluate(keys_js)
     viewer.screenshot(path=str(artifacts / "viewer-ended-presenter-mode-1920x1080.png"))
     assert "now (live" not in keys and "waiting for" not in keys, keys
+    viewer.click("#presenter")  # and back: the page is still a viewer's, its view width still not its own
+    assert viewer.evaluate(ENABLED_JS) == ["export-csv"]
+    assert viewer.evaluate("new URLSearchParams(location.search).get('watch')") == code
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems
