@@ -9,6 +9,7 @@ import time
 import pytest
 from starlette.testclient import TestClient
 
+from asynchelpers import run_async
 from crackscope.api import create_app
 from crackscope.api.schemas import FRAME_MAGIC, SERVER_MESSAGE
 from crackscope.api.settings import Settings
@@ -327,7 +328,7 @@ def test_client_that_stops_reading_does_not_grow_server_memory():
                 while n < 5:
                     m = await asyncio.wait_for(ws.recv(), 10)
                     n += isinstance(m, bytes)
-        asyncio.run(scenario())
+        run_async(scenario())
 
 
 def test_scenes_come_from_the_preset_files_once(client):

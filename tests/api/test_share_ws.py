@@ -12,6 +12,7 @@ import httpx
 import pytest
 import websockets
 
+from asynchelpers import run_async
 from crackscope.api.settings import Settings
 from crackscope.api.testing import running_server
 from crackscope.observers.frames import decode_frame
@@ -117,7 +118,7 @@ def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(serv
         assert "no shared session" in got[-1][1]["message"]
         await late.close()
 
-    asyncio.run(scenario())
+    run_async(scenario())
 
 
 def test_viewers_get_frames_of_their_canvas_size_encoded_once_per_bucket(server):
@@ -160,7 +161,7 @@ def test_viewers_get_frames_of_their_canvas_size_encoded_once_per_bucket(server)
         for ws in (*phone, plain, presenter):
             await ws.close()
 
-    asyncio.run(scenario())
+    run_async(scenario())
 
 
 def test_a_presenter_that_acknowledges_has_at_most_two_frames_on_their_way(server):
@@ -194,4 +195,4 @@ def test_a_presenter_that_acknowledges_has_at_most_two_frames_on_their_way(serve
         assert frame["seq"] <= frames[-1] + 2 and frame["t"] >= t_sim > 0
         await ws.close()
 
-    asyncio.run(scenario())
+    run_async(scenario())

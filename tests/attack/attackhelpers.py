@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
-import concurrent.futures
 import os
 import sys
 import time
@@ -13,6 +11,7 @@ from pathlib import Path
 import psutil
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from asynchelpers import run_async  # noqa: E402
 from jobhelpers import (REPO, TINY, VENV_BIN, free_port, start_group,  # noqa: E402
                         stop_group, tiny_spec, wait_http, wait_job)
 
@@ -20,13 +19,6 @@ __all__ = ["REPO", "TINY", "VENV_BIN", "Server", "free_port", "run_async", "runn
            "start_group", "stop_group", "tiny_spec", "wait_http", "wait_job", "tree"]
 
 PYTHON = sys.executable
-
-
-def run_async(coro):
-    """``asyncio.run`` in a thread of its own: once the session's Chromium is up, Playwright's
-    sync API keeps an event loop running in the main thread, where ``asyncio.run`` refuses."""
-    with concurrent.futures.ThreadPoolExecutor(1) as pool:
-        return pool.submit(asyncio.run, coro).result()
 
 
 class Server:
