@@ -58,9 +58,14 @@ class ThreadPicker:
 
     @property
     def threads(self) -> int:
-        if not self.pick or self._since_probe < PROBE_EVERY_S:
+        if not self.probing:
             return self.ladder[self._at]
         return self.ladder[self._probed_at(self._slot)]
+
+    @property
+    def probing(self) -> bool:
+        """Whether the next call is a slot of a probe."""
+        return self.pick and self._since_probe >= PROBE_EVERY_S
 
     @property
     def most_used(self) -> int:
@@ -76,10 +81,9 @@ class ThreadPicker:
         """The most steps the next call may take: during a probe, those that fill about one
         slot at the count's last measured rate (a caller's long call would otherwise make
         the slot as long); None outside a probe."""
-        threads = self.threads
-        if not self.pick or self._since_probe < PROBE_EVERY_S or not self._rate:
+        if not self.probing or not self._rate:
             return None
-        rate = self._rate.get(threads, max(self._rate.values()))
+        rate = self._rate.get(self.threads, max(self._rate.values()))
         return max(1, int(SLOT_S * rate / beads))
 
     def _probed_at(self, slot: int) -> int:
@@ -94,7 +98,7 @@ class ThreadPicker:
             return  # in a fresh process the first call also loads the kernels
         if seconds > 0:
             self._rate[threads] = work / seconds
-        if self._since_probe < PROBE_EVERY_S:
+        if not self.probing:
             self._since_probe += seconds
             return
         self._work[threads] += work
