@@ -14,23 +14,20 @@ from typing import Callable
 import numpy as np
 
 from . import jsonsafe
-from . import kernels as K
 from .accuracy import Accuracy, get_accuracy
-from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_speed,
-                            is_steady, ligament_jumps, tip_history)
 from .footprint import check_memory, check_numbers
+from .observers.tip import SpeedFit, fallback_speed, fit_block, ligament_jumps
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
-from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
-from .starts import check_start, in_equilibrium_below_threshold, steady_speed
+from .steperror import MAX_REFINE, extrapolate_pair, judge_single_run, stall_time
+from .starts import check_start, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
+from .trackers import (ARREST_RELAXATION_TIMES, MAX_PATH_L, Budget, EventLog,  # noqa: F401
+                       FollowStep, NonFinite, PathEnd, Progress, SteadyFit, Stop, TipStops)
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
                 "limit")
 
-#: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
-#: without a break: about ten times the slowest mode's time constant.
-ARREST_RELAXATION_TIMES = 1.0
 #: Below this tip advance per step (V dt / d, in sites) the dt extrapolation is skipped.
 SLOW_SITES_PER_STEP = 0.005
 #: A single run in place of the pair may take its step up to this fraction of the stable one.
@@ -40,11 +37,6 @@ SINGLE_MARGIN = 1.25
 #: Work between two looks from Python (~50 ms of compiled stepping): each call of the
 #: compiled loop first marks the lattice's clean columns, a third of a sweep.
 CHUNK_BEAD_UPDATES = 1e8
-#: A windowed run (an unbounded strip) ends after this much tip path, in L,
-#: if it has not become steady: stop reason "limit", said in the message.
-MAX_PATH_L = 48.0
-#: Progress reports at most this often (seconds).
-PROGRESS_EVERY_S = 0.2
 #: The default budget of simulated time: the slowest running crack the model allows
 #: moves V_MIN_D_OVER_L (d/L) V0 (the slowest steady crack measured, just above the
 #: lower bound at L/d = 40, moves 0.35 (d/L) V0), and a run gets BUDGET_TRANSIENT strip
@@ -136,13 +128,15 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
               progress: Callable[[float], None] | None = None,
               cancel: Callable[[], bool] | None = None,
               keep_history: bool = False, memory_budget: float | None = None,
-              profile: bool = False, start: str | None = None) -> RunResult:
+              profile: bool = False, start: str | None = None,
+              pick_threads: bool = True) -> RunResult:
     """Run one point to a stop reason; see STOP_REASONS.  Each run stops with ``limit``
     after ``max_sim_time`` (default: ``default_time_budget``); a run over
     ``memory_budget`` bytes (default: ``footprint.default_memory_budget()``) is refused
     with RunRefused before it allocates.  ``start`` is the initial state (starts.py):
     by default the preset's, or the paper's homogeneous start with ``keep_history`` or a
-    bead mass."""
+    bead mass.  ``pick_threads``: the kernels' thread count is measured while the run
+    goes (``threads.ThreadPicker``; False: numba's count)."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
@@ -158,7 +152,8 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(window=None)
     preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
-              keep_history=keep_history, memory_budget=memory_budget, profile=profile)
+              keep_history=keep_history, memory_budget=memory_budget, profile=profile,
+              pick_threads=pick_threads)
     if not acc.extrapolate:
         return _run_once(p, acc, progress=progress, **kw)
     # a step ceiling given explicitly is kept: no single run at a larger step
@@ -276,7 +271,7 @@ def _join(a: str, b: str) -> str:
 def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: float,
               max_tip: int | None, progress, cancel, keep_history: bool,
               memory_budget: float | None = None, ceiling_dt: float | None = None,
-              profile: bool = False) -> RunResult:
+              profile: bool = False, pick_threads: bool = True) -> RunResult:
     t0 = time.perf_counter()
     base = dict(params=p.model_dump(), accuracy=acc.name, start=acc.start, G=p.G, G0=p.G0, V0=p.V0,
                 G_over_G0=p.G_over_G0)
@@ -286,125 +281,87 @@ def _run_once(p: RunParams, acc: Accuracy, *, effects: Effects, max_sim_time: fl
                          sim_time=0.0, wall_s=time.perf_counter() - t0, dt=0.0,
                          message="eps0 >= eps_c: the whole crack layer is at threshold at once")
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, effects=effects,
-                     window=acc.window, memory_budget=memory_budget, start=acc.start)
-    sf = sim.start_field
-    ctl = None
-    if acc.sites_per_step is not None:
-        ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
-        prior = sf.V if sf is not None and sf.V > 0 else prior_speed(p)
-        ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
-                             ceiling_hc=ceiling, prior_V=prior)
-    windowed = acc.window is not None
-    x_max = math.inf if windowed else p.W - p.L  # leave out the far-edge zone
-    # chunks sized by work, down to one step, so a cancel lands within ~0.2 s at any size
-    chunk = max(1, int(CHUNK_BEAD_UPDATES / sim.state.buf[0].size))
-    given_time = math.isfinite(max_sim_time)
-    t_end = max_sim_time if given_time else default_time_budget(p, windowed)
-    shown = -math.inf
-    block = fit_block(p, acc.steady_block_L if acc.start == "steady" else None)
-    next_fit_tip = p.crack_cols + 8 * block / p.d
-    arrest_after = ARREST_RELAXATION_TIMES * p.relaxation_time
-    path_end = p.crack_cols + MAX_PATH_L * p.n if windowed else math.inf
-    off_line = OffLineBreaks(p)
-    fit: SpeedFit = NO_FIT
-    reason, message = "limit", ""
-    t_last, fit_from, seen = 0.0, 0.0, 0
-    end_tip = max_tip if max_tip is not None else (math.inf if windowed else p.columns)
-    look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
-    if not sim.disorder and in_equilibrium_below_threshold(
-            sf, sim.state.ws, sim.state.wh, sim.state.u, sim.threshold):
-        reason, message = "arrested", "the relaxed start is in equilibrium with no bond at threshold"
-    while reason != "arrested":
-        code = sim.advance(max_steps=chunk, tip_stop=int(min(end_tip, sim.tip_count + look_every)))
-        ev = sim.events()
-        if len(ev):
-            t_last = float(ev[-1, K.EV_T])
-        off_line.add(ev[seen:])
-        seen = len(ev)
-        if code == K.STOP_NONFINITE:
-            reason, message = "non_finite", f"non-finite displacement at t={sim.t:.6g}"
-            break
-        if code == K.STOP_AHEAD:  # a branch ahead of the tip, further than the window follows
-            reason, message = "shattered", off_line.describe(sim.x_tip)
-            break
-        if sim.completed or sim.tip_count >= end_tip:
-            reason = "completed" if sim.completed else "limit"
-            break
-        if off_line.count >= off_line.limit:
-            reason, message = "shattered", off_line.describe(sim.x_tip)
-            break
-        if sim.t - t_last > arrest_after:
-            # a tip that stopped after bonds broke off its line has branched, not arrested
-            reason = "shattered" if off_line.count else "arrested"
-            if off_line.count:
-                message = off_line.describe(sim.x_tip)
-            break
-        if sim.tip_count >= path_end:
-            message = f"no steady state within {MAX_PATH_L:g} L of tip path"
-            break
-        if ctl is not None and ctl.look():
-            fit_from = sim.t  # V is fitted at one step
-            next_fit_tip = sim.tip_count + 8 * block / p.d
-        if acc.steady_tol is not None and sim.tip_count >= next_fit_tip:
-            next_fit_tip = sim.tip_count + 0.5 * block / p.d
-            fit = fit_speed(*_since(tip_history(ev, p.crack_cols, p.d), fit_from),
-                            block=block, x_max=x_max)
-            if is_steady(fit, acc.steady_tol):
-                reason = "steady"
-                break
-        if sim.t >= t_end:
-            if not given_time:
-                message = (f"stopped at the default budget of simulated time, {t_end:.4g} "
-                           f"(the slowest crack the model allows, {V_MIN_D_OVER_L:g} (d/L) V0,"
-                           f" over {BUDGET_PATH_L:g} L of path or the strip)")
-            break
-        if progress is not None and time.perf_counter() - shown > PROGRESS_EVERY_S:
-            shown = time.perf_counter()
-            progress(_progress(sim, p, windowed))
-        if cancel is not None and cancel():
-            raise Cancelled()
-    ev = sim.events()
-    t, x = tip_history(ev, p.crack_cols, p.d)
-    if reason == "arrested":
-        V, V_err = 0.0, 0.0
-    elif reason in ("non_finite", "shattered"):
-        V, V_err = math.nan, math.nan
+                     window=acc.window, memory_budget=memory_budget, start=acc.start,
+                     pick_threads=pick_threads)
+    log, tip_stops, steady, ctl, trackers = _trackers(sim, acc, ceiling_dt, max_tip)
+    trackers.append(_budget(p, acc.window is not None, max_sim_time, cancel))
+    if progress is not None:
+        trackers.append(Progress(progress, lambda s: _progress(s, p, acc.window is not None)))
+    if sim.in_equilibrium():
+        stop = Stop("arrested", "the relaxed start is in equilibrium with no bond at threshold")
     else:
-        if reason != "steady":
-            fit = fit_speed(*_since((t, x), fit_from), block=block, x_max=x_max)
-            if fit.blocks == 0 and fit_from > 0:
-                fit = fit_speed(t, x, block=block, x_max=x_max)
-                message = _join(message, "V fitted across a change of step")
-        if fit.blocks == 0:
-            fit = fallback_speed(t, x)
-            message = _join(message, "no steady state detected: V from the second half of the path")
-        V, V_err = fit.V, fit.V_err
+        # chunks sized by work, down to one step, so a cancel lands within ~0.2 s at any size
+        stop = sim.run(trackers, chunk_steps=max(1, int(CHUNK_BEAD_UPDATES / sim.beads)))
+    if stop.reason == "cancelled":
+        raise Cancelled()
+    V, V_err, fit, message = _final_speed(stop, steady)
     if progress is not None:
         progress(1.0)
+    ev = log.events()
     s, h = sim.breaks
     _, first, broke = ligament_jumps(ev, p.crack_cols, p.crack_row)
     wall = time.perf_counter() - t0
-    r = RunResult(**base, stop_reason=reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
+    r = RunResult(**base, stop_reason=stop.reason, V=V, V_err=V_err, V_over_V0=V / p.V0,
                   steps=sim.steps, breaks_stretch=s, breaks_shear=h, sim_time=sim.t,
                   wall_s=wall, dt=sim.dt, t_steady=fit.t_steady,
-                  x_final=sim.x_tip, message=message, breaks_off_line=off_line.count,
+                  x_final=sim.x_tip, message=message, breaks_off_line=tip_stops.off_line.count,
                   ligament_bonds=int(np.sum(broke - first)),
                   dt_changes=ctl.changes if ctl is not None else 0,
-                  history=(t, x) if keep_history else None)
+                  history=steady.history(since_step=False) if keep_history else None)
     r.stat_err = V_err
     if profile:
-        r.profile = {"wall_s": wall, "bead_updates": float(sim.steps * sim.state.buf[0].size),
+        r.profile = {"wall_s": wall, "bead_updates": float(sim.steps * sim.beads),
                      "threads": sim.threads, **sim.profile()}
     judge_single_run(r, acc, at_floor=ctl is not None and ctl.at_floor)
     return r
 
 
-def _since(history, t_from: float):
-    t, x = history
-    if t_from <= 0:
-        return t, x
-    i = int(np.searchsorted(t, t_from))
-    return t[i:], x[i:]
+def _trackers(sim: Simulation, acc: Accuracy, ceiling_dt: float | None, max_tip: int | None):
+    """The stop rules of one run, in the order they are asked (before the budget)."""
+    p, sf, windowed = sim.p, sim.start_field, acc.window is not None
+    prior = sf.V if sf is not None and sf.V > 0 else prior_speed(p)
+    log = EventLog()
+    block = fit_block(p, acc.steady_block_L if acc.start == "steady" else None)
+    # leave out the far-edge zone of a full strip
+    steady = SteadyFit(p, log, block=block, tol=acc.steady_tol,
+                       x_max=math.inf if windowed else p.W - p.L)
+    tip_stops = TipStops(p, stall_after=stall_time(p, prior))
+    trackers = [log, NonFinite(), PathEnd(p, windowed=windowed, max_tip=max_tip), tip_stops]
+    ctl = None
+    if acc.sites_per_step is not None:
+        ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta
+        ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
+                             ceiling_hc=ceiling, prior_V=prior)
+        trackers.append(FollowStep(ctl, [steady.restart]))
+    return log, tip_stops, steady, ctl, trackers + [steady]
+
+
+def _budget(p: RunParams, windowed: bool, max_sim_time: float, cancel) -> Budget:
+    if math.isfinite(max_sim_time):
+        return Budget(sim_time=max_sim_time, cancel=cancel)
+    t_end = default_time_budget(p, windowed)
+    return Budget(sim_time=t_end, cancel=cancel, message=(
+        f"stopped at the default budget of simulated time, {t_end:.4g} (the slowest crack "
+        f"the model allows, {V_MIN_D_OVER_L:g} (d/L) V0, over {BUDGET_PATH_L:g} L of path "
+        "or the strip)"))
+
+
+def _final_speed(stop: Stop, steady: SteadyFit) -> tuple[float, float, SpeedFit, str]:
+    """V, its error, the fit it came from and the run's message, for the stop."""
+    fit, message = steady.fit, stop.message
+    if stop.reason == "arrested":
+        return 0.0, 0.0, fit, message
+    if stop.reason in ("non_finite", "shattered"):
+        return math.nan, math.nan, fit, message
+    if stop.reason != "steady":
+        fit = steady.refit()
+        if fit.blocks == 0 and steady.fit_from > 0:
+            fit = steady.refit(since_step=False)
+            message = _join(message, "V fitted across a change of step")
+    if fit.blocks == 0:
+        fit = fallback_speed(*steady.history(since_step=False))
+        message = _join(message, "no steady state detected: V from the second half of the path")
+    return fit.V, fit.V_err, fit, message
 
 
 def _progress(sim: Simulation, p: RunParams, windowed: bool) -> float:

@@ -15,12 +15,12 @@ import numpy as np
 
 from . import kernels as K
 from .footprint import check_memory, check_numbers, state_columns
-from .lattice import (elastic_energy, initial_state, reaches_the_crack, set_grip_strain,
-                      shift_window)
+from .lattice import (LatticeState, elastic_energy, initial_state, reaches_the_crack,
+                      rescale_strain, shift_window)
 from .params import RunParams
-from .settings import get_settings
-from .starts import StartField, cached_start_field, check_start
+from .starts import StartField, cached_start_field, check_start, in_equilibrium_below_threshold
 from .threads import ThreadPicker, running_on
+from .trackers import Chunk, Stop, Tracker, notify
 from .window import Window
 
 
@@ -43,12 +43,15 @@ class Effects:
 
 
 class Simulation:
-    """One running lattice.  ``advance`` returns a kernel stop code."""
+    """One running lattice.  ``advance`` returns a kernel stop code; ``run`` advances in
+    chunks under trackers (``trackers.py``).  It owns its state: ``set_eps0`` and
+    ``set_step`` change it between chunks, ``drain_events`` takes its break events, and
+    ``state`` and ``p`` are for reading."""
 
     def __init__(self, p: RunParams, *, dt_frac: float = 0.5, dtype=np.float64,
                  effects: Effects = Effects(), window: Window | None = None,
                  event_capacity: int = 4096, flaw=None, memory_budget: float | None = None,
-                 start: str = "homogeneous", pick_threads: bool | None = None):
+                 start: str = "homogeneous", pick_threads: bool = True):
         if not 0 < dt_frac <= 1:
             raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
         check_start(start)
@@ -56,7 +59,7 @@ class Simulation:
             raise ValueError(f"start {start!r} needs the initial crack (no flaw)")
         if start == "steady" and effects.mass > 0:
             raise ValueError("start 'steady' is the overdamped travelling wave: it needs mass = 0")
-        self.p = p
+        self._p = p
         self.effects = effects
         self.window = window
         self.dtype = np.dtype(dtype)
@@ -87,8 +90,8 @@ class Simulation:
         # a windowed run models an unbounded strip: it never reaches a far edge
         self._windowed = window is not None
         thresholds = self._thresholds(columns) if self.disorder else None
-        self.state = initial_state(p, columns=columns, dtype=self.dtype,
-                                   inertia=self.inertia, thresholds=thresholds, flaw=flaw)
+        self._state = initial_state(p, columns=columns, dtype=self.dtype,
+                                    inertia=self.inertia, thresholds=thresholds, flaw=flaw)
         self.state.col_offset = offset
         if thresholds is not None:
             self.state.ths[0] = self.state.ths[-1] = self.threshold
@@ -98,8 +101,6 @@ class Simulation:
         if start != "homogeneous":
             self.start_field = cached_start_field(p, start, columns, p.crack_cols - offset)
             self.state.buf[:, 1:-1, :] = self.start_field.u
-        if pick_threads is None:
-            pick_threads = get_settings().pick_threads
         self._threads = ThreadPicker(self.state.buf[0].size, pick=pick_threads)
         # no step has been taken yet: a bond at threshold at t = 0 breaks at t = 0
         self.state.fst[K.HPREV] = 0.0
@@ -122,6 +123,33 @@ class Simulation:
         return draw(), draw()
 
     # -- observation --------------------------------------------------------
+    @property
+    def p(self) -> RunParams:
+        """The run's parameters (``set_eps0`` changes their eps0)."""
+        return self._p
+
+    @property
+    def state(self) -> LatticeState:
+        """The lattice's arrays, for reading (observers, frames)."""
+        return self._state
+
+    @property
+    def beads(self) -> int:
+        """Beads of the lattice held (one buffer): the work of one step."""
+        return self._state.buf[0].size
+
+    @property
+    def columns_held(self) -> int:
+        """Columns of the lattice held (the moving window's, or the strip's)."""
+        return self._state.nc
+
+    def in_equilibrium(self) -> bool:
+        """A static start with no bond at threshold (``starts.in_equilibrium_below_threshold``):
+        nothing will ever break."""
+        s = self._state
+        return not self.disorder and in_equilibrium_below_threshold(
+            self.start_field, s.ws, s.wh, s.u, self.threshold)
+
     @property
     def t(self) -> float:
         return self.state.t
@@ -190,13 +218,21 @@ class Simulation:
         return not self._windowed and self.tip_count >= self.p.columns
 
     def events(self) -> np.ndarray:
-        """All break events so far: rows (t, kind, column, row, tip_count)."""
+        """The break events since the last ``drain_events`` (all of them, if none):
+        rows (t, kind, column, row, tip_count)."""
         self._drain()
         if not self._events:
             return np.zeros((0, K.EVENT_FIELDS))
         if len(self._events) > 1:
             self._events = [np.concatenate(self._events)]
         return self._events[0]
+
+    def drain_events(self) -> np.ndarray:
+        """The break events since the last call, forgotten here (a run's trackers keep
+        what they need: an endless live run must not keep them all)."""
+        ev = self.events()
+        self._events = []
+        return ev
 
     def _drain(self) -> None:
         k = int(self.state.ist[K.NEV])
@@ -206,15 +242,19 @@ class Simulation:
 
     # -- control -------------------------------------------------------------
     def set_eps0(self, eps0: float) -> None:
-        """Move the grips to a new strain; the crack responds from its state.
+        """Take the running lattice to applied strain ``eps0``: the whole field (and the
+        velocities) scale by eps0/old (``lattice.rescale_strain``), the broken bonds
+        stay, and a bond pushed over threshold breaks in the next step.
 
-        The move is instantaneous, the beads held: the grips' work is the
-        change of elastic energy it makes."""
+        The change is instantaneous: the energy it brings (the change of mechanical
+        energy) is booked as the grips' work."""
+        p = self._p.with_(eps0=eps0)  # validated before the lattice is touched
         if self.effects.energy:
-            before = self.elastic_energy
-        set_grip_strain(self.state, eps0)
+            before = self.mechanical_energy()
+        rescale_strain(self._state, eps0)
+        self._p = p
         if self.effects.energy:
-            self.work_grips += self.elastic_energy - before
+            self.work_grips += self.mechanical_energy() - before
 
     def set_step(self, hc: float) -> None:
         """Change the reduced step h k/eta between calls of the compiled loop.
@@ -268,6 +308,28 @@ class Simulation:
                 self._drain()  # the kernel stopped before its own check of a full buffer
                 continue
             return code
+
+    def run(self, trackers: list[Tracker], *, chunk_steps: int, until: int | None = None,
+            stop_on_tip: bool = False) -> Stop | None:
+        """Advance in compiled chunks of at most ``chunk_steps`` steps, none past a
+        tracker's ``horizon`` or ``tip_horizon``, and hand each chunk to the trackers;
+        returns the first Stop one gives, or None once ``until`` steps are taken (None:
+        no such limit) or, with ``stop_on_tip``, after the next tip break."""
+        taken = 0
+        while until is None or taken < until:
+            t_stop = min((tr.horizon(self) for tr in trackers), default=math.inf)
+            tip = min((tr.tip_horizon(self) for tr in trackers), default=math.inf)
+            steps0 = self.steps
+            code = self.advance(
+                max_steps=chunk_steps if until is None else min(chunk_steps, until - taken),
+                t_stop=t_stop, tip_stop=None if tip == math.inf else int(tip),
+                stop_on_tip=stop_on_tip)
+            chunk = Chunk(code, self.drain_events(), self.steps - steps0)
+            taken += chunk.steps
+            stop = notify(trackers, self, chunk)
+            if stop is not None or code == K.STOP_TIP_BREAK:
+                return stop
+        return None
 
     def _branch_ahead(self) -> bool:
         """The break that stopped the advance ahead of the tip is joined to the crack

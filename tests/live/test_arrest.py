@@ -38,7 +38,7 @@ def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
     points = run.of_type("point")
     assert points[-1]["arrested"] and points[-1]["final"]
     assert run.messages.index(points[-1]) < run.messages.index(stop)
-    assert session._force_frame  # the session's loop sends a frame of that instant next
+    assert session.out.force_frame  # the session's loop sends a frame of that instant next
 
 
 def test_a_scripted_arrest_repeats_exactly():

@@ -52,12 +52,13 @@ def test_session_state_is_declared_in_init_and_controls_act():
         assert "eps_c" in texts_until(session, "error")[-1]["message"]
         send(session, type="ping")
         assert texts_until(session, "ack")[-1]["of"] == "ping"
+        assert session.segment.number == session.segments == 3  # start, set_eps0, reset
     finally:
         session.close()
         session.join(5)
     assert session.error is None and not session.alive
     assert set(vars(session)) == declared  # nothing first appears outside __init__
-    assert session.segment.number == session.segments == 3  # start, set_eps0, reset
+    assert session.sim is None  # the lattice went with the thread
 
 
 def test_controls_before_start_are_refused():

@@ -38,16 +38,16 @@ class ScriptedSession:
         self.messages: list[dict] = []
 
     def control(self, **msg) -> None:
-        self.session._handle(CLIENT_MESSAGE.validate_python(msg))
+        self.session.handler.handle(CLIENT_MESSAGE.validate_python(msg))
 
     def run_until(self, done: Callable[[], bool]) -> None:
         """Run chunks until ``done()`` or until the run is no longer running."""
         s, chunks = self.session, 0
         while not done() and s.state == "running":
-            s._work()
+            s.run.work(s.wait_for_control)
             chunks += 1
             if chunks % STATS_EVERY == 0:
-                s._stats(s.clock())
+                s.out.stats(s.run, s.clock())
             self.messages.extend(json.loads(text) for what, text in s.outbox.take()
                                  if what == "text")
 

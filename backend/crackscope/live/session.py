@@ -10,13 +10,14 @@ after a control message, so a changed ``eps0`` shows in the next frame.  The
 simulation thread (and the OpenMP workers it starts) runs at a lower priority
 (``nice``) than the server's sockets and anything else niced alike.  Live runs always
 use a moving window: the lattice is an unbounded strip and a live run never stops at
-an edge.  What the thread does is in the mixins: ``Controls`` (control messages),
-``Work`` (chunks, events, stops) and ``Output`` (frames, stats, profiles).
+an edge.  The session is the thread and its loop; it composes a ``ControlHandler``
+(``controls.py``: a table from message type to handler, and the run it builds), the
+``LiveRun`` that handler holds (``work.py``: the lattice, its trackers and stops) and a
+``LiveOutput`` (``output.py``: the view, frames, stats, profiles), each with its own state.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import threading
@@ -25,19 +26,16 @@ from typing import Callable
 
 import numpy as np
 
-from ..accuracy import Accuracy
-from ..observers.frames import LabWindow, Viewport, encode_frame
+from ..observers.frames import Viewport, encode_frame
 from ..params import RunParams
-from ..steperror import OffLineBreaks
-from ..stepcontrol import StepController
-from ..stepper import Effects, Simulation, Window
+from ..stepper import Simulation, Window
 from . import messages as M
-from .controls import Controls
+from .controls import ControlHandler
 from .inbox import Inbox
 from .outbox import Outbox
-from .output import STATS_EVERY, Output
+from .output import STATS_EVERY, LiveOutput
 from .segment import Segment
-from .work import Work
+from .work import LiveRun
 
 HOLD_POLL = 0.005         # s between looks at the controls while a run is held
 
@@ -81,7 +79,7 @@ def idle_error(idle_s: float) -> M.Error:
         "closed to free its slot (CRACKSCOPE_LIVE_IDLE_S)"))
 
 
-class LiveSession(Controls, Work, Output):
+class LiveSession:
     """One live simulation, driven by control messages, feeding an Outbox."""
 
     def __init__(self, *, frame_rate: float = 30.0, queue_limit: int = 64,
@@ -89,56 +87,59 @@ class LiveSession(Controls, Work, Output):
                  control_limit: int = 64, idle_s: float | None = None,
                  max_s: float | None = None, memory_budget: float | None = None,
                  on_exit: Callable[[], None] = lambda: None, nice: int = 0,
-                 hold_s: float = 0.0,
+                 hold_s: float = 0.0, pick_threads: bool = True,
                  clock: Callable[[], float] = time.perf_counter):
-        self.frame_rate = frame_rate
         self.nice = nice          # the simulation thread's nice value (lower priority)
         self.thread_nice: int | None = None  # as set, once the thread runs
         self.hold_s = hold_s      # a frame is due and the reader wants none: wait this long
         self.clock = clock  # seconds of wall time (a script may give its own)
-        self.default_accuracy = default_accuracy
         self.outbox = Outbox(queue_limit, wake)
         self.controls = Inbox(control_limit)
+        self.out = LiveOutput(self.outbox, frame_rate=frame_rate, clock=clock)
+        self.handler = ControlHandler(self.out, default_accuracy=default_accuracy, clock=clock,
+                                      memory_budget=memory_budget, pick_threads=pick_threads)
         self.idle_s, self.max_s = idle_s, max_s
-        self.memory_budget = memory_budget
         self._on_exit = on_exit
         self._wake = wake
         self.ended: str | None = None  # why the thread ended: closed | idle | failed
         self._last_control = self._run_since = time.monotonic()
-        self.frames_sent = 0      # counted by the sender on the event loop
-        self.bytes_sent = 0
+        self.bytes_sent = 0       # counted by the sender on the event loop
         self.error: BaseException | None = None
         self._closed = threading.Event()
         self._thread = threading.Thread(target=self._main, name="crackscope-live", daemon=True)
-        # what runs (simulation thread only from here on)
-        self.sim: Simulation | None = None
-        self.p: RunParams | None = None
-        self.acc: Accuracy | None = None
-        self.scene: str | None = None
-        self.effects = Effects()
-        self.ctl: StepController | None = None   # the step follows the crack
-        self.off_line: OffLineBreaks | None = None  # breaks off the crack line near the tip
-        self.stall_after = math.inf  # tip idle time after which a broken-off lattice shattered
-        self.state = "idle"       # idle | running | paused | arrested | stopped
-        self.vp = Viewport()
-        self.lab = LabWindow()    # the lab view's still stretch, shared by every size
-        self.sizes: frozenset[tuple[int, int]] = frozenset()  # viewers' size buckets
-        self.speed = 1.0
-        self.step_left = 0
-        self.step_deadline = 0.0
-        self.segment: Segment | None = None
-        self.segments = 0
-        self.points = 0
-        self.seq = 0
-        self.fps = 0.0
-        self._breaks: list[list[float]] = []
-        self._prev_tip = 0
-        self._chunk = 16
-        self._steps_rate = 0.0
-        self._force_frame = False
-        self._next_frame = self._last_stats = self._last_profile = 0.0
-        self._last_fit = self._last_point = 0.0
-        self._fps_t, self._fps_n = self.clock(), 0
+
+    # -- what runs, for reading ------------------------------------------------
+    @property
+    def run(self) -> LiveRun | None:
+        return self.handler.run
+
+    @property
+    def sim(self) -> Simulation | None:
+        return None if self.run is None else self.run.sim
+
+    @property
+    def p(self) -> RunParams | None:
+        return None if self.run is None else self.run.sim.p
+
+    @property
+    def state(self) -> str:
+        return self.handler.state
+
+    @property
+    def segment(self) -> Segment | None:
+        return None if self.run is None else self.run.segment
+
+    @property
+    def segments(self) -> int:
+        return 0 if self.run is None else self.run.segments
+
+    @property
+    def frames_sent(self) -> int:
+        return self.out.frames_sent
+
+    @frames_sent.setter
+    def frames_sent(self, n: int) -> None:
+        self.out.frames_sent = n
 
     # -- event-loop side -------------------------------------------------------
     def start(self) -> None:
@@ -151,8 +152,8 @@ class LiveSession(Controls, Work, Output):
 
     def want_sizes(self, sizes) -> None:
         """Frames also for these size buckets (a shared session's viewers; any thread)."""
-        self.sizes = frozenset(sizes)
-        self._force_frame = True
+        self.out.sizes = frozenset(sizes)
+        self.out.force_frame = True
 
     def close(self) -> None:
         self._closed.set()
@@ -171,9 +172,6 @@ class LiveSession(Controls, Work, Output):
         return self._thread.ident is not None
 
     # -- simulation thread: the loop ------------------------------------------
-    def _send(self, msg) -> None:
-        self.outbox.put_must(msg.model_dump_json())
-
     def _main(self) -> None:
         try:
             self.thread_nice = lower_thread_priority(self.nice)  # before its first kernel
@@ -187,29 +185,29 @@ class LiveSession(Controls, Work, Output):
                                  .model_dump_json(), block=False)
             raise
         finally:
-            self.sim = None  # the lattice goes with the thread
+            self.handler.run = None  # the lattice goes with the thread
             self._on_exit()  # the slot follows the thread
             self._wake()
 
     def _running(self) -> bool:
-        return self.sim is not None and (self.state == "running" or self.step_left > 0)
+        return self.run is not None and self.run.running
 
     def _loop(self) -> None:
+        out = self.out
         while not self._closed.is_set():
-            self._drain_controls(block=not self._running() and not self._force_frame)
+            self._drain_controls(block=not self._running() and not out.force_frame)
             if self._closed.is_set() or self._over_time():
                 return
             if self._running():
-                self._work()
+                self.run.work(self.wait_for_control)
             now = self.clock()
-            running = self._running()
-            due = running and now >= self._next_frame
-            if self.sim is not None and (self._force_frame or due and self.outbox.frame_wanted):
-                self._frame(now)  # a still run sends a frame only when asked (a control)
+            due = self._running() and out.frame_due(now)
+            if self.run is not None and (out.force_frame or due and self.outbox.frame_wanted):
+                out.frame(self.run, now)  # a still run sends a frame only when asked (a control)
             elif due and self.hold_s > 0:
                 self._hold()  # its page is behind: computing on would not be seen
-            if self.sim is not None and now - self._last_stats >= STATS_EVERY:
-                self._stats(now)
+            if self.run is not None and now - out.last_stats >= STATS_EVERY:
+                out.stats(self.run, now)
 
     def _drain_controls(self, block: bool) -> None:
         first = True
@@ -218,7 +216,13 @@ class LiveSession(Controls, Work, Output):
             first = False
             if msg is None:
                 return
-            self._handle(msg)
+            self.handler.handle(msg)
+
+    def wait_for_control(self, pause: float) -> None:
+        """Sleep ``pause`` seconds (at most 0.5), but wake for a control message."""
+        msg = self.controls.get(timeout=min(pause, 0.5))
+        if msg is not None:
+            self.handler.handle(msg)
 
     def _hold(self) -> None:
         """Wait, at most ``hold_s``, until the reader wants a frame; a control message
@@ -230,7 +234,7 @@ class LiveSession(Controls, Work, Output):
                 return
             msg = self.controls.get(timeout=None)
             if msg is not None:
-                self._handle(msg)
+                self.handler.handle(msg)
                 return
 
     def _over_time(self) -> bool:
@@ -240,12 +244,12 @@ class LiveSession(Controls, Work, Output):
             self._run_since = now
             if self.idle_s is not None and now - self._last_control > self.idle_s:
                 self.ended = "idle"
-                self._send(idle_error(self.idle_s))
+                self.out.send(idle_error(self.idle_s))
                 return True
         elif self.max_s is not None and now - self._run_since > self.max_s:
-            self.state, self.step_left = "paused", 0
-            self._force_frame = True
-            self._send(M.Error(message=(
+            self.run.state, self.run.step_left = "paused", 0
+            self.out.force_frame = True
+            self.out.send(M.Error(message=(
                 f"this live run reached its maximum of {self.max_s:g} s and is paused; "
                 "resume to run again (CRACKSCOPE_LIVE_MAX_S)")))
         return False
