@@ -145,3 +145,121 @@ def test_slow_crack_skips_the_extrapolation():
     r = run_point(p, acc, max_tip=60)
     assert r.V > 0 and r.V * r.dt / p.d <= 1.25 * acc.V_bound
     assert r.V_dt is None and "one run at" in r.message
+
+
+# -- the Simulation owns its state; trackers between its chunks (trackers.py) ----------
+from crackscope.lattice import rescale_strain  # noqa: E402
+from crackscope.trackers import (Budget, Chunk, NonFinite, PathEnd, Stop, TipStops,  # noqa: E402
+                                 Tracker)
+
+
+def test_set_eps0_scales_the_running_field_and_the_params():
+    """The live explorer's change of eps0: the whole field scales (the dynamics are linear
+    in u), the broken bonds stay, the grips sit exactly at the new strain."""
+    p = RunParams(L=10, W=120, a0=20, eps0=0.2)
+    sim, twin = Simulation(p), Simulation(p)
+    sim.advance(max_steps=800)
+    twin.advance(max_steps=800)
+    u0, breaks = sim.state.u.copy(), sim.breaks
+    sim.set_eps0(0.25)
+    assert sim.p == p.with_(eps0=0.25) and sim.breaks == breaks
+    np.testing.assert_allclose(sim.state.u[:, 1:-1], 1.25 * u0[:, 1:-1], rtol=1e-13)
+    np.testing.assert_array_equal(sim.state.u[:, -1], 0.25 * p.d * p.n)
+    rescale_strain(twin.state, 0.25)  # the lattice's own rule, applied by hand
+    np.testing.assert_array_equal(sim.state.u, twin.state.u)
+    with pytest.raises(ValueError):
+        sim.set_eps0(-1.0)  # refused before the lattice is touched
+    assert sim.p.eps0 == 0.25
+
+
+def test_drain_events_hands_each_event_out_once():
+    p = RunParams(L=10, W=400, a0=20, eps0=0.25)
+    sim = Simulation(p)
+    sim.advance(max_steps=1500)
+    first = sim.drain_events()
+    assert len(first) > 0 and len(sim.events()) == 0 and len(sim.drain_events()) == 0
+    sim.advance(max_steps=1500)
+    later = sim.drain_events()
+    assert len(later) > 0 and later[0, K.EV_T] > first[-1, K.EV_T]
+
+
+@pytest.mark.parametrize("chunk", [7, 100, 10_000])
+def test_an_arrest_stops_at_the_first_step_its_rule_holds_whatever_the_chunks(chunk):
+    p = RunParams(L=8, W=60, a0=16, eps0=0.08)  # below the lower bound: the tip never moves
+    sim = Simulation(p, dt_frac=0.9)
+    stop = sim.run([TipStops(p)], chunk_steps=chunk)
+    due = p.relaxation_time
+    assert stop == Stop("arrested", "", sim.t) and due <= sim.t < due + sim.dt
+    assert sim.steps == math.ceil(due / sim.dt - 1e-9)
+
+
+def events(*rows):
+    """Break events (t, kind, column, row, tip count)."""
+    return np.array(rows, dtype=float).reshape(-1, K.EVENT_FIELDS)
+
+
+class FakeSim:
+    def __init__(self, p, t=0.0, tip=None):
+        self.p, self.t = p, t
+        self.tip_count = p.crack_cols if tip is None else tip
+        self.x_tip = self.tip_count * p.d
+
+
+def test_the_shatter_and_arrest_rules():
+    p = RunParams(L=8, W=200, a0=16, eps0=0.2)
+    m, c0 = p.crack_row, p.crack_cols
+    stops = TipStops(p, stall_after=5.0)
+    sim = FakeSim(p, t=1.0, tip=c0 + 1)
+    assert stops.after(sim, Chunk(K.STOP_STEPS, events((1.0, 0, c0, m, c0 + 1)), 1)) is None
+    assert stops.t_last_tip == 1.0 and stops.horizon(sim) == 1.0 + stops.arrest_after
+    sim.t = 2.0  # a shear bond broke: the tip may now stay put for the stall time only
+    assert stops.after(sim, Chunk(K.STOP_STEPS, events((2.0, 1, c0 - 3, m + 2, c0 + 1)), 1)) \
+        is None
+    assert stops.horizon(sim) == 1.0 + 5.0
+    sim.t = 6.0
+    got = stops.after(sim, Chunk(K.STOP_TIME, events(), 1))
+    assert got.reason == "shattered" and got.idle == 5.0 and "1 bonds broke off" in got.message
+    # a branch ahead of the window shatters at once; the off-line count past its limit too
+    assert TipStops(p).after(sim, Chunk(K.STOP_AHEAD, events(), 1)).reason == "shattered"
+    many = TipStops(p)
+    rows = [(0.5, 1, c0 + i, m + 1, c0) for i in range(many.off_line.limit)]
+    assert many.after(FakeSim(p, 0.5), Chunk(K.STOP_STEPS, events(*rows), 1)).reason == \
+        "shattered"
+    quiet = TipStops(p)
+    assert quiet.after(FakeSim(p, quiet.arrest_after), Chunk(K.STOP_TIME, events(), 1)) == \
+        Stop("arrested", "", quiet.arrest_after)
+
+
+def test_budget_path_end_and_non_finite_stop_a_run():
+    p = RunParams(L=8, W=60, a0=16, eps0=0.25)
+    empty = Chunk(K.STOP_STEPS, events(), 1)
+    assert NonFinite().after(FakeSim(p), Chunk(K.STOP_NONFINITE, events(), 1)).reason == \
+        "non_finite"
+    assert NonFinite().after(FakeSim(p), empty) is None
+    sim = Simulation(p)
+    assert sim.run([Budget(steps=500)], chunk_steps=64).reason == "limit"
+    assert 500 <= sim.steps < 564
+    clock = iter([0.0, 1.0, 3.0]).__next__
+    assert Budget(wall_s=2.0, clock=clock).after(sim, empty) is None
+    asked = []
+    cancel = Budget(cancel=lambda: asked.append(1) or len(asked) > 1)
+    assert cancel.after(sim, empty) is None and cancel.after(sim, empty).reason == "cancelled"
+    sim = Simulation(p)
+    stop = sim.run([PathEnd(p, windowed=False, max_tip=p.crack_cols + 3)], chunk_steps=10**6)
+    assert stop.reason == "limit" and sim.tip_count == p.crack_cols + 3
+
+
+def test_trackers_see_every_chunk_in_order_and_until_ends_a_call():
+    seen = []
+
+    class Log(Tracker):
+        def __init__(self, name):
+            self.name = name
+
+        def after(self, sim, chunk):
+            seen.append((self.name, chunk.steps))
+
+    sim = Simulation(RunParams(L=8, W=60, a0=16, eps0=0.2))
+    assert sim.run([Log("a"), Log("b")], chunk_steps=40, until=100) is None
+    assert seen == [("a", 40), ("b", 40), ("a", 40), ("b", 40), ("a", 20), ("b", 20)]
+    assert sim.steps == 100

@@ -138,18 +138,13 @@ def test_cli_limits_with_a_finite_lattice(capsys):
     assert out["finite_lattice"]["k2"] == pytest.approx(out["k2"], rel=1e-4)
 
 
-def test_grid_memory_estimate_bounds_the_limit(monkeypatch):
-    from crackscope.settings import get_settings
+def test_grid_memory_estimate_bounds_the_limit():
+    from crackscope.steady import SteadyLimits
 
-    monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_BYTES", str(2**24))   # 16 MiB
-    get_settings.cache_clear()
-    try:
-        with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
-            steady_point(21, 0.3, method="grid")
-        assert steady_point(21, 0.3, method="wh").G_over_G0 > 0       # wh needs far less
-    finally:
-        monkeypatch.undo()
-        get_settings.cache_clear()
+    small = SteadyLimits(max_bytes=2**24)   # 16 MiB
+    with pytest.raises(SteadyInputError, match="GiB for its LU factors"):
+        steady_point(21, 0.3, method="grid", limits=small)
+    assert steady_point(21, 0.3, method="wh", limits=small).G_over_G0 > 0  # wh needs far less
 
 
 @pytest.mark.slow

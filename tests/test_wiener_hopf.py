@@ -69,16 +69,10 @@ def test_cost_limits_name_field_and_rule(monkeypatch):
     assert cost["kernel_evaluations"] < 2e6 and cost["bytes"] < 2**27
     with pytest.raises(SteadyInputError, match=r"^L/d: the grid method .* GiB"):
         steady_point(10**5, 0.5, method="grid")
-    from crackscope.settings import get_settings
+    from crackscope.steady import SteadyLimits
 
-    monkeypatch.setenv("CRACKSCOPE_STEADY_MAX_EVALUATIONS", "1000")
-    get_settings.cache_clear()
-    try:
-        with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
-            steady_point(10**5, 1e-9, method="wh")
-    finally:
-        monkeypatch.undo()
-        get_settings.cache_clear()
+    with pytest.raises(SteadyInputError, match=r"^V: the exact solver would need"):
+        steady_point(10**5, 1e-9, method="wh", limits=SteadyLimits(max_evaluations=1000))
 
 
 def test_wide_strip_curve_is_linear_at_small_V():

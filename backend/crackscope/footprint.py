@@ -43,13 +43,9 @@ def machine_memory() -> int:
 
 
 def default_memory_budget(concurrent_runs: int = 1) -> int:
-    """Bytes one run may allocate: the ``memory_budget`` setting where it is set, else
-    MEMORY_SHARE of the machine's memory split among ``concurrent_runs`` side by side."""
-    from .settings import get_settings
-
-    given = get_settings().memory_budget
-    if given is not None:
-        return given
+    """Bytes one run may allocate when its caller gives no budget (the server and the
+    CLI give the ``memory_budget`` setting where it is set): MEMORY_SHARE of the
+    machine's memory split among ``concurrent_runs`` side by side."""
     total = machine_memory() or 8 << 30
     return int(MEMORY_SHARE * total / max(1, concurrent_runs))
 

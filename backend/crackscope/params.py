@@ -8,14 +8,12 @@ from __future__ import annotations
 
 import math
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
-from .settings import get_settings
-
-
-def max_beads() -> int:
-    """Largest lattice a run may ask for: ``Settings.max_beads`` (``CRACKSCOPE_MAX_BEADS``)."""
-    return get_settings().max_beads
+#: Largest lattice a run may ask for (beads) unless its caller gives another limit
+#: (``RunParams.limited``; the server and the CLI give ``Settings.max_beads``).  Enough
+#: for d = 0.25 at the paper's L = 200 and W = 1600 (6401 x 801 beads).
+DEFAULT_MAX_BEADS = 6_000_000
 
 
 #: Every parameter and every derived scale lies within this range, so that a run's sums
@@ -86,8 +84,13 @@ class RunParams(BaseModel):
     def _in_range(cls, v: float) -> float:
         return check_scale(v)
 
+    @classmethod
+    def limited(cls, max_beads: int, **fields) -> "RunParams":
+        """RunParams from ``fields``, refused beyond ``max_beads`` beads."""
+        return cls.model_validate(fields, context={"max_beads": max_beads})
+
     @model_validator(mode="after")
-    def _check_lattice(self) -> "RunParams":
+    def _check_lattice(self, info: ValidationInfo) -> "RunParams":
         _check_scales(self)
         n = _whole(self.L / self.d, "L/d")
         w = _whole(self.W / self.d, "W/d")
@@ -97,9 +100,10 @@ class RunParams(BaseModel):
         if not self.a0 < self.W:
             raise ValueError(f"a0 must be smaller than W, got a0={self.a0:g}, W={self.W:g}")
         beads = (w + 1) * (n + 1)
-        if beads > max_beads():
+        limit = (info.context or {}).get("max_beads", DEFAULT_MAX_BEADS)
+        if beads > limit:
             raise ValueError(
-                f"lattice of {beads} beads exceeds the limit of {max_beads()} "
+                f"lattice of {beads} beads exceeds the limit of {limit} "
                 "(CRACKSCOPE_MAX_BEADS)"
             )
         return self
@@ -114,6 +118,11 @@ class RunParams(BaseModel):
     def columns(self) -> int:
         """Number of bead columns, W/d + 1."""
         return round(self.W / self.d) + 1
+
+    @property
+    def beads(self) -> int:
+        """Beads of the whole strip (the bead limit's measure)."""
+        return self.columns * (self.n + 1)
 
     @property
     def crack_cols(self) -> int:
@@ -182,8 +191,10 @@ class RunParams(BaseModel):
         return self.columns * (self.n + 1)
 
     def with_(self, **changes) -> "RunParams":
-        """A copy with some fields changed, validated again."""
-        return RunParams(**{**self.model_dump(), **changes})
+        """A copy with some fields changed, validated again (it may be as large as this
+        one, or as the default limit)."""
+        return RunParams.limited(max(DEFAULT_MAX_BEADS, self.beads),
+                                 **{**self.model_dump(), **changes})
 
     def lower_bound_G_over_G0(self, k1: float = 2.4) -> float:
         return k1 * self.d / self.L

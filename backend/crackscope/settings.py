@@ -2,8 +2,9 @@
 
 This is the only place that reads the environment.  The server reaches its
 settings through the ``get_settings`` dependency (``api/settings.py``; tests
-override it, or pass a ``Settings`` to ``create_app``); the engine (the bead
-limit of ``RunParams``) and the ``sweep`` command call ``get_settings()``.
+override it, or pass a ``Settings`` to ``create_app``); the command line and the
+sweep workers call ``get_settings()``.  The engine never reads them: its limits
+(beads, memory, thread picking, the steady solver's cost) are passed in.
 """
 
 from __future__ import annotations
@@ -16,11 +17,9 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+from .params import DEFAULT_MAX_BEADS
 
-#: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
-#: paper's L = 200 and W = 1600 (6401 x 801 beads).
-DEFAULT_MAX_BEADS = 6_000_000
+REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 ENV_PREFIX = "CRACKSCOPE_"
@@ -60,10 +59,11 @@ class Settings(BaseModel):
     workers: int | None = Field(None, ge=1, description="local pool processes (None: one per core)")
     point_timeout_s: float = Field(3600.0, gt=0, description="wall-time limit of one point")
     max_beads: int = Field(DEFAULT_MAX_BEADS, ge=1, description="largest lattice a run may ask for")
-    steady_max_bytes: float = Field(2 * 1024**3, gt=0,
-                                    description="memory one steady point may use (steady.check_cost)")
-    steady_max_evaluations: float = Field(2e7, gt=0, description="kernel evaluations one exact "
-                                          "steady point may cost (about 1.4 us each)")
+    steady_max_bytes: float | None = Field(None, gt=0, description=(
+        "memory one steady point may use (None: steady.STEADY_MAX_BYTES, 2 GiB)"))
+    steady_max_evaluations: float | None = Field(None, gt=0, description=(
+        "kernel evaluations one exact steady point may cost, about 1.4 us each (None: "
+        "steady.STEADY_MAX_EVALUATIONS, 2e7)"))
     memory_budget: int | None = Field(None, gt=0, description=(
         "bytes one run may allocate (None: half the machine's memory, shared by the pool "
         "workers and the live sessions in the server)"))
@@ -103,7 +103,7 @@ class Settings(BaseModel):
     def run_memory_budget(self) -> int:
         """``memory_budget``, else the machine's share for one of the server's runs side
         by side (pool workers and live sessions)."""
-        from .footprint import default_memory_budget
+        from .footprint import default_memory_budget  # the lattice's modules load numba
 
         if self.memory_budget is not None:
             return self.memory_budget
@@ -124,7 +124,7 @@ class Settings(BaseModel):
     @field_validator("live_accuracy")
     @classmethod
     def _an_accuracy_preset(cls, name: str) -> str:
-        from .accuracy import get_accuracy
+        from .accuracy import get_accuracy  # it loads numba: a second at every start
 
         return get_accuracy(name).name
 

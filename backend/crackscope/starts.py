@@ -30,6 +30,7 @@ import numpy as np
 from .accuracy import START_NAMES, StartName, check_start  # noqa: F401 (re-exported)
 from .jit import jit
 from .params import RunParams
+from .steady import steady_for_G
 from .wiener_hopf import Quadrature
 
 #: The steady solver's root is wanted to this relative tolerance only: the start
@@ -59,8 +60,6 @@ class StartField:
 def steady_speed(p: RunParams) -> tuple[float, float]:
     """(c, V) of the steady crack at ``p.eps0``: the exact solver's root; (0, 0) at
     or below the lower bound; inf at and above eps_c."""
-    from .steady import steady_for_G  # the exact solver is needed only by this start
-
     r = steady_for_G(p, p.G_over_G0, rtol=ROOT_RTOL, q=START_QUADRATURE)
     return float(r.c), float(r.V)
 

@@ -29,7 +29,6 @@ from dataclasses import asdict, dataclass, field
 from . import jsonsafe
 from .params import RunParams
 from .roots import bracketed_root
-from .settings import get_settings
 from .steady_grid import grid_bytes, grid_unknowns, richardson, solve_grid
 from .wiener_hopf import (DEFAULT, K1_LIMIT, K2_LIMIT, Quadrature, kernel_evaluations,
                           largest_array, panel_evaluations, static_tip_strain,
@@ -52,14 +51,24 @@ class SteadyInputError(ValueError):
         super().__init__(f"{field}: {rule}")
 
 
+#: Memory one steady point may use unless its caller gives another limit
+#: (``Settings.steady_max_bytes``).
+STEADY_MAX_BYTES = 2 * 1024**3
+#: Kernel evaluations one exact point may cost (about 1.4 us each), likewise.
+STEADY_MAX_EVALUATIONS = 2e7
+
+
+@dataclass(frozen=True)
+class SteadyLimits:
+    """What one steady point may cost (the server and the CLI give their settings')."""
+
+    max_bytes: float = STEADY_MAX_BYTES
+    max_evaluations: float = STEADY_MAX_EVALUATIONS
+
+
 def max_bytes() -> float:
-    """Memory one steady point may use: ``Settings.steady_max_bytes`` (2 GiB)."""
-    return get_settings().steady_max_bytes
-
-
-def max_evaluations() -> float:
-    """Kernel evaluations of one exact point: ``Settings.steady_max_evaluations`` (2e7)."""
-    return get_settings().steady_max_evaluations
+    """Memory one steady point may use by default."""
+    return STEADY_MAX_BYTES
 
 
 def tip_strain_wh(c: float, n: int, q: Quadrature = DEFAULT) -> float:
@@ -115,7 +124,8 @@ class Geometry:
 
 
 def check_cost(n: int, c: float, method: str, Ms=(), behind: float = 0.0,
-               ahead: float = 0.0, q: Quadrature = DEFAULT) -> dict:
+               ahead: float = 0.0, q: Quadrature = DEFAULT,
+               limits: SteadyLimits = SteadyLimits()) -> dict:
     """What a steady point needs; SteadyInputError where it exceeds the limits.
 
     ``wh``: kernel evaluations (time) and its largest array (memory), at any c
@@ -124,25 +134,25 @@ def check_cost(n: int, c: float, method: str, Ms=(), behind: float = 0.0,
     """
     if method == "grid":
         need = grid_bytes(n, max(Ms), behind, ahead)
-        if need > max_bytes():
+        if need > limits.max_bytes:
             raise SteadyInputError(
                 "L/d", f"the grid method at L/d = {n}, M = {max(Ms)} needs about "
                 f"{need / 2**30:.3g} GiB for its LU factors, above the limit of "
-                f"{max_bytes() / 2**30:.3g} GiB (CRACKSCOPE_STEADY_MAX_BYTES); "
+                f"{limits.max_bytes / 2**30:.3g} GiB (CRACKSCOPE_STEADY_MAX_BYTES); "
                 "the exact method (wh) needs no grid")
         return {"method": "grid", "bytes": need, "unknowns": grid_unknowns(n, max(Ms), behind, ahead)}
     if n > WH_MAX_N:
         raise SteadyInputError("L/d", f"must be at most {WH_MAX_N:.0e} for the exact solver, got {n}")
     evals = kernel_evaluations(c, n, q) + (panel_evaluations(c, n, q) if c > 0 else 0)
     need = 16 * 8 * largest_array(c, n, q)            # complex, a few temporaries
-    if evals > max_evaluations():
+    if evals > limits.max_evaluations:
         raise SteadyInputError(
             "V", f"the exact solver would need {evals:.3g} kernel evaluations at "
-            f"V eta/(k d) = {c:.3g}, above the limit of {max_evaluations():.3g} "
+            f"V eta/(k d) = {c:.3g}, above the limit of {limits.max_evaluations:.3g} "
             "(CRACKSCOPE_STEADY_MAX_EVALUATIONS)")
-    if need > max_bytes():
+    if need > limits.max_bytes:
         raise SteadyInputError("L/d", f"the exact solver would need {need / 2**30:.3g} GiB, "
-                               f"above the limit of {max_bytes() / 2**30:.3g} GiB")
+                               f"above the limit of {limits.max_bytes / 2**30:.3g} GiB")
     return {"method": "wh", "kernel_evaluations": evals, "bytes": need}
 
 
@@ -177,7 +187,7 @@ class SteadyResult:
 def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
                  method: str = "auto", behind: float | None = None,
                  ahead: float | None = None, check_wh: bool = True,
-                 q: Quadrature = DEFAULT) -> SteadyResult:
+                 q: Quadrature = DEFAULT, limits: SteadyLimits = SteadyLimits()) -> SteadyResult:
     """The steady crack at speed V: G/G0 and eps0/eps_c that drive it.
 
     ``p_or_geometry``: a RunParams or Geometry (V in its units) or an L/d
@@ -208,7 +218,7 @@ def steady_point(p_or_geometry, V: float, M: int = 4, levels: int = 3, *,
         return SteadyResult(**res, S=1.0, G_over_G0=1.0, eps0_over_epsc=1.0,
                             admissible=True, S_wh=1.0, wall_s=time.perf_counter() - t0,
                             message="V = inf: the limit eps0 -> eps_c")
-    check_cost(n, c, method, Ms, behind, ahead, q)
+    check_cost(n, c, method, Ms, behind, ahead, q, limits)
     S_wh = steady_tip_strain(c, n, q) if (check_wh or method == "wh") else None
     if method == "wh":
         S = S_wh
@@ -247,7 +257,8 @@ def limits(p_or_geometry, q: Quadrature = DEFAULT) -> dict:
 
 
 def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
-                 rtol: float = 1e-10, q: Quadrature = DEFAULT) -> SteadyResult:
+                 rtol: float = 1e-10, q: Quadrature = DEFAULT,
+                 limits: SteadyLimits = SteadyLimits()) -> SteadyResult:
     """The steady speed at G/G0: the root of G/G0(V) = target (increasing in V).
 
     Below the V -> 0 limit no steady crack exists (V = 0, arrested); at and
@@ -273,23 +284,24 @@ def steady_for_G(p, G_over_G0: float, *, method: str = "wh", M: int = 4,
     lo, hi = math.log(guess / 4), math.log(guess * 4)
     while fun(lo) > 0:
         lo -= math.log(10)
-        check_cost(g.n, math.exp(lo), "wh", q=q)
+        check_cost(g.n, math.exp(lo), "wh", q=q, limits=limits)
     while fun(hi) < 0:
         hi += math.log(10)
     lc = bracketed_root(fun, lo, hi, rtol=rtol, xtol=1e-12)
-    r = steady_point(g, g.V(math.exp(lc)), M=M, method=method, q=q)
+    r = steady_point(g, g.V(math.exp(lc)), M=M, method=method, q=q, limits=limits)
     r.wall_s = time.perf_counter() - t0
     return r
 
 
 def steady_curve(p, *, V: list[float] | None = None, G_over_G0: list[float] | None = None,
-                 method: str = "wh", M: int = 4) -> list[SteadyResult]:
+                 method: str = "wh", M: int = 4,
+                 limits: SteadyLimits = SteadyLimits()) -> list[SteadyResult]:
     """The V-G curve at the speeds V, or at the G/G0 values given."""
     if (V is None) == (G_over_G0 is None):
         raise ValueError("give exactly one of V and G_over_G0")
     if V is not None:
-        return [steady_point(p, v, M=M, method=method) for v in V]
-    return [steady_for_G(p, x, method=method, M=M) for x in G_over_G0]
+        return [steady_point(p, v, M=M, method=method, limits=limits) for v in V]
+    return [steady_for_G(p, x, method=method, M=M, limits=limits) for x in G_over_G0]
 
 
 def curve_G(n: int, points: int = 12) -> list[float]:

@@ -52,13 +52,7 @@ class Simulation:
                  effects: Effects = Effects(), window: Window | None = None,
                  event_capacity: int = 4096, flaw=None, memory_budget: float | None = None,
                  start: str = "homogeneous", pick_threads: bool = True):
-        if not 0 < dt_frac <= 1:
-            raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
-        check_start(start)
-        if start != "homogeneous" and flaw is not None:
-            raise ValueError(f"start {start!r} needs the initial crack (no flaw)")
-        if start == "steady" and effects.mass > 0:
-            raise ValueError("start 'steady' is the overdamped travelling wave: it needs mass = 0")
+        _check_start(dt_frac, start, flaw, effects)
         self._p = p
         self.effects = effects
         self.window = window
@@ -75,20 +69,8 @@ class Simulation:
         check_numbers(p, self.dtype, self.hc)
         check_memory(p, dtype=self.dtype, effects=effects, window=window,
                      event_capacity=event_capacity, budget=memory_budget, start=start)
-        columns, offset = state_columns(p, window, start), 0
-        if window is not None:
-            behind, ahead, chunk = window.columns(p)
-            self._behind, self._chunk = behind, chunk
-            # a break this far past the shift line, the tip behind it, is one the
-            # window cannot follow (a branch ahead of the tip): the advance stops
-            self._front_margin = chunk + max(1, ahead // 2)
-            if start != "homogeneous":
-                # the start holds the steady crack: the window begins in place around the
-                # tip (the homogeneous start needs the whole initial crack to build its field)
-                offset = max(0, p.crack_cols - behind)
-                flaw = (0, p.crack_cols - offset)
-        # a windowed run models an unbounded strip: it never reaches a far edge
-        self._windowed = window is not None
+        columns = state_columns(p, window, start)
+        offset, flaw = self._place_window(start, flaw)
         thresholds = self._thresholds(columns) if self.disorder else None
         self._state = initial_state(p, columns=columns, dtype=self.dtype,
                                     inertia=self.inertia, thresholds=thresholds, flaw=flaw)
@@ -113,6 +95,25 @@ class Simulation:
         self.work_grips = 0.0
         self.work_window = 0.0
         self.energy0 = self.mechanical_energy() if effects.energy else math.nan
+
+    def _place_window(self, start: str, flaw):
+        """The window's columns behind and ahead, and where it begins: (offset, flaw)."""
+        p, window = self._p, self.window
+        # a windowed run models an unbounded strip: it never reaches a far edge
+        self._windowed = window is not None
+        if window is None:
+            return 0, flaw
+        behind, ahead, chunk = window.columns(p)
+        self._behind, self._chunk = behind, chunk
+        # a break this far past the shift line, the tip behind it, is one the
+        # window cannot follow (a branch ahead of the tip): the advance stops
+        self._front_margin = chunk + max(1, ahead // 2)
+        if start == "homogeneous":
+            return 0, flaw
+        # the start holds the steady crack: the window begins in place around the
+        # tip (the homogeneous start needs the whole initial crack to build its field)
+        offset = max(0, p.crack_cols - behind)
+        return offset, (0, p.crack_cols - offset)
 
     # -- effects ----------------------------------------------------------
     def _thresholds(self, columns: int):
@@ -353,6 +354,16 @@ class Simulation:
         shift_window(s, int(shift), new)
         if self.effects.energy:
             self.work_window += self.mechanical_energy() - before
+
+
+def _check_start(dt_frac: float, start: str, flaw, effects: Effects) -> None:
+    if not 0 < dt_frac <= 1:
+        raise ValueError(f"dt_frac must be in (0, 1], got {dt_frac}")
+    check_start(start)
+    if start != "homogeneous" and flaw is not None:
+        raise ValueError(f"start {start!r} needs the initial crack (no flaw)")
+    if start == "steady" and effects.mass > 0:
+        raise ValueError("start 'steady' is the overdamped travelling wave: it needs mass = 0")
 
 
 @functools.cache

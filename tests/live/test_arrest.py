@@ -8,7 +8,9 @@ import pytest
 
 from crackscope.live.messages import as_page_writes
 from crackscope.live.scripted import ScriptedSession
-from crackscope.run import ARREST_RELAXATION_TIMES
+from crackscope.run import ARREST_RELAXATION_TIMES, run_point
+from crackscope.steperror import single_run_sites_per_step
+from crackscope.window import Window
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -57,3 +59,22 @@ def test_a_scripted_arrest_repeats_exactly():
                                      (99999.9, "1.0000e+5"), (1.2345e-8, "1.2345e-8")])
 def test_times_in_messages_are_written_as_the_page_writes_them(x, page):
     assert as_page_writes(x) == page
+
+
+@pytest.mark.parametrize("start", [{"scene": "arrest"},
+                                   {"params": {"L": 20, "W": 200, "a0": 40, "eps0": 0.09}}])
+def test_the_batch_run_and_the_live_session_arrest_at_the_same_step(start):
+    """One stop rule (``trackers.TipStops``): a run_point of the session's lattice, preset,
+    window and step stops where the scripted session does, though their chunks differ."""
+    run = ScriptedSession()
+    run.control(type="start", **start)
+    run.run_until(lambda: False)
+    live = run.session
+    acc = live.run.acc
+    batch = run_point(live.p, acc.with_(window=acc.window or Window(), start="homogeneous",
+                                         sites_per_step=single_run_sites_per_step(acc)),
+                      effects=live.handler.effects)
+    stop, = run.of_type("stopped")
+    assert stop["reason"] == batch.stop_reason == "arrested"
+    assert (live.sim.steps, live.sim.t) == (batch.steps, batch.sim_time)
+    assert stop["t"] == batch.sim_time

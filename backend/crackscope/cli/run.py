@@ -61,8 +61,10 @@ def cmd_run(args) -> int:
 
     from ..accuracy import get_accuracy
     from ..run import run_point
+    from ..settings import get_settings
     from ..stepper import Effects
 
+    settings = get_settings()
     acc = get_accuracy(args.accuracy)
     if args.fixed_step:
         acc = acc.with_(sites_per_step=None)
@@ -72,7 +74,8 @@ def cmd_run(args) -> int:
                       full_strip=args.full_strip,
                       effects=Effects(all_bonds=not args.crack_layer_only), progress=bar,
                       keep_history=args.history is not None, profile=args.profile,
-                      start=args.start)
+                      start=args.start, memory_budget=settings.memory_budget,
+                      pick_threads=settings.pick_threads)
     finally:
         bar.close()
     if r.step_limited:

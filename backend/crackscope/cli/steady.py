@@ -89,20 +89,26 @@ def _finite_lattice(args, n: int) -> dict:
 
 def main(args) -> int:
     g = _check(args)
-    from ..steady import SteadyInputError, curve_G, limits, steady_curve, steady_for_G, steady_point
+    from ..settings import get_settings
+    from ..steady import (SteadyInputError, SteadyLimits, curve_G, limits, steady_curve,
+                          steady_for_G, steady_point)
 
+    s = get_settings()
+    cost = SteadyLimits(**{k: v for k, v in (("max_bytes", s.steady_max_bytes),
+                                              ("max_evaluations", s.steady_max_evaluations))
+                           if v is not None})
     try:
         if args.limits:
             out = limits(g)
             if args.W is not None or args.a0 is not None:
                 out["finite_lattice"] = _finite_lattice(args, g.n)
         elif args.curve:
-            out = [r.to_dict() for r in steady_curve(g, G_over_G0=curve_G(g.n))]
+            out = [r.to_dict() for r in steady_curve(g, G_over_G0=curve_G(g.n), limits=cost)]
         elif args.G_over_G0 is not None:
             m = "wh" if args.method == "auto" else args.method
-            out = steady_for_G(g, args.G_over_G0, method=m, M=args.M).to_dict()
+            out = steady_for_G(g, args.G_over_G0, method=m, M=args.M, limits=cost).to_dict()
         else:
-            out = steady_point(g, args.V, M=args.M, method=args.method).to_dict()
+            out = steady_point(g, args.V, M=args.M, method=args.method, limits=cost).to_dict()
     except SteadyInputError as exc:  # the solver's cost limits, checked before it solves
         raise _refused(exc) from None
     if not args.limits:

@@ -121,7 +121,9 @@ def params_from(args, fields=FIELDS, **extra) -> RunParams:
 
     values = {f: getattr(args, f) for f in fields if getattr(args, f, None) is not None}
     try:
-        return RunParams(**{**values, **extra})
+        from ..settings import get_settings
+
+        return RunParams.limited(get_settings().max_beads, **{**values, **extra})
     except ValidationError as exc:
         raise UsageError(error_line(exc, rename_field, FIELDS)) from None
 

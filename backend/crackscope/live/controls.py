@@ -13,7 +13,7 @@ from typing import Callable
 
 from ..accuracy import PRESETS
 from ..observers.frames import LabWindow, Viewport
-from ..params import RunParams
+from ..params import DEFAULT_MAX_BEADS, RunParams
 from ..scene import check_preset_label, load_preset, scene_to_run
 from ..stepper import Effects, Simulation, Window
 from . import messages as M
@@ -43,12 +43,14 @@ class ControlHandler:
     """Applies control messages: builds the run (start, reset) and acts on it."""
 
     def __init__(self, out: LiveOutput, *, default_accuracy: str, clock: Callable[[], float],
-                 memory_budget: float | None = None, pick_threads: bool = True):
+                 memory_budget: float | None = None, pick_threads: bool = True,
+                 max_beads: int = DEFAULT_MAX_BEADS):
         self.out = out
         self.default_accuracy = default_accuracy
         self.clock = clock
         self.memory_budget = memory_budget
         self.pick_threads = pick_threads
+        self.max_beads = max_beads
         self.run: LiveRun | None = None
         self.effects = Effects()
         self.speed = 1.0
@@ -85,7 +87,7 @@ class ControlHandler:
         if msg.scene:
             params, self.effects, _ = scene_to_run(load_preset(msg.scene))
         else:
-            params, self.effects = RunParams(**(msg.params or {})), Effects()
+            params, self.effects = RunParams.limited(self.max_beads, **(msg.params or {})), Effects()
             if msg.preset is not None:
                 check_preset_label(msg.preset, params)
         if msg.viewport is not None:

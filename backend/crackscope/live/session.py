@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 
 from ..observers.frames import Viewport, encode_frame
-from ..params import RunParams
+from ..params import DEFAULT_MAX_BEADS, RunParams
 from ..stepper import Simulation, Window
 from . import messages as M
 from .controls import ControlHandler
@@ -88,6 +88,7 @@ class LiveSession:
                  max_s: float | None = None, memory_budget: float | None = None,
                  on_exit: Callable[[], None] = lambda: None, nice: int = 0,
                  hold_s: float = 0.0, pick_threads: bool = True,
+                 max_beads: int = DEFAULT_MAX_BEADS,
                  clock: Callable[[], float] = time.perf_counter):
         self.nice = nice          # the simulation thread's nice value (lower priority)
         self.thread_nice: int | None = None  # as set, once the thread runs
@@ -97,7 +98,8 @@ class LiveSession:
         self.controls = Inbox(control_limit)
         self.out = LiveOutput(self.outbox, frame_rate=frame_rate, clock=clock)
         self.handler = ControlHandler(self.out, default_accuracy=default_accuracy, clock=clock,
-                                      memory_budget=memory_budget, pick_threads=pick_threads)
+                                      memory_budget=memory_budget, pick_threads=pick_threads,
+                                      max_beads=max_beads)
         self.idle_s, self.max_s = idle_s, max_s
         self._on_exit = on_exit
         self._wake = wake

@@ -27,6 +27,8 @@ import numpy as np
 
 from .. import kernels as K
 from ..params import RunParams
+from ..stepcontrol import StepController, prior_speed
+from ..stepper import Simulation
 
 
 @dataclass
@@ -108,9 +110,6 @@ def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
 
     The step follows the crack as in ``run_point`` (a fast crack at a fixed step
     would be captured at one site per step, its tip field that of the step)."""
-    from ..stepcontrol import StepController, prior_speed
-    from ..stepper import Simulation
-
     sim = Simulation(p, dt_frac=acc.dt_frac, dtype=acc.np_dtype, window=acc.window)
     ctl = None
     if acc.sites_per_step is not None:

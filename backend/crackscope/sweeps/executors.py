@@ -47,7 +47,9 @@ def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
     module docstring)."""
     from ..params import RunParams
     from ..run import Cancelled, run_point
+    from ..settings import get_settings
 
+    settings = get_settings()
     t0 = time.monotonic()
     timed_out = [False]
 
@@ -59,8 +61,9 @@ def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
 
     try:
         fields = {k: v for k, v in params.items() if k != "start"}
-        r = run_point(RunParams(**fields), accuracy, progress=progress, cancel=stop,
-                      start=params.get("start"))
+        r = run_point(RunParams.limited(settings.max_beads, **fields), accuracy,
+                      progress=progress, cancel=stop, start=params.get("start"),
+                      memory_budget=settings.memory_budget, pick_threads=settings.pick_threads)
     except Cancelled:
         if timed_out[0]:
             return {"ok": False, "error": f"timeout: the point ran past {timeout_s:g} s "

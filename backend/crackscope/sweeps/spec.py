@@ -26,6 +26,7 @@ from ..accuracy import AccuracyName, StartName, get_accuracy
 from ..footprint import RunRefused
 from ..params import RunParams
 from ..run import preflight
+from ..settings import get_settings
 from ..validation import error_line, error_lines
 
 #: Parameters a sweep may vary (the RunParams fields).
@@ -69,7 +70,7 @@ class SpecError(ValueError):
 def make_params(values: dict) -> RunParams:
     """RunParams from a dict; every failure (also overflow) becomes a one-line ValueError."""
     try:
-        return RunParams(**values)
+        return RunParams.limited(get_settings().max_beads, **values)
     except ValidationError as exc:
         raise ValueError(error_line(exc)) from None
     except (ArithmeticError, ValueError, TypeError) as exc:

@@ -56,6 +56,7 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
         control_limit=settings.live_controls, idle_s=settings.live_idle_s,
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
         nice=settings.live_nice, hold_s=settings.live_hold_s,
+        pick_threads=settings.pick_threads, max_beads=settings.max_beads,
         on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
     seat = Seat(client, begin=lambda: _begin(session, slots, client),
                 tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
