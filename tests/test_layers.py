@@ -115,3 +115,83 @@ def test_only_settings_reads_the_environment():
                     and isinstance(node.value, ast.Name) and node.value.id == "os"):
                 readers.append(f"{rel}:{node.lineno}")
     assert {r.split(":")[0] for r in readers} <= allowed, readers
+
+
+# -- the static import graph and the engine's encapsulation ------------------------------
+import ast  # noqa: E402
+
+#: the engine: the kernels and the Simulation, its limits, step control, stop rules
+#: (trackers) and the observers that read it between chunks
+ENGINE = ("crackscope.kernels", "crackscope.jit", "crackscope.lattice", "crackscope.stepper",
+          "crackscope.stepcontrol", "crackscope.starts", "crackscope.params",
+          "crackscope.window", "crackscope.trackers", "crackscope.footprint",
+          "crackscope.threads", "crackscope.steperror", "crackscope.observers",
+          # it times the bare kernels on a Simulation's own arrays
+          "crackscope.bench")
+#: what only the Simulation itself may touch: its state (read-only ``state`` aside, for
+#: the engine's readers), its private fields, and any assignment to one of its attributes
+PRIVATE_STATE = ("state",)
+
+
+def parsed_modules() -> dict[str, tuple[Path, ast.Module]]:
+    return {name: (path, ast.parse(path.read_text()))
+            for name, path in zip(module_names(), sorted(PACKAGE.rglob("*.py")))}
+
+
+def imported(name: str, path: Path, tree: ast.Module, known) -> set[str]:
+    """crackscope modules ``name`` imports, at its top or inside its functions."""
+    pkg = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = pkg.split(".")
+                base = ".".join(parts[:len(parts) - node.level + 1] + ([base] if base else []))
+            subs = {f"{base}.{a.name}" for a in node.names} & known
+            out |= subs or {base}
+        elif isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+    return (out & known) - {name}
+
+
+def test_no_import_circle_among_crackscope_modules():
+    """Imports inside functions count too: a circle they dodge is still a circle."""
+    mods = parsed_modules()
+    graph = {n: imported(n, path, tree, set(mods)) for n, (path, tree) in mods.items()}
+    assert "crackscope.kernels" in graph["crackscope.lattice"]  # the graph is read
+    circles, done = [], set()
+
+    def visit(n, path):
+        if n in path:
+            circles.append(path[path.index(n):] + [n])
+            return
+        if n in done:
+            return
+        for m in sorted(graph[n]):
+            visit(m, path + [n])
+        done.add(n)
+
+    for n in sorted(graph):
+        visit(n, [])
+    assert not circles, circles
+
+
+def sim_expression(node: ast.AST) -> bool:
+    """``sim`` or ``<anything>.sim``: how the code outside the engine names a Simulation."""
+    return (isinstance(node, ast.Name) and node.id == "sim") or (
+        isinstance(node, ast.Attribute) and node.attr == "sim")
+
+
+def test_no_module_outside_the_engine_touches_simulation_internals():
+    outside, found = 0, []
+    for name, (path, tree) in parsed_modules().items():
+        if any(name == e or name.startswith(e + ".") for e in ENGINE):
+            continue
+        outside += 1
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and sim_expression(node.value) and (
+                    node.attr in PRIVATE_STATE or node.attr.startswith("_")
+                    or isinstance(node.ctx, ast.Store)):
+                found.append(f"{name}:{node.lineno} .{node.attr}")
+    assert outside > 40 and not found, found

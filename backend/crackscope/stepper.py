@@ -9,11 +9,11 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import kernels as K
+from .effects import Effects, reduced_stable_step, stable_dt
 from .footprint import check_memory, check_numbers, state_columns
 from .lattice import (LatticeState, elastic_energy, initial_state, reaches_the_crack,
                       rescale_strain, shift_window)
@@ -23,23 +23,7 @@ from .threads import ThreadPicker, running_on
 from .trackers import Chunk, Stop, Tracker, notify
 from .window import Window
 
-
-@dataclass(frozen=True)
-class Effects:
-    """Which physics the compiled loop runs."""
-
-    all_bonds: bool = True        # every bond may break (else only the crack layer)
-    shear_breaks: bool = True     # shear bonds may break (with all_bonds)
-    mass: float = 0.0             # bead mass m (inertia when > 0)
-    disorder_width: float = 0.0   # relative width of the threshold distribution
-    disorder_seed: int = 0
-    energy: bool = False          # keep the energy budget (dissipation, broken bonds)
-
-    def __post_init__(self):
-        if not (self.mass >= 0 and math.isfinite(self.mass)):
-            raise ValueError(f"mass must be finite and >= 0, got {self.mass}")
-        if not 0 <= self.disorder_width < 1:
-            raise ValueError(f"disorder_width must be in [0, 1), got {self.disorder_width}")
+__all__ = ["Effects", "Simulation", "Window", "reduced_stable_step", "stable_dt", "tick_rate"]
 
 
 class Simulation:
@@ -374,20 +358,3 @@ def tick_rate() -> float:
     time.sleep(0.02)
     t1, k1 = time.perf_counter(), K.read_ticks()
     return (k1 - k0) / (t1 - t0)
-
-
-def reduced_stable_step(p: RunParams, mass: float = 0.0) -> float:
-    """Largest stable step in units of eta/k: 1/4 overdamped; with mass m the
-    root of 8 s^2 - 2 s - 4 M = 0, M = m k/eta^2 (semi-implicit update: a mode
-    of the lattice Laplacian with eigenvalue up to 8 is stable for
-    8 k h^2 - 2 eta h - 4 m < 0, see kernels.py)."""
-    if mass <= 0:
-        return 0.25
-    M = mass * p.k / p.eta**2
-    return (1.0 + math.sqrt(1.0 + 32.0 * M)) / 8.0
-
-
-def stable_dt(p: RunParams, mass: float = 0.0) -> float:
-    """Largest stable step: eta/(4k) overdamped; with mass m the root of
-    8k dt^2 - 2 eta dt - 4 m = 0 (semi-implicit update, see kernels.py)."""
-    return reduced_stable_step(p, mass) * p.eta / p.k
