@@ -192,8 +192,3 @@ class LiveRun:
     def _over_tau(self, t: float) -> str:
         """A time in units of τ = η/E, written as the page writes its t/τ read-out."""
         return M.as_page_writes(t * self.sim.p.E / self.sim.p.eta)
-
-
-def take_events(sim: Simulation) -> np.ndarray:
-    """Break events since the last call (and forget them: a live run is endless)."""
-    return sim.drain_events()
