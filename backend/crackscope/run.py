@@ -23,7 +23,8 @@ from .steperror import MAX_REFINE, extrapolate_pair, judge_single_run, stall_tim
 from .starts import check_start, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 from .trackers import (ARREST_RELAXATION_TIMES, MAX_PATH_L, Budget, EventLog,  # noqa: F401
-                       FollowStep, NonFinite, PathEnd, Progress, SteadyFit, Stop, TipStops)
+                       FollowStep, NonFinite, PathEnd, Progress, SteadyFit, Stop, TipLooks,
+                       TipStops)
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
                 "limit")
@@ -326,7 +327,8 @@ def _trackers(sim: Simulation, acc: Accuracy, ceiling_dt: float | None, max_tip:
     steady = SteadyFit(p, log, block=block, tol=acc.steady_tol,
                        x_max=math.inf if windowed else p.W - p.L)
     tip_stops = TipStops(p, stall_after=stall_time(p, prior))
-    trackers = [log, NonFinite(), PathEnd(p, windowed=windowed, max_tip=max_tip), tip_stops]
+    trackers = [log, NonFinite(), PathEnd(p, windowed=windowed, max_tip=max_tip), tip_stops,
+                TipLooks(0.5 * block / p.d)]  # sites between two looks
     ctl = None
     if acc.sites_per_step is not None:
         ceiling = None if ceiling_dt is None else ceiling_dt * p.k / p.eta

@@ -168,6 +168,17 @@ class PathEnd(Tracker):
         return None
 
 
+class TipLooks(Tracker):
+    """Ends a chunk at least every ``sites`` of tip path: the step controller and the
+    fit look that often."""
+
+    def __init__(self, sites: int):
+        self.sites = max(1, int(sites))
+
+    def tip_horizon(self, sim) -> float:
+        return sim.tip_count + self.sites
+
+
 class FollowStep(Tracker):
     """The step follows the crack (``StepController.look``); each of ``on_change``
     hears of a change of step."""
@@ -185,8 +196,7 @@ class FollowStep(Tracker):
 class SteadyFit(Tracker):
     """The tip fit and its steadiness test: once 8 blocks of path are run (since the
     start or the last change of step), V is fitted every half block of tip path, and
-    a steady V (``observers.tip.is_steady`` at ``tol``) stops the run.  The chunks end
-    at least every half block (``tip_horizon``)."""
+    a steady V (``observers.tip.is_steady`` at ``tol``) stops the run."""
 
     def __init__(self, p, log: EventLog, *, block: float, tol: float | None,
                  x_max: float = math.inf):
@@ -194,15 +204,11 @@ class SteadyFit(Tracker):
         self.fit_from = 0.0
         self.fit: SpeedFit = NO_FIT
         self.next_fit_tip = p.crack_cols + 8 * block / p.d
-        self.look_every = max(1, int(0.5 * block / p.d))  # sites between two looks
 
     def restart(self, sim) -> None:
         """The step changed: V is fitted from here on, at one step."""
         self.fit_from = sim.t
         self.next_fit_tip = sim.tip_count + 8 * self.block / self.p.d
-
-    def tip_horizon(self, sim) -> float:
-        return sim.tip_count + self.look_every
 
     def history(self, *, since_step: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(t, x_tip) of the run, since the last change of step with ``since_step``."""

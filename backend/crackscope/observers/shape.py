@@ -29,6 +29,7 @@ from .. import kernels as K
 from ..params import RunParams
 from ..stepcontrol import StepController, prior_speed
 from ..stepper import Simulation
+from ..trackers import FollowStep, NonFinite, PathEnd, TipLooks
 
 
 @dataclass
@@ -115,13 +116,12 @@ def tip_shape_run(p: RunParams, acc, *, advance: int, span: int = 40,
     if acc.sites_per_step is not None:
         ctl = StepController(sim, acc.sites_per_step, dt_frac=acc.dt_frac,
                              prior_V=prior_speed(p))
-    end = p.crack_cols + advance
-    while sim.tip_count < end:
-        code = sim.advance(tip_stop=min(end, sim.tip_count + 4) if ctl else end)
-        if code == K.STOP_NONFINITE:
-            raise RuntimeError("non-finite displacement")
-        if ctl is not None:
-            ctl.look()
+    trackers = [NonFinite(), PathEnd(p, windowed=acc.window is not None,
+                                     max_tip=p.crack_cols + advance)]
+    if ctl is not None:
+        trackers += [TipLooks(4), FollowStep(ctl)]
+    if sim.run(trackers, chunk_steps=1 << 62).reason == "non_finite":
+        raise RuntimeError("non-finite displacement")
     return capture(sim, span=span, after_frac=after_frac)
 
 
