@@ -10,7 +10,7 @@ import pytest
 from crackscope.cli import main
 from crackscope.params import RunParams
 from crackscope.static import semi_infinite_tip_strain, static_threshold
-from crackscope.steady import (SteadyInputError, limits, max_bytes, richardson, solve_grid,
+from crackscope.steady import (SteadyInputError, STEADY_MAX_BYTES, limits, richardson, solve_grid,
                                steady_for_G, steady_point, tip_strain_wh)
 from crackscope.steady_grid import grid_bytes
 from crackscope.stepper import Simulation, Window
@@ -151,7 +151,7 @@ def test_grid_memory_estimate_bounds_the_limit():
 def test_grid_agrees_with_exact_at_the_largest_L_it_reaches():
     """The largest odd L/d whose grid (M = 4, 8) fits the default memory limit."""
     n = 11
-    while grid_bytes(n + 2, 8, 2 * (n + 2), 2 * (n + 2)) <= max_bytes():
+    while grid_bytes(n + 2, 8, 2 * (n + 2), 2 * (n + 2)) <= STEADY_MAX_BYTES:
         n += 2
     assert n >= 101
     r = steady_point(n, 0.05, M=4, levels=2, method="grid")

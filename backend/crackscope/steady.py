@@ -51,24 +51,15 @@ class SteadyInputError(ValueError):
         super().__init__(f"{field}: {rule}")
 
 
-#: Memory one steady point may use unless its caller gives another limit
-#: (``Settings.steady_max_bytes``).
-STEADY_MAX_BYTES = 2 * 1024**3
-#: Kernel evaluations one exact point may cost (about 1.4 us each), likewise.
-STEADY_MAX_EVALUATIONS = 2e7
+#: Memory and kernel evaluations (about 1.4 us each) one steady point may cost unless
+#: its caller gives other limits (the CLI: ``Settings.steady_max_*``).
+STEADY_MAX_BYTES, STEADY_MAX_EVALUATIONS = 2 * 1024**3, 2e7
 
 
 @dataclass(frozen=True)
 class SteadyLimits:
-    """What one steady point may cost (the server and the CLI give their settings')."""
-
     max_bytes: float = STEADY_MAX_BYTES
     max_evaluations: float = STEADY_MAX_EVALUATIONS
-
-
-def max_bytes() -> float:
-    """Memory one steady point may use by default."""
-    return STEADY_MAX_BYTES
 
 
 def tip_strain_wh(c: float, n: int, q: Quadrature = DEFAULT) -> float:
