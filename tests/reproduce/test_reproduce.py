@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
+import time
 
 import numpy as np
 import pytest
@@ -17,7 +18,9 @@ from crackscope.cli import main
 from crackscope.reproduce import run_reproduction
 from crackscope.reproduce.cache import ResultCache, task_key
 from crackscope.reproduce.plan import TINY, eps0_for, regime_G
+from crackscope.reproduce.axes import log_ticks, panel_axes, tick_label
 from crackscope.reproduce.report import TOL
+from reporthelpers import tiny_report
 
 
 def test_tip_shape_before_is_at_threshold_and_after_opens():
@@ -58,13 +61,55 @@ def test_cli_bad_input(capsys, tmp_path):
     f.write_text("x")
     assert main(["reproduce", "--out", str(f)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 2
+    assert main(["reproduce", "--only", "fig9", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'fig9'" in err[0]
+    assert all(name in err[0] for name in ("fig3", "nu", "inertia", "k1", "k2", "upper"))
+    assert not (tmp_path / "o").exists()
+
+
+def test_only_one_figure_comes_from_the_store_and_says_so(tmp_path):
+    """--only fig3 on a store that holds it: nothing computed, and the report (one figure,
+    no table rows it did not compute) says how many points came from the store and states
+    the wall time by the clock it was given."""
+    _, store, full = tiny_report()
+    out = tmp_path / "only"
+    doc = run_reproduction(TINY, out, store, workers=1, quiet=True, only=["fig3"],
+                           started=time.monotonic() - 1000.0)
+    meta = doc["meta"]
+    assert meta["only"] == ["fig3"] and meta["points"]["computed"] == 0
+    assert 0 < meta["points"]["total"] < full["meta"]["points"]["total"]
+    assert meta["tasks"] == {"computed": 0, "total": 2}
+    assert 1000.0 <= meta["wall_s"] < 1000.0 + 600
+    assert sorted(p.name for p in out.glob("*.png")) == ["fig3.png"]
+    assert "fig3" in doc and "fig1" not in doc and doc["table"] == []
+    page = (out / "index.html").read_text()
+    assert f"{meta['wall_s']:.1f} s from the command's start" in page
+    assert "only fig3" in page and f"0 of {meta['points']['total']} V–G points" in page
+
+
+def test_panel_axes_follow_the_data_and_share_them():
+    """Ranges from the series and the reference lines; values <= 0 left off a log axis
+    (plotly would clip them ten spans down); 1-2-5 ticks, at most seven."""
+    panel = {"xlog": True, "ylog": True, "vlines": [{"x": 0.048, "name": "k1 d/L"}],
+             "series": [{"name": "a", "x": [0.1, 0.9, 0.0], "y": [0.01, 20.0, -1.0]}]}
+    ax = panel_axes(panel)
+    lo, hi = ax["x"]["range"]
+    assert 0.03 < lo < 0.048 and 0.9 < hi < 1.2
+    lo, hi = ax["y"]["range"]
+    assert 0.005 < lo < 0.01 and 20 < hi < 40
+    assert ax["y"]["ticks"] == [0.01, 0.1, 1.0, 10.0]
+    assert log_ticks(0.04, 1.0) == [0.05, 0.1, 0.2, 0.5, 1.0]
+    assert len(log_ticks(1e-9, 0.1)) <= 7
+    assert tick_label(1e-8, "html") == "10<sup>-8</sup>" and tick_label(0.02, "tex") == "0.02"
+    flat = panel_axes({"series": [{"name": "b", "x": [2.0, 2.0], "y": [1.0, 1.0]}]})
+    assert flat["x"]["range"][0] < 2.0 < flat["x"]["range"][1] and flat["x"]["ticks"] is None
 
 
 def test_rerun_reuses_every_stored_point(tmp_path):
     """A tiny reproduction twice: the second computes nothing, and the store shows every
     V-G point and every task computed exactly once."""
-    store = tmp_path / "store.db"
-    first = run_reproduction(TINY, tmp_path / "a", store, workers=1, quiet=True)
+    _, store, first = tiny_report()
     assert first["meta"]["points_computed"] > 0 and first["meta"]["tasks_computed"] > 0
     second = run_reproduction(TINY, tmp_path / "b", store, workers=1, quiet=True)
     assert second["meta"]["points_computed"] == 0

@@ -69,9 +69,11 @@ class ResultCache:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute(SCHEMA)
         self.computed = 0  # tasks computed (not served) by this process
+        self.asked: set[str] = set()  # the keys of every task asked for
 
     def get(self, key: str):
         with self._lock:
+            self.asked.add(key)
             row = self._db.execute("SELECT result FROM reproduce_results WHERE key=?",
                                    (key,)).fetchone()
         return None if row is None else json.loads(row[0])

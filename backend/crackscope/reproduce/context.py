@@ -23,7 +23,8 @@ from .plan import Plan, eps0_for
 
 class Context:
     def __init__(self, plan: Plan, store_path: Path, *, dask: str | None = None,
-                 workers: int | None = None, quiet: bool = False):
+                 workers: int | None = None, quiet: bool = False,
+                 started: float | None = None):
         self.plan = plan
         self.quiet = quiet
         self.workers = workers or plan.workers
@@ -35,8 +36,9 @@ class Context:
         self.runner.start()
         self.pool = TaskPool(self.workers, dask)
         self.jobs: dict[str, str] = {}     # label -> job id
-        self.t0 = time.monotonic()
+        self.t0 = time.monotonic() if started is None else started  # the log's clock
         self.computed_points = 0
+        self.total_points = 0
 
     def log(self, msg: str) -> None:
         if not self.quiet:
@@ -58,7 +60,10 @@ class Context:
             if job["status"] != "done":
                 self.log(f"job {label}: {job['status']} ({job.get('error')})")
         self.computed_points = self.runner.computed
-        self.log(f"V-G jobs done: {self.runner.computed} points computed, rest from the store")
+        self.total_points = len({p["point_key"] for j in set(self.jobs.values())
+                                 for p in self.store.job_points(j)})
+        self.log(f"V-G jobs done: {self.computed_points} of {self.total_points} points "
+                 "computed, the rest from the store")
 
     def vg(self, label: str) -> list[dict]:
         """The results of a V–G job (each the RunResult dict, or None if it failed)."""

@@ -29,6 +29,13 @@ def series(pl):
     return out
 
 
+def _name(label: str) -> str:
+    """A series' name in every panel (one legend entry): the base set says its parameters."""
+    if label == "base":
+        return "base: " + ", ".join(f"{k} = {PAPER[k]:g}" for k in ("eps_c", "E", "eta"))
+    return label.replace("=", " = ")
+
+
 def submit(ctx):
     for label, p, G in series(ctx.plan):
         ctx.submit_vg(f"fig3:{label}", p, G)
@@ -68,22 +75,19 @@ def build(ctx):
     for name in pl.variants:
         ser = []
         labels = ["base"] + [f"{name}={v:g}" for v in pl.variants[name]]
-        for j, label in enumerate(labels):
+        for label in labels:
             p, res = by_series[label]
-            val = getattr(p, name)
-            tag = f"{name} = {val:g}"
-            ser.append(fmt_series(tag, [r["G"] for r in res], [r["V"] for r in res]))
-        for j, label in enumerate(labels):
+            ser.append(fmt_series(_name(label), [r["G"] for r in res], [r["V"] for r in res]))
+        for label in labels:
             p, _ = by_series[label]
             G, V = zip(*(physical(p, c, g) for c, g in zip(cs, Gs)))
-            ser.append(fmt_series(f"steady solver, {name} = {getattr(p, name):g}", G, V,
-                                  "lines", dash=True))
+            ser.append(fmt_series(f"steady solver, {_name(label)}", G, V, "lines", dash=True))
         fixed = ", ".join(f"{k} = {PAPER[k]:g}" for k in ("E", "eta", "eps_c") if k != name)
         panels.append({"title": f"({'abc'[len(panels)]}) varying {name} ({fixed})",
                        "xlabel": "G", "ylabel": "V", "xlog": True, "ylog": True, "series": ser})
-    ser = [fmt_series(label, [r["G_over_G0"] for r in res], [r["V_over_V0"] for r in res])
-           for label, (p, res) in by_series.items()]
-    ser.append(fmt_series(f"steady solver, L/d = {pl.n}", Gs, cs, "lines"))
+    ser = [fmt_series(_name(label), [r["G_over_G0"] for r in res],
+                      [r["V_over_V0"] for r in res]) for label, (p, res) in by_series.items()]
+    ser.append(fmt_series(f"steady solver, L/d = {pl.n} (reduced units)", Gs, cs, "lines"))
     ser.append(fmt_series("slope 1", [0.05, 1.0], [0.05, 1.0], "lines", dash=True))
     k1 = pl.n / semi_infinite_tip_strain(pl.n) ** 2
     panels.append({"title": "(d) collapse: V/(d/tau) vs G/G0", "xlabel": "G/G0",

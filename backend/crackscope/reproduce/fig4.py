@@ -10,6 +10,7 @@ import math
 
 from ..static import semi_infinite_tip_strain
 from .common import curve_task, fmt_series, ok
+from .fig3 import base_G
 from .plan import strip
 
 
@@ -34,6 +35,7 @@ def _ns(pl):
 
 
 def submit(ctx):
+    ctx.submit_vg("fig3:base", strip(ctx.plan.L), base_G(ctx.plan))  # the same job as Fig. 3's
     for label, p, G, _ in series(ctx.plan):
         ctx.submit_vg(f"fig4:{label}", p, G)
 

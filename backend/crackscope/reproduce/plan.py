@@ -109,3 +109,20 @@ TINY = Plan(
     curve_n=(16,), upper_G=(0.9, 0.99),
 )
 PLANS = {"quick": QUICK, "full": FULL, "tiny": TINY}
+
+
+def describe(pl: Plan) -> str:
+    """What a plan computes, in one line for the report's first screen."""
+    inv = lambda ns: ", ".join(f"1/{n}" for n in ns)  # noqa: E731
+    fig4 = ", ".join([f"L = {L:g} (d = 1)" for L in pl.fig4_L]
+                     + [f"d = {d:g} (L = {pl.L:g})" for d in pl.fig4_d])
+    parts = [f"base strip L/d = {pl.n} (the paper's 200), W = 8L, a0 = 2L",
+             f"Fig. 3 at G/G0 = {', '.join(f'{g:g}' for g in pl.variant_G)} per variant",
+             f"Fig. 4 also at {fig4}" if fig4 else "",
+             f"k1 by bisection at L/d = {pl.k1_n} ({pl.k1_rounds} rounds)",
+             f"nu by the exact solver at d/L = {inv((*pl.exponent_n, *pl.beyond_n))}",
+             f"nu by time stepping at d/L = {inv(pl.ts_exponent_n)}" if pl.ts_exponent_n else "",
+             f"a time-stepped cross-check at d/L = 1/{pl.check_n}" if pl.check_n else "",
+             f"inertia at L/d = {pl.inertia_L:g} (m = "
+             f"{', '.join(f'{m:g}' for m in pl.inertia_mass)})"]
+    return "; ".join(p for p in parts if p)

@@ -6,11 +6,20 @@ A figure is a dict::
      "panels": [{"title", "xlabel", "ylabel", "xlog", "ylog",
                  "series": [{"name", "x", "y", "mode": "markers"|"lines", "dash"}],
                  "vlines": [{"x", "name"}], "hlines": [{"y", "name"}]}]}
+
+Both renderers draw each panel on the axes of :func:`.axes.panel_axes` (ranges and log
+ticks from the data), give a series one colour, marker and legend entry across the
+figure (:func:`.axes.styles`), and draw reference lines at their data values.  The PNG's
+axes, read back from matplotlib once it is drawn, go beside it in ``<id>.axes.json``.
 """
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
+
+from .axes import grid, panel_axes, styles, tick_label
 
 COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
           "#7f7f7f", "#17becf", "#bcbd22"]
@@ -19,83 +28,133 @@ SYMBOLS = ["circle", "square", "diamond", "triangle-up", "triangle-down", "cross
 MPL_MARKERS = ["o", "s", "D", "^", "v", "P", "X", "*", "p", "h"]
 
 
+def figure_axes(fig: dict) -> list[dict]:
+    """Every panel's axes: the one computation both renderers draw with."""
+    return [panel_axes(p) for p in fig["panels"]]
+
+
 def _clean(v):
     return [None if (x is None or (isinstance(x, float) and not math.isfinite(x))) else x
             for x in v]
 
 
-def to_plotly(fig: dict):
+def _color(style: dict, name: str) -> str:
+    return COLORS[style[name] % len(COLORS)]
+
+
+def _legend(name: str, shown: set) -> dict:
+    first = name not in shown
+    shown.add(name)
+    return {"name": name, "legendgroup": name, "showlegend": first}
+
+
+def _plotly_axis(axis: dict, title: str) -> dict:
+    lo, hi = axis["range"]
+    out = {"title_text": title, "type": "log" if axis["log"] else "linear",
+           "autorange": False, "range": [math.log10(lo), math.log10(hi)] if axis["log"]
+           else [lo, hi]}
+    if axis["ticks"]:
+        out.update(tickmode="array", tickvals=axis["ticks"],
+                   ticktext=[tick_label(t, "html") for t in axis["ticks"]])
+    return out
+
+
+def _plotly_panel(f, p: dict, ax: dict, r: int, c: int, style: dict, shown: set) -> None:
     import plotly.graph_objects as go
+
+    for s in p["series"]:
+        color, lines = _color(style, s["name"]), s.get("mode", "markers") == "lines"
+        f.add_trace(go.Scatter(
+            x=_clean(s["x"]), y=_clean(s["y"]), mode="lines" if lines else "markers",
+            line=dict(color=color, dash="dash" if s.get("dash") else "solid"),
+            marker=dict(color=color, symbol=SYMBOLS[style[s["name"]] % len(SYMBOLS)], size=7),
+            **_legend(s["name"], shown)), row=r, col=c)
+    for v in p.get("vlines", []):
+        f.add_vline(x=v["x"], row=r, col=c, line=dict(dash="dot", color=_color(style, v["name"])),
+                    **_legend(v["name"], shown))
+    for h in p.get("hlines", []):
+        f.add_hline(y=h["y"], row=r, col=c, line=dict(dash="dot", color=_color(style, h["name"])),
+                    **_legend(h["name"], shown))
+    f.update_xaxes(**_plotly_axis(ax["x"], p.get("xlabel", "")), row=r, col=c)
+    f.update_yaxes(**_plotly_axis(ax["y"], p.get("ylabel", "")), row=r, col=c)
+
+
+def to_plotly(fig: dict, axes: list[dict] | None = None):
     from plotly.subplots import make_subplots
 
     panels = fig["panels"]
-    cols = min(len(panels), 3)
-    rows = (len(panels) + cols - 1) // cols
+    axes = axes or figure_axes(fig)
+    rows, cols = grid(len(panels))
     f = make_subplots(rows=rows, cols=cols, subplot_titles=[p.get("title", "") for p in panels],
-                      horizontal_spacing=0.08, vertical_spacing=0.14)
-    for k, p in enumerate(panels):
-        r, c = k // cols + 1, k % cols + 1
-        for j, s in enumerate(p["series"]):
-            color = s.get("color", COLORS[j % len(COLORS)])
-            lines = s.get("mode", "markers") == "lines"
-            f.add_trace(go.Scatter(
-                x=_clean(s["x"]), y=_clean(s["y"]), name=s["name"],
-                legendgroup=f"p{k}", showlegend=True,
-                mode="lines" if lines else "markers",
-                line=dict(color=color, dash="dash" if s.get("dash") else "solid"),
-                marker=dict(color=color, symbol=SYMBOLS[j % len(SYMBOLS)], size=7)),
-                row=r, col=c)
-        for v in p.get("vlines", []):
-            f.add_vline(x=math.log10(v["x"]) if p.get("xlog") else v["x"], row=r, col=c,
-                        line=dict(dash="dot", color="gray"))
-        for h in p.get("hlines", []):
-            f.add_hline(y=math.log10(h["y"]) if p.get("ylog") else h["y"], row=r, col=c,
-                        line=dict(dash="dot", color="black"))
-        f.update_xaxes(title_text=p.get("xlabel", ""), type="log" if p.get("xlog") else "linear",
-                       row=r, col=c)
-        f.update_yaxes(title_text=p.get("ylabel", ""), type="log" if p.get("ylog") else "linear",
-                       row=r, col=c)
+                      horizontal_spacing=0.1 if cols == 2 else 0.08, vertical_spacing=0.14)
+    style, shown = styles(fig), set()
+    for k, (p, ax) in enumerate(zip(panels, axes)):
+        _plotly_panel(f, p, ax, k // cols + 1, k % cols + 1, style, shown)
+    f.update_annotations(yshift=10)  # the panel titles clear a top tick label
     f.update_layout(title=fig.get("title", ""), height=420 * rows, width=1200,
                     legend=dict(font=dict(size=10)), template="plotly_white")
     return f
 
 
-def to_png(fig: dict, path) -> None:
+def _mpl_axis(ax, which: str, axis: dict) -> None:
+    from matplotlib.ticker import NullFormatter
+
+    if axis["log"]:
+        getattr(ax, f"set_{which}scale")("log")
+    getattr(ax, f"set_{which}lim")(*axis["range"])
+    if axis["ticks"]:
+        getattr(ax, f"set_{which}ticks")(axis["ticks"],
+                                         labels=[tick_label(t, "tex") for t in axis["ticks"]])
+        getattr(ax, f"{which}axis").set_minor_formatter(NullFormatter())
+
+
+def _mpl_panel(ax, p: dict, axes: dict, style: dict) -> None:
+    for s in p["series"]:
+        i, color = style[s["name"]], _color(style, s["name"])
+        x = [float("nan") if v is None else v for v in s["x"]]
+        y = [float("nan") if v is None else v for v in s["y"]]
+        if s.get("mode", "markers") == "lines":
+            ax.plot(x, y, "--" if s.get("dash") else "-", color=color, label=s["name"], lw=1.3)
+        else:
+            ax.plot(x, y, MPL_MARKERS[i % len(MPL_MARKERS)], color=color, label=s["name"],
+                    ms=5, mfc="none" if i else color)
+    for v in p.get("vlines", []):
+        ax.axvline(v["x"], ls=":", color=_color(style, v["name"]), label=v["name"])
+    for h in p.get("hlines", []):
+        ax.axhline(h["y"], ls=":", color=_color(style, h["name"]), label=h["name"])
+    _mpl_axis(ax, "x", axes["x"])
+    _mpl_axis(ax, "y", axes["y"])
+    ax.set_xlabel(p.get("xlabel", ""))
+    ax.set_ylabel(p.get("ylabel", ""))
+    ax.set_title(p.get("title", ""), fontsize=10)
+    ax.legend(fontsize=7)
+
+
+def drawn_axes(ax) -> dict:
+    """What a drawn matplotlib panel shows: scale and limits of both axes."""
+    return {w: {"scale": getattr(ax, f"get_{w}scale")(), "lim": list(getattr(ax, f"get_{w}lim")())}
+            for w in "xy"}
+
+
+def to_png(fig: dict, path, axes: list[dict] | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     panels = fig["panels"]
-    cols = min(len(panels), 3)
-    rows = (len(panels) + cols - 1) // cols
-    mf, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.2 * rows), squeeze=False)
-    for k, p in enumerate(panels):
-        ax = axes[k // cols][k % cols]
-        for j, s in enumerate(p["series"]):
-            color = s.get("color", COLORS[j % len(COLORS)])
-            x = [float("nan") if v is None else v for v in s["x"]]
-            y = [float("nan") if v is None else v for v in s["y"]]
-            if s.get("mode", "markers") == "lines":
-                ax.plot(x, y, "--" if s.get("dash") else "-", color=color, label=s["name"], lw=1.3)
-            else:
-                ax.plot(x, y, MPL_MARKERS[j % len(MPL_MARKERS)], color=color, label=s["name"],
-                        ms=5, mfc="none" if j else color)
-        for v in p.get("vlines", []):
-            ax.axvline(v["x"], ls=":", color="gray")
-        for h in p.get("hlines", []):
-            ax.axhline(h["y"], ls=":", color="black")
-        if p.get("xlog"):
-            ax.set_xscale("log")
-        if p.get("ylog"):
-            ax.set_yscale("log")
-        ax.set_xlabel(p.get("xlabel", ""))
-        ax.set_ylabel(p.get("ylabel", ""))
-        ax.set_title(p.get("title", ""), fontsize=10)
-        ax.legend(fontsize=7)
+    axes = axes or figure_axes(fig)
+    rows, cols = grid(len(panels))
+    mf, grid_axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.2 * rows), squeeze=False)
+    style = styles(fig)
+    for k, (p, ax) in enumerate(zip(panels, axes)):
+        _mpl_panel(grid_axes[k // cols][k % cols], p, ax, style)
     for k in range(len(panels), rows * cols):
-        axes[k // cols][k % cols].axis("off")
+        grid_axes[k // cols][k % cols].axis("off")
     mf.suptitle(fig.get("title", ""), fontsize=11)
     mf.tight_layout()
     mf.savefig(path, dpi=110)
+    drawn = [{"title": p.get("title", ""), **drawn_axes(grid_axes[k // cols][k % cols])}
+             for k, p in enumerate(panels)]
     plt.close(mf)
+    Path(path).with_suffix(".axes.json").write_text(json.dumps(drawn, indent=1))
