@@ -6,6 +6,10 @@ has one legend entry, no two labels overlap, and the PNG of the same figure (its
 matplotlib drew them, ``<id>.axes.json``) shows the same ranges.  The first screen says
 what was run (plan, code, cores, wall time, how to rerun).  Screenshots of every figure at each size are kept in artifacts/.
 
+The old report failed this on the figures it drew unreadably: vertical and horizontal lines
+given as log10 on log axes (plotly's shapes take data values there; it clipped the negative
+ones to 10^-67.5 and 10^-48.5 and autoranged down to them).
+
 The report is the toy plan's, made once per session (tests/reporthelpers.py); set
 CRACKSCOPE_REPORT to a report folder (the quick or the full one) to check that instead.
 """
@@ -35,10 +39,13 @@ FIGURES_JS = """() => [...document.querySelectorAll('.js-plotly-plot')].map((gd)
     x: Array.from(t.x || []), y: Array.from(t.y || []), xaxis: t.xaxis, yaxis: t.yaxis}));
   const shapes = (L.shapes || []).map((s) => ({xref: s.xref, yref: s.yref, x0: s.x0, y0: s.y0}));
   const legend = [...gd.querySelectorAll('.legend .legendtext')].map((t) => t.textContent);
-  return {id: gd.id, axes, traces, shapes, legend};
+  const bar = gd.querySelector('.legend .scrollbar');
+  const scrolls = !!bar && bar.getBoundingClientRect().height > 0;
+  return {id: gd.id, axes, traces, shapes, legend, scrolls};
 })"""
 
 #: pairs of labels of one figure (ticks, axis and panel titles, legend) whose boxes overlap
+#: or stand closer than 3 px side by side (two titles that read as one line)
 OVERLAPS_JS = """(id) => {
   const gd = document.getElementById(id), out = [];
   const sel = '.xtick text, .ytick text, .g-xtitle text, .g-ytitle text, .annotation-text, .legendtext, .gtitle';
@@ -48,7 +55,8 @@ OVERLAPS_JS = """(id) => {
     const [a, ra] = boxes[i], [b, rb] = boxes[j];
     const w = Math.min(ra.right, rb.right) - Math.max(ra.left, rb.left);
     const h = Math.min(ra.bottom, rb.bottom) - Math.max(ra.top, rb.top);
-    if (w > 1 && h > 1) out.push(`'${a}' overlaps '${b}'`);
+    const sideBySide = h > 0.5 * Math.min(ra.height, rb.height) && w > -3;
+    if ((w > 1 && h > 1) || sideBySide) out.push(`'${a}' overlaps '${b}'`);
   }
   return out;
 }"""
@@ -69,52 +77,56 @@ def _coord(axis: dict, v: float) -> float | None:
     return v
 
 
-def _data(fig: dict) -> dict[str, list[float]]:
-    """Every drawable value of the traces and reference lines, by the axis it is drawn on
-    (xaxis, yaxis2, …)."""
-    out: dict[str, list[float]] = {}
+def _values(fig: dict) -> tuple[dict, dict]:
+    """Every drawable value of the traces, and of the reference lines (shapes), by the
+    axis it is drawn on (xaxis, yaxis2, …), in the axis's coordinate."""
+    data: dict[str, list[float]] = {}
+    refs: dict[str, list[float]] = {}
     for t in fig["traces"]:
         for w in "xy":
             name = w + "axis" + t[w + "axis"][1:]
             axis = fig["axes"][name]
-            out.setdefault(name, []).extend(c for v in t[w] if (c := _coord(axis, v)) is not None)
+            data.setdefault(name, []).extend(c for v in t[w] if (c := _coord(axis, v)) is not None)
     for s in fig["shapes"]:
         for w in "xy":
             if "domain" not in s[w + "ref"] and s[w + "ref"] != "paper":
                 name = w + "axis" + s[w + "ref"][1:]
-                if (c := _coord(fig["axes"][name], s[w + "0"])) is not None:
-                    out.setdefault(name, []).append(c)
-    return out
+                refs.setdefault(name, []).append(_coord(fig["axes"][name], s[w + "0"]))
+    return data, refs
 
 
 def axis_problems(fig: dict) -> list[str]:
-    """What is wrong with a figure's axes, given its plotly layout and data."""
+    """What is wrong with a figure's axes, given its plotly layout, data and shapes: a range
+    that cuts the data or a reference line, or reaches more than a decade (half the data's
+    span, linear) past them; a reference line that is not drawable or lies more than two
+    decades (one span) from the data; a legend entry listed twice."""
     problems = []
-    for name, values in _data(fig).items():
-        axis = fig["axes"][name]
+    data, refs = _values(fig)
+    for name in sorted(set(data) | set(refs)):
+        axis, values, lines = fig["axes"][name], data.get(name, []), refs.get(name, [])
         lo, hi = axis["range"]
+        log = axis["type"] == "log"
         if not values:
             continue
         d_lo, d_hi = min(values), max(values)
-        slack = LOG_SLACK if axis["type"] == "log" else LINEAR_SLACK * max(d_hi - d_lo, 1e-12)
-        if lo > d_lo + 1e-9 or hi < d_hi - 1e-9:
-            problems.append(f"{name} range {lo:.3g}..{hi:.3g} cuts its data {d_lo:.3g}..{d_hi:.3g}")
-        if d_lo - lo > slack or hi - d_hi > slack:
+        span = max(d_hi - d_lo, 1e-12)
+        for c in lines:
+            if c is None or c < d_lo - (2 if log else span) or c > d_hi + (2 if log else span):
+                problems.append(f"{name}: a reference line at {c} is far from the data "
+                                f"{d_lo:.3g}..{d_hi:.3g} ({axis['type']})")
+        shown = values + [c for c in lines if c is not None]
+        s_lo, s_hi = min(shown), max(shown)
+        slack = LOG_SLACK if log else LINEAR_SLACK * span
+        if lo > s_lo + 1e-9 or hi < s_hi - 1e-9:
+            problems.append(f"{name} range {lo:.3g}..{hi:.3g} cuts its content {s_lo:.3g}..{s_hi:.3g}")
+        if s_lo - lo > slack or hi - s_hi > slack:
             problems.append(f"{name} range {lo:.3g}..{hi:.3g} runs far past its data "
                             f"{d_lo:.3g}..{d_hi:.3g} ({axis['type']})")
-    for s in fig["shapes"]:
-        for w in "xy":
-            ref = s[w + "ref"]
-            if "domain" in ref or ref == "paper":
-                continue
-            axis = fig["axes"][w + "axis" + ref[1:]]
-            c = _coord(axis, s[w + "0"])
-            if c is None or not axis["range"][0] <= c <= axis["range"][1]:
-                problems.append(f"a reference line at {w} = {s[w + '0']} lies outside "
-                                f"{w}axis{ref[1:]}'s range {axis['range']}")
     repeated = sorted({n for n in fig["legend"] if fig["legend"].count(n) > 1})
     if repeated:
         problems.append(f"legend lists {repeated} more than once")
+    if fig.get("scrolls"):
+        problems.append("the legend does not fit: it scrolls")
     return problems
 
 
@@ -174,7 +186,7 @@ def test_every_figure_of_the_report_reads_in_chromium(chromium, report, artifact
         assert len(figures) >= 8, [f["id"] for f in figures]
         for fig in figures:
             shot = artifacts / f"{tag}-{fig['id'].removeprefix('fig-')}.png"
-            page.locator(f"#{fig['id']}").screenshot(path=str(shot))
+            page.locator(f'[id="{fig["id"]}"]').screenshot(path=str(shot))
             problems += [f"{fig['id']}: {p}" for p in axis_problems(fig)]
             problems += [f"{fig['id']} at {size}: {p}" for p in
                          page.evaluate(OVERLAPS_JS, fig["id"])]
@@ -195,5 +207,8 @@ def test_the_checks_catch_a_runaway_log_axis():
            "legend": ["a", "a"]}
     problems = axis_problems(fig)
     assert any("runs far past" in p for p in problems)
-    assert any("reference line" in p for p in problems)
+    assert any("reference line at None" in p for p in problems)
+    # as plotly lays it out: the line clipped to 10^-67.5
+    fig["shapes"][0]["x0"] = 10 ** -67.5
+    assert any("reference line at -67.5" in p for p in axis_problems(fig))
     assert any("more than once" in p for p in problems)

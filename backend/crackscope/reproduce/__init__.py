@@ -89,11 +89,11 @@ def run_reproduction(plan, out: Path, store: Path, *, dask: str | None = None,
     try:
         figs, nums = _compute(ctx, mods)
         meta = run_meta(plan, ctx, store, out, only=only, dask=dask, command=command)
-        doc = report.write(out, figs, nums, meta, clock=lambda: time.monotonic() - started)
-        ctx.log(f"report written to {out} in {meta['wall_s']:.1f} s; computed "
-                f"{meta['points']['computed']} of {meta['points']['total']} V-G points and "
-                f"{meta['tasks']['computed']} of {meta['tasks']['total']} tasks, the rest "
-                f"from the store {store}")
-        return doc
     finally:
-        ctx.close()
+        ctx.close()  # the workers end before the report's clock stops
+    doc = report.write(out, figs, nums, meta, clock=lambda: time.monotonic() - started)
+    ctx.log(f"report written to {out} in {meta['wall_s']:.1f} s; computed "
+            f"{meta['points']['computed']} of {meta['points']['total']} V-G points and "
+            f"{meta['tasks']['computed']} of {meta['tasks']['total']} tasks, the rest "
+            f"from the store {store}")
+    return doc

@@ -87,13 +87,20 @@ def tick_label(value: float, style: str) -> str:
 
 def styles(fig: dict) -> dict[str, int]:
     """One style index per series name across the figure's panels (first seen, first):
-    the same series has one colour and marker in every panel and one legend entry."""
+    the same series has one colour and marker in every panel and one legend entry.  A
+    series with ``"like": name`` (a model line beside its data) takes that name's index."""
     names: dict[str, int] = {}
+    likes: dict[str, str] = {}
     for p in fig["panels"]:
         for s in p["series"]:
-            names.setdefault(s["name"], len(names))
+            if s.get("like"):
+                likes[s["name"]] = s["like"]
+            else:
+                names.setdefault(s["name"], len(names))
         for line in (*p.get("vlines", []), *p.get("hlines", [])):
             names.setdefault(line["name"], len(names))
+    for name, like in likes.items():
+        names[name] = names[like] if like in names else names.setdefault(name, len(names))
     return names
 
 

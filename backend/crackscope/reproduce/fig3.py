@@ -81,7 +81,8 @@ def build(ctx):
         for label in labels:
             p, _ = by_series[label]
             G, V = zip(*(physical(p, c, g) for c, g in zip(cs, Gs)))
-            ser.append(fmt_series(f"steady solver, {_name(label)}", G, V, "lines", dash=True))
+            ser.append(fmt_series(f"steady solver, {_name(label)}", G, V, "lines", dash=True,
+                                  like=_name(label)))
         fixed = ", ".join(f"{k} = {PAPER[k]:g}" for k in ("E", "eta", "eps_c") if k != name)
         panels.append({"title": f"({'abc'[len(panels)]}) varying {name} ({fixed})",
                        "xlabel": "G", "ylabel": "V", "xlog": True, "ylog": True, "series": ser})

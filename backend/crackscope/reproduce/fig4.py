@@ -68,7 +68,7 @@ def build(ctx):
     for label, p, group, _ in sets:
         c = curves[p.n]
         pc.append(fmt_series(f"steady {label}", c["G_over_G0"], [x * p.d for x in c["c"]],
-                             "lines", dash=True))
+                             "lines", dash=True, like=label))
     vl = [{"x": 2.4 / n, "name": f"k1 d/L, L/d={n}"} for n in _ns(pl)]
     panels = [
         {"title": f"(a) varying d, L = {pl.L:g}", "xlabel": "G", "ylabel": "V", "xlog": True,

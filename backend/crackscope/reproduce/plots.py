@@ -4,7 +4,8 @@ A figure is a dict::
 
     {"id": "fig3", "title": ..., "caption": ...,
      "panels": [{"title", "xlabel", "ylabel", "xlog", "ylog",
-                 "series": [{"name", "x", "y", "mode": "markers"|"lines", "dash"}],
+                 "series": [{"name", "x", "y", "mode": "markers"|"lines", "dash",
+                             "like": name of the series whose colour it takes}],
                  "vlines": [{"x", "name"}], "hlines": [{"y", "name"}]}]}
 
 Both renderers draw each panel on the axes of :func:`.axes.panel_axes` (ranges and log
@@ -17,15 +18,20 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from pathlib import Path
 
 from .axes import grid, panel_axes, styles, tick_label
 
+#: ten familiar colours, then ten darker ones: a figure's series (up to 20) all differ
 COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
-          "#7f7f7f", "#17becf", "#bcbd22"]
+          "#7f7f7f", "#17becf", "#bcbd22", "#222a2a", "#b68100", "#750d86", "#00a08b",
+          "#fb00d1", "#6c7c32", "#862a16", "#1616a7", "#a777f1", "#620042"]
 SYMBOLS = ["circle", "square", "diamond", "triangle-up", "triangle-down", "cross", "x",
            "star", "pentagon", "hexagon"]
 MPL_MARKERS = ["o", "s", "D", "^", "v", "P", "X", "*", "p", "h"]
+#: characters of a panel title's line on the page, by the number of columns
+TITLE_CHARS = {1: 120, 2: 60, 3: 38}
 
 
 def figure_axes(fig: dict) -> list[dict]:
@@ -85,14 +91,17 @@ def to_plotly(fig: dict, axes: list[dict] | None = None):
     panels = fig["panels"]
     axes = axes or figure_axes(fig)
     rows, cols = grid(len(panels))
-    f = make_subplots(rows=rows, cols=cols, subplot_titles=[p.get("title", "") for p in panels],
+    titles = ["<br>".join(textwrap.wrap(p.get("title", ""), TITLE_CHARS[cols])) for p in panels]
+    f = make_subplots(rows=rows, cols=cols, subplot_titles=titles,
                       horizontal_spacing=0.1 if cols == 2 else 0.08, vertical_spacing=0.14)
     style, shown = styles(fig), set()
     for k, (p, ax) in enumerate(zip(panels, axes)):
         _plotly_panel(f, p, ax, k // cols + 1, k % cols + 1, style, shown)
-    f.update_annotations(yshift=10)  # the panel titles clear a top tick label
-    f.update_layout(title=fig.get("title", ""), height=420 * rows, width=1200,
-                    legend=dict(font=dict(size=10)), template="plotly_white")
+    f.update_annotations(yshift=10, font_size=14)  # the panel titles clear a top tick label
+    # tall enough for the legend to show every entry without scrolling
+    height = max(420 * rows, 220 + 20 * len(style))
+    f.update_layout(title=fig.get("title", ""), height=height, width=1200,
+                    legend=dict(font=dict(size=10), tracegroupgap=0), template="plotly_white")
     return f
 
 
