@@ -183,7 +183,7 @@ def test_every_figure_of_the_report_reads_in_chromium(chromium, report, artifact
         page.screenshot(path=str(artifacts / f"{tag}-first-screen.png"))
         problems = first_screen_problems(page, meta, size[1])
         figures = page.evaluate(FIGURES_JS)
-        assert len(figures) >= 8, [f["id"] for f in figures]
+        assert len(figures) >= (1 if meta.get("only") else 8), [f["id"] for f in figures]
         for fig in figures:
             shot = artifacts / f"{tag}-{fig['id'].removeprefix('fig-')}.png"
             page.locator(f'[id="{fig["id"]}"]').screenshot(path=str(shot))

@@ -89,8 +89,11 @@ def main(args) -> int:
             raise T.UsageError(f"--dask: cannot reach the Dask scheduler {args.dask}: "
                                f"{exc}") from None
         raise
-    print(markdown_table(doc["table"]))
-    print(f"checks: {doc['checks']}")
+    if doc["table"]:
+        print(markdown_table(doc["table"]))
+        print(f"checks: {doc['checks']}")
+    else:
+        print(f"no row of the table comes from {', '.join(only or [])}")
     meta = doc["meta"]
     print(f"report: {out / 'index.html'} ({meta['wall_s']:.1f} s from the start; computed "
           f"{meta['points']['computed']} of {meta['points']['total']} V-G points and "

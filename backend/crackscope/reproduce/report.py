@@ -174,8 +174,8 @@ def _head(meta: dict) -> str:
 
 
 def _body(figs: list[dict], axes: dict, rows: list[dict], chk: dict) -> str:
-    import plotly.io as pio
-
+    if not rows:
+        return "\n" + _figures_html(figs, axes)
     parts = ["<h2>The paper's numbers and ours</h2><table><tr><th>quantity</th><th>ours</th>"
              "<th>paper</th><th>ours − paper</th><th>how</th></tr>"]
     for r in rows:
@@ -186,6 +186,13 @@ def _body(figs: list[dict], axes: dict, rows: list[dict], chk: dict) -> str:
     parts.append("</table>")
     parts.append(f"<p>Checks against the stated tolerances {html.escape(json.dumps(TOL))}: "
                  f"<code>{html.escape(json.dumps(chk))}</code></p>")
+    return "\n" + "\n".join(parts) + "\n" + _figures_html(figs, axes)
+
+
+def _figures_html(figs: list[dict], axes: dict) -> str:
+    import plotly.io as pio
+
+    parts = []
     for f in figs:
         parts.append(f"<h2>{html.escape(f['title'])}</h2>")
         parts.append(pio.to_html(to_plotly(f, axes[f["id"]]), full_html=False,
@@ -193,7 +200,7 @@ def _body(figs: list[dict], axes: dict, rows: list[dict], chk: dict) -> str:
         parts.append(f"<p>{html.escape(f.get('caption', ''))}</p>")
     parts.append("<h2>Numbers</h2><p>Every number is in <code>numbers.json</code>.</p>"
                  "</body></html>")
-    return "\n" + "\n".join(parts)
+    return "\n".join(parts)
 
 
 def _step_note(check: dict, extrapolated) -> str:
