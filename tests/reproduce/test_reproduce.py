@@ -18,7 +18,7 @@ from crackscope.cli import main
 from crackscope.reproduce import run_reproduction
 from crackscope.reproduce.cache import ResultCache, task_key
 from crackscope.reproduce.plan import TINY, eps0_for, regime_G
-from crackscope.reproduce.axes import log_ticks, panel_axes, tick_label
+from crackscope.reproduce.axes import grid, log_ticks, panel_axes, styles, tick_label
 from crackscope.reproduce.report import TOL
 from reporthelpers import tiny_report
 
@@ -104,6 +104,16 @@ def test_panel_axes_follow_the_data_and_share_them():
     assert tick_label(1e-8, "html") == "10<sup>-8</sup>" and tick_label(0.02, "tex") == "0.02"
     flat = panel_axes({"series": [{"name": "b", "x": [2.0, 2.0], "y": [1.0, 1.0]}]})
     assert flat["x"]["range"][0] < 2.0 < flat["x"]["range"][1] and flat["x"]["ticks"] is None
+
+
+def test_a_series_keeps_its_style_across_panels():
+    """One style (colour, marker, legend entry) per name in every panel; a model line
+    ``like`` its data takes the data's; reference lines get their own."""
+    fig = {"panels": [
+        {"series": [{"name": "d=1"}, {"name": "d=2"}, {"name": "steady d=2", "like": "d=2"}]},
+        {"series": [{"name": "d=2"}, {"name": "d=1"}], "vlines": [{"x": 1, "name": "k1"}]}]}
+    assert styles(fig) == {"d=1": 0, "d=2": 1, "k1": 2, "steady d=2": 1}
+    assert grid(4) == (2, 2) and grid(3) == (1, 3) and grid(5) == (2, 3) and grid(1) == (1, 1)
 
 
 def test_rerun_reuses_every_stored_point(tmp_path):
