@@ -100,7 +100,9 @@ def to_plotly(fig: dict, axes: list[dict] | None = None):
     f.update_annotations(yshift=10, font_size=14)  # the panel titles clear a top tick label
     # tall enough for the legend to show every entry without scrolling
     height = max(420 * rows, 220 + 20 * len(style))
-    f.update_layout(title=fig.get("title", ""), height=height, width=1200,
+    wrapped = any("<br>" in t for t in titles)  # two-line panel titles: room above them
+    f.update_layout(title=fig.get("title", ""), height=height + 20 * wrapped, width=1200,
+                    margin=dict(t=120 if wrapped else 100),
                     legend=dict(font=dict(size=10), tracegroupgap=0), template="plotly_white")
     return f
 
