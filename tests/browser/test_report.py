@@ -174,23 +174,33 @@ def first_screen_problems(page, meta: dict, height: int) -> list[str]:
     return [f"the first screen lacks {w!r}" for w in wanted if w not in text]
 
 
-@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
-def test_every_figure_of_the_report_reads_in_chromium(chromium, report, artifacts, size):
+def size_problems(page, report: Path, meta: dict, artifacts: Path, size) -> list[str]:
+    """Every check of the page at one window size; its screenshots into artifacts/."""
+    tag = f"report-{meta['plan']}-{size[0]}x{size[1]}"
+    page.screenshot(path=str(artifacts / f"{tag}-first-screen.png"))
+    problems = first_screen_problems(page, meta, size[1])
+    figures = page.evaluate(FIGURES_JS)
+    if len(figures) < (1 if meta.get("only") else 8):
+        problems.append(f"only {len(figures)} plotly figures")
+    for fig in figures:
+        shot = artifacts / f"{tag}-{fig['id'].removeprefix('fig-')}.png"
+        page.locator(f'[id="{fig["id"]}"]').screenshot(path=str(shot))
+        problems += [f"{fig['id']}: {p}" for p in axis_problems(fig)]
+        problems += [f"{fig['id']} at {size}: {p}" for p in page.evaluate(OVERLAPS_JS, fig["id"])]
+        problems += png_mismatches(fig, report)
+    return problems
+
+
+def test_every_figure_of_the_report_reads_in_chromium(chromium, report, artifacts):
+    """At 1400x1000, then (the same page, resized) 1920x1080."""
     meta = json.loads((report / "numbers.json").read_text())["meta"]
-    page, errors = _open(chromium, report, size)
+    page, errors = _open(chromium, report, SIZES[0])
     try:
-        tag = f"report-{meta['plan']}-{size[0]}x{size[1]}"
-        page.screenshot(path=str(artifacts / f"{tag}-first-screen.png"))
-        problems = first_screen_problems(page, meta, size[1])
-        figures = page.evaluate(FIGURES_JS)
-        assert len(figures) >= (1 if meta.get("only") else 8), [f["id"] for f in figures]
-        for fig in figures:
-            shot = artifacts / f"{tag}-{fig['id'].removeprefix('fig-')}.png"
-            page.locator(f'[id="{fig["id"]}"]').screenshot(path=str(shot))
-            problems += [f"{fig['id']}: {p}" for p in axis_problems(fig)]
-            problems += [f"{fig['id']} at {size}: {p}" for p in
-                         page.evaluate(OVERLAPS_JS, fig["id"])]
-            problems += png_mismatches(fig, report)
+        problems = []
+        for size in SIZES:
+            page.set_viewport_size({"width": size[0], "height": size[1]})
+            page.evaluate("() => new Promise((done) => requestAnimationFrame(() => done()))")
+            problems += size_problems(page, report, meta, artifacts, size)
         assert not problems, "\n".join(problems)
         assert not errors
     finally:
