@@ -22,7 +22,8 @@ def code_version() -> str:
                               text=True, timeout=10)
     try:
         rev = git("rev-parse", "--short=12", "HEAD")
-        if rev.returncode:
+        tracked = git("ls-files", "--error-unmatch", "__init__.py")  # not a repo around a venv
+        if rev.returncode or tracked.returncode:
             return __version__
         changed = git("status", "--porcelain", "--untracked-files=no", "--", str(PACKAGE))
     except (OSError, subprocess.SubprocessError):
