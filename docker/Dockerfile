@@ -19,13 +19,11 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 WORKDIR /app
 COPY pyproject.toml README.md ./
 COPY backend ./backend
-COPY frontend ./frontend
-RUN pip install --upgrade pip && pip install . \
+# the explorer's page is package data (crackscope/frontend); dask: the compose workers
+RUN pip install --upgrade pip && pip install ".[dask]" \
     && useradd --create-home --uid 1000 crackscope \
     && mkdir -p /data /tmp/numba-cache && chown crackscope /data /tmp/numba-cache
 
-# The front end is served from the source tree, not from site-packages.
-ENV CRACKSCOPE_FRONTEND_DIR=/app/frontend
 USER crackscope
 VOLUME ["/data"]
 EXPOSE 8000

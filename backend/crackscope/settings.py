@@ -17,6 +17,8 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
+#: The explorer's page, shipped inside the package (package data of the wheel).
+FRONTEND_DIR = Path(__file__).resolve().parent / "frontend"
 
 #: Largest lattice a run may ask for (beads).  Enough for d = 0.25 at the
 #: paper's L = 200 and W = 1600 (6401 x 801 beads).
@@ -41,7 +43,8 @@ class Settings(BaseModel):
         "frames per second at most (a page that acknowledges its frames sets the rate below it)"))
     db_path: Path = Path(".crackscope/crackscope.db")
     dask_address: str | None = None
-    frontend_dir: Path = REPO_ROOT / "frontend"
+    frontend_dir: Path = Field(FRONTEND_DIR, description=(
+        "the explorer's page (index.html, src/, styles.css); default: the installed package's"))
     warmup: bool = Field(True, description="compile the kernels in the lifespan")
     serve_while_warming: bool = Field(False, description=(
         "answer pages while the kernels compile (crackscope serve); otherwise the lifespan "

@@ -38,8 +38,7 @@ from .wiener_hopf import (DEFAULT, K1_LIMIT, K2_LIMIT, Quadrature, kernel_evalua
 #: ``auto`` uses the grid solver up to this many unknowns at the finest M.
 GRID_MAX_UNKNOWNS = 200_000
 #: Default truncation, in units of L: measured in docs/steady.md.
-BEHIND_L = 2.0
-AHEAD_L = 2.0
+BEHIND_L = AHEAD_L = 2.0
 #: L/d the exact solver accepts (its meshes grow like log L/d; float64 resolves 1/n).
 WH_MAX_N = 10**12
 
@@ -146,7 +145,6 @@ def check_cost(n: int, c: float, method: str, Ms=(), behind: float = 0.0,
     return {"method": "wh", "kernel_evaluations": evals, "bytes": need}
 
 
-# -- the public API -------------------------------------------------------------------
 @dataclass
 class SteadyResult:
     V: float
@@ -298,3 +296,6 @@ def curve_G(n: int, points: int = 12) -> list[float]:
 
     lower = static_tip_strain(n) ** -2
     return [float(x) for x in np.geomspace(lower * 1.02, 0.95, points)]
+
+
+point, for_G, curve = steady_point, steady_for_G, steady_curve  # crackscope.steady.*

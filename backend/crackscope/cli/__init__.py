@@ -7,7 +7,9 @@ status 2 and one line on stderr, never a traceback.
 
 from __future__ import annotations
 
+import difflib
 import importlib
+import importlib.util
 import sys
 
 from .toolkit import UsageError
@@ -24,6 +26,9 @@ COMMANDS = {
     "serve": "the web explorer",
 }
 MODULE = {"run": "run", "static": "run"}  # the others live in a module of their name
+#: a module only an extra installs -> that extra (pyproject.toml's optional-dependencies)
+EXTRA_OF = {"distributed": "dask", "dask": "dask", "matplotlib": "reproduce",
+            "yaml": "reproduce", "httpx": "client"}
 
 
 def command(name: str):
@@ -32,7 +37,8 @@ def command(name: str):
 
 def usage() -> str:
     rows = "\n".join(f"  {name:<10} {text}" for name, text in COMMANDS.items())
-    return f"usage: crackscope COMMAND [options]   (crackscope COMMAND --help)\n\n{rows}"
+    return (f"usage: crackscope COMMAND [options]   (crackscope COMMAND --help; "
+            f"crackscope --version)\n\n{rows}")
 
 
 def check_settings() -> None:
@@ -48,6 +54,34 @@ def check_settings() -> None:
         raise UsageError(error_line(exc, lambda field: f"CRACKSCOPE_{field.upper()}")) from None
 
 
+def missing_extra(module: str) -> str:
+    extra = EXTRA_OF[module.split(".")[0]]
+    return (f"needs the '{extra}' extra ({module.split('.')[0]} is not installed): "
+            f"pip install 'crackscope[{extra}]'")
+
+
+def check_extras(name: str, args) -> None:
+    """The extras a command's work needs, before any work starts."""
+    from ..settings import get_settings
+
+    wanted = ["matplotlib"] if name == "reproduce" else []
+    if getattr(args, "dask", None) or (name in ("serve", "sweep")
+                                      and get_settings().dask_address
+                                      and not getattr(args, "server", None)):
+        wanted.append("distributed")
+    if getattr(args, "server", None):
+        wanted.append("httpx")
+    for module in wanted:
+        if importlib.util.find_spec(module) is None:
+            raise UsageError(missing_extra(module))
+
+
+def unknown_command(name: str) -> str:
+    close = difflib.get_close_matches(name, COMMANDS, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return f"unknown command {name!r}{hint}; choose from {', '.join(COMMANDS)}"
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv:
@@ -56,13 +90,19 @@ def main(argv=None) -> int:
     if argv[0] in ("-h", "--help"):
         print(usage())
         return 0
+    if argv[0] in ("-V", "--version"):
+        from .. import __version__
+
+        print(f"crackscope {__version__}")
+        return 0
     name, rest = argv[0], argv[1:]
     try:
         if name not in COMMANDS:
-            raise UsageError(f"unknown command {name!r}; choose from {', '.join(COMMANDS)}")
+            raise UsageError(unknown_command(name))
         mod = command(name)
         args = mod.parser(name).parse_args(rest)
         check_settings()
+        check_extras(name, args)
         return mod.main(args)
     except UsageError as exc:
         print(f"crackscope {name}: error: {exc}", file=sys.stderr)
@@ -73,6 +113,11 @@ def main(argv=None) -> int:
         if not isinstance(exc, RunRefused):
             raise
         print(f"crackscope {name}: error: --{exc.field}: {exc}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as exc:  # an extra's module, met past check_extras
+        if (exc.name or "").split(".")[0] not in EXTRA_OF:
+            raise
+        print(f"crackscope {name}: error: {missing_extra(exc.name)}", file=sys.stderr)
         return 2
     except SystemExit as exc:  # --help
         return exc.code if isinstance(exc.code, int) else 0

@@ -9,6 +9,7 @@ and one progress bar that only draws on a terminal.
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import os
 import signal
@@ -46,7 +47,12 @@ class Parser(argparse.ArgumentParser):
                          formatter_class=_Help, allow_abbrev=False, **kwargs)
 
     def error(self, message):
-        raise UsageError(message.splitlines()[0].removeprefix("argument "))
+        line = message.splitlines()[0].removeprefix("argument ")
+        if line.startswith("unrecognized arguments: "):
+            flag = line.removeprefix("unrecognized arguments: ").split()[0].split("=")[0]
+            close = difflib.get_close_matches(flag, self._option_string_actions, n=1)
+            line += f" (did you mean {close[0]}?)" if close else ""
+        raise UsageError(line)
 
 
 def say(line: str) -> None:
