@@ -6,6 +6,7 @@ import contextlib
 import fcntl
 import functools
 import os
+import time
 
 # OpenMP threads that spin while they wait starve each other when the machine has
 # more runnable threads than cores (a server with several live runs, a sweep
@@ -14,7 +15,7 @@ import os
 os.environ.setdefault("GOMP_SPINCOUNT", "1000")
 
 import numba  # noqa: E402
-from numba.core import caching  # noqa: E402
+from numba.core import caching, event  # noqa: E402
 
 # Reassociation lets LLVM vectorise floating-point sums (the energy terms);
 # no-NaN / no-inf flags stay off so that non-finite states are still detected.
@@ -59,3 +60,35 @@ if not hasattr(caching.IndexDataCacheFile.save, "__wrapped__"):  # a re-import m
                                                         fcntl.LOCK_EX)
     caching.IndexDataCacheFile.load = _under_index_lock(caching.IndexDataCacheFile.load,
                                                         fcntl.LOCK_SH)
+
+
+class _CompileReport(event.Listener):
+    """Tells ``say`` of each kernel numba compiles (not those it loads from its disk cache):
+    its name and its arrays' dtypes when it starts, its seconds when done."""
+
+    def __init__(self, say):
+        self.say, self.depth, self.started, self.count = say, 0, [], 0
+
+    def on_start(self, ev):
+        self.depth += 1
+        self.started.append(time.perf_counter())
+        if self.depth == 1:
+            d = ev.data
+            kinds = sorted({str(getattr(a, "dtype", "")) for a in d["args"]} - {""})
+            self.say(f"compiling {d['dispatcher'].py_func.__name__} ({', '.join(kinds) or '-'})")
+
+    def on_end(self, ev):
+        self.depth -= 1
+        took = time.perf_counter() - self.started.pop()
+        if self.depth == 0:
+            self.count += 1
+            self.say(f"  compiled in {took:.1f} s")
+
+
+@contextlib.contextmanager
+def reporting_compiles(say):
+    """Within it, every kernel compile is told to ``say`` (a callable taking a line);
+    yields the report, whose ``count`` is the number of kernels compiled."""
+    report = _CompileReport(say)
+    with event.install_listener("numba:compile", report):
+        yield report

@@ -117,13 +117,15 @@ def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env, warm_kerne
 
         running = wait_job(c, jid, timeout=60, until=lambda j: j["progress"]["running"] == 1)
         assert running["status"] == "running"
-        time.sleep(1.0)  # well inside the point
+        cadence = chunk_cadence(c, jid)  # the point looks at its cancel flag this often
+        deadline = max(5.0, 2.0 + 8 * cadence)
         t0 = time.monotonic()
         d = c.delete(f"/api/jobs/{jid}")
         assert d.status_code == 200 and d.json()["status"] == "cancelled"
-        stopped = wait_job(c, jid, timeout=10, until=lambda j: j["progress"]["running"] == 0)
+        stopped = wait_job(c, jid, timeout=2 * deadline,
+                           until=lambda j: j["progress"]["running"] == 0)
         latency = time.monotonic() - t0
-        assert latency < 5.0, latency
+        assert latency < deadline, f"cancel took {latency:.2f} s, its point steps every {cadence:.2f} s"
         assert stopped["status"] == "cancelled"
         assert stopped["points"][0]["status"] == "pending" and "result" not in stopped["points"][0]
         time.sleep(0.5)
@@ -134,7 +136,26 @@ def test_full_queue_is_429_and_cancel_is_prompt(monkeypatch, job_env, warm_kerne
         assert ok.status_code == 201
         assert wait_job(c, ok.json()["id"])["status"] == "done"
         assert c.delete(f"/api/jobs/{ok.json()['id']}").status_code == 409
-        print(f"cancel latency {latency:.2f} s")
+        print(f"cancel latency {latency:.2f} s (the point's chunks: {cadence:.2f} s)")
+
+
+def chunk_cadence(c, jid: str, changes: int = 4, timeout: float = 60.0) -> float:
+    """The longest wall time between changes of the running point's progress (reported
+    after a compiled chunk, at most every ``run.PROGRESS_EVERY_S``, as the tip advances):
+    at least one chunk apart, and the engine looks at a cancel after each chunk, so a
+    cancel waits at most about this long, at whatever load the machine has."""
+    seen, longest = None, 0.0
+    t0 = last = time.monotonic()
+    while changes > 0 and time.monotonic() - t0 < timeout:
+        (point,) = c.get(f"/api/jobs/{jid}").json()["points"]
+        now = time.monotonic()
+        if point.get("progress") != seen:
+            if seen is not None:
+                longest, changes = max(longest, now - last), changes - 1
+            seen, last = point.get("progress"), now
+        time.sleep(0.05)
+    assert changes == 0, "the point reported no progress"
+    return longest
 
 
 def test_unknown_job(client):

@@ -67,8 +67,14 @@ def test_the_tip_crosses_the_still_lattice_between_rare_jumps(live_server, chrom
     for xs in by_stretch.values():
         assert all(b >= a - 0.01 for a, b in zip(xs, xs[1:])), shown
         assert 0.02 <= min(xs) and max(xs) <= 0.98, shown
+    # the marker enters a stretch near its left (LAB_LEFT) and leaves it near its right
+    # (LAB_RIGHT), seen to within what the shots resolve: the longest move between two
+    # shots of one stretch (shots come further apart, the tip moving further, under load)
     xs = [x for x, _, _ in seen]
-    assert min(xs) <= 0.3 and max(xs) >= 0.7, shown
+    step = max((b - a for v in by_stretch.values() for a, b in zip(v, v[1:])), default=0.0)
+    assert min(xs) <= max(0.3, 0.05 + step + 0.05), (step, shown)
+    assert max(xs) >= min(0.7, 0.95 - step - 0.05), (step, shown)
     print(f"{query} at {w}x{h}: {len(starts) - 1} jumps in {elapsed:.1f} s ({len(shots)} shots), "
-          f"{cols} columns, stretch starts {starts}; marker x / width by stretch: {shown}")
+          f"{cols} columns, stretch starts {starts}, longest move between shots {step:.3f}; "
+          f"marker x / width by stretch: {shown}")
     assert not problems, problems
