@@ -44,7 +44,7 @@ def test_stiff_lattice_is_stable_at_the_default_step():
     assert_sound(r)
     assert r.stop_reason in RAN and r.V > 0
     assert r.dt == pytest.approx(0.5 * stiff.eta / (4 * stiff.k), rel=1e-12)
-    # and it is the paper's-modulus run in other units (PHYSICS.md symmetry)
+    # and it is the paper's-modulus run in other units (the symmetry of docs/physics.md)
     soft = stiff.with_(E=100.0, eta=80.0)
     r0 = run_point(soft, "standard", full_strip=True)
     assert reduced_speed(r, stiff) == pytest.approx(reduced_speed(r0, soft), rel=1e-9)
@@ -103,7 +103,7 @@ def test_lower_bound(k1, expect):
 # -- fine and extreme strips ---------------------------------------------------
 
 def test_fine_lattice_is_the_unit_lattice_rescaled():
-    """d = 0.25: scaling d, L, W, a0 by lambda scales V by lambda^2 (PHYSICS.md)."""
+    """d = 0.25: scaling d, L, W, a0 by lambda scales V by lambda^2 (docs/physics.md)."""
     unit = RunParams(d=1.0, L=12, W=120, a0=24, eps0=0.2)
     fine = RunParams(d=0.25, L=3, W=30, a0=6, eps0=0.2)
     ru = run_point(unit, "standard", full_strip=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -22,7 +23,7 @@ import httpx
 import pytest
 from websockets.sync.client import connect
 
-from jobhelpers import REPO, free_port, start_group, stop_group, wait_http
+from jobhelpers import REPO, free_port, stop_group, wait_http
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1200)]
 
@@ -33,8 +34,11 @@ PAGE_FILES = ("/", "/src/main.js", "/src/socket.js", "/styles.css", "/vendor/plo
 def build_wheel(out: Path) -> Path:
     """``pip wheel . --no-deps``, with this environment's setuptools when it has one (no
     download of a build environment)."""
+    source = out / "source"  # a copy: setuptools leaves its build/ folder in the tree
+    shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
+        ".venv", ".git", "build", "*.egg-info", "__pycache__", ".crackscope", "artifacts"))
     isolation = ["--no-build-isolation"] if importlib.util.find_spec("setuptools") else []
-    subprocess.run([sys.executable, "-m", "pip", "wheel", str(REPO), "--no-deps", "-q",
+    subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q",
                     "-w", str(out), *isolation], check=True, cwd=out, timeout=600)
     (wheel,) = out.glob("crackscope-*.whl")
     return wheel

@@ -29,7 +29,7 @@ Step sizes.  ``hc = h k/eta`` is the *reduced* step, passed in exactly (not as
 a product of ``k/eta`` and ``dt``), and the length of the last (sub)step is
 kept as a fraction ``g`` of ``dt`` (``fst[HPREV]``).  The displacement history
 then depends on ``hc``, ``eps0 d`` and ``eps_c d`` only, so the exact
-symmetries of PHYSICS.md hold bit for bit in ``u`` (times differ by rounding).
+symmetries of docs/physics.md hold bit for bit in ``u`` (times differ by rounding).
 
 Inertia.  ``m u'' + eta u' = k lap u`` is integrated semi-implicitly:
 ``v' = (mu v + h c lap)/(mu + h)``, ``u' = u + h v'`` (``mu = m/eta``,

@@ -59,7 +59,7 @@ def homogeneous_column(n: int, eps0: float, d: float, dtype) -> np.ndarray:
 def initial_state(p: RunParams, *, columns: int | None = None, dtype=np.float64,
                   inertia: bool = False, thresholds: tuple | None = None,
                   flaw: tuple[int, int] | None = None) -> LatticeState:
-    """Homogeneous strain eps0 with the initial crack cut (PHYSICS.md).
+    """Homogeneous strain eps0 with the initial crack cut (docs/physics.md).
 
     ``columns`` lets a moving window hold fewer columns than the strip;
     ``flaw=(first, last)`` cuts the crack layer there instead of from 0 to a0/d

@@ -1,6 +1,6 @@
 """Run parameters: the paper's defaults, derived units and validation.
 
-Conventions follow PHYSICS.md: square lattice of constant ``d``, height ``L``
+Conventions follow docs/physics.md: square lattice of constant ``d``, height ``L``
 (``n = L/d`` bond rows), width ``W`` (``W/d + 1`` columns), initial crack ``a0``.
 """
 

@@ -1,6 +1,6 @@
 """Initial states: the paper's homogeneous strain, or a field close to the steady crack.
 
-``homogeneous`` is PHYSICS.md's start (``u = eps0 j d``, then the crack cut): the crack
+``homogeneous`` is the paper's start (docs/physics.md) (``u = eps0 j d``, then the crack cut): the crack
 must first build its stress field, a transient of up to a strip relaxation time for a
 slow crack.  ``steady`` starts from the travelling wave of the steady solver at the
 speed V it predicts for this eps0 (the exact Wiener-Hopf root), sampled at the lattice

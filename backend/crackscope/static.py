@@ -1,6 +1,6 @@
 """Static tip stress: mechanical equilibrium of the lattice with its initial crack.
 
-The lattice of PHYSICS.md (fixed grips, free left/right edges, crack-layer
+The lattice of docs/physics.md (fixed grips, free left/right edges, crack-layer
 stretch bonds cut in columns ``0 .. a0/d - 1``) is solved for equilibrium
 (no breaking) by one sparse direct solve of its graph Laplacian.  The tip
 stress ``sigma_M`` is the largest stretch-bond stress ``E * elongation / d``;

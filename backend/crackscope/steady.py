@@ -73,7 +73,7 @@ class Geometry:
 
     n: int
     d: float = 1.0
-    k_over_eta: float = 1.0      # k/eta; V0 = d/tau = k/eta (PHYSICS.md)
+    k_over_eta: float = 1.0      # k/eta; V0 = d/tau = k/eta (docs/physics.md)
 
     @classmethod
     def of(cls, p) -> "Geometry":

@@ -33,7 +33,7 @@ def prior_speed(p: RunParams) -> float:
     ``(d k/eta) (G/G0) (2/(1 - G/G0))^(1/2)``, within 1 % of the steady solver
     from 0.97 eps_c up and within 20 % from G/G0 = 0.33 (L/d = 11 ... 200).  In
     the lattice's own speed unit d k/eta, which keeps the exact symmetries of
-    PHYSICS.md (V0 = k/eta only equals it at d = 1)."""
+    docs/physics.md (V0 = k/eta only equals it at d = 1)."""
     g = p.G_over_G0
     if g >= 1.0:
         return math.inf

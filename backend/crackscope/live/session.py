@@ -25,7 +25,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..accuracy import Accuracy
+from ..accuracy import Accuracy, get_accuracy
 from ..observers.frames import LabWindow, Viewport, encode_frame
 from ..params import RunParams
 from ..steperror import OffLineBreaks
@@ -47,18 +47,25 @@ HOLD_POLL = 0.005         # s between looks at the controls while a run is held
 WARMING = threading.Event()
 
 
-def warm_up() -> None:
-    """Compile (or load from the disk cache) the kernels for both live dtypes."""
+def warm_up(first: str = "preview") -> None:
+    """Compile (or load from the disk cache) the kernels for both live dtypes: first those of
+    the accuracy ``first`` (the live default's), after which live runs start, then the
+    other dtype's (a run of that dtype meanwhile waits for them in numba's compiler lock)."""
+    dtypes = [np.dtype(get_accuracy(first).np_dtype)]
+    dtypes += [d for d in (np.dtype(np.float32), np.dtype(np.float64)) if d != dtypes[0]]
     WARMING.set()
     try:
-        p = RunParams(L=8, W=24, a0=6, eps0=0.3)
-        for dtype in (np.float32, np.float64):
-            sim = Simulation(p, dtype=dtype, window=Window(2.0, 1.0))
-            sim.advance(max_steps=50)
-            sim.advance(max_steps=5, stop_on_tip=True)
-            encode_frame(sim, Viewport(), seq=0)
+        _warm(dtypes[0])
     finally:
         WARMING.clear()
+    _warm(dtypes[1])
+
+
+def _warm(dtype) -> None:
+    sim = Simulation(RunParams(L=8, W=24, a0=6, eps0=0.3), dtype=dtype, window=Window(2.0, 1.0))
+    sim.advance(max_steps=50)
+    sim.advance(max_steps=5, stop_on_tip=True)
+    encode_frame(sim, Viewport(), seq=0)
 
 
 def lower_thread_priority(nice: int) -> int | None:

@@ -1,6 +1,6 @@
 """Crack-tip opening profile just before and just after a tip break (Fig. 2a).
 
-The opening along the crack layer is ``u(i, m+1) - u(i, m)`` (PHYSICS.md).
+The opening along the crack layer is ``u(i, m+1) - u(i, m)`` (docs/physics.md).
 
 * **before**: the state at the break instant of the tip bond: the compiled loop
   splits the step there and stops (``Simulation.advance(stop_on_tip=True)``);

@@ -1,6 +1,6 @@
 """Fig. 4: V against G varying d at L = L_base and L at d = 1; the collapse; the unit question.
 
-PHYSICS.md: the paper's V0 = d/tau = E d/eta, the lattice's own speed unit d k/eta = E d^2/eta.
+docs/physics.md: the paper's V0 = d/tau = E d/eta, the lattice's own speed unit d k/eta = E d^2/eta.
 """
 
 from __future__ import annotations
