@@ -122,8 +122,12 @@ def test_an_extra_met_past_the_checks_is_named_too(monkeypatch, capsys):
     (["rnu"], "did you mean 'run'?"),
     (["run", "--epso", "0.2"], "did you mean --eps0?"),
     (["steady", "--G-over-g0=0.5"], "did you mean --G-over-G0?"),
+    (["run", "--a0", "2000"], "error: --a0: a0 must be smaller than W"),
+    (["run", "--L", "3"], "error: --L: L/d must be at least 4"),
+    (["static", "--L", "5000", "--W", "5000"], "error: --L/--W: lattice of"),
 ])
 def test_a_mistyped_command_or_flag_gets_a_suggestion(argv, hint, capsys):
+    """(and a rule over several parameters names the flags it is about)"""
     from crackscope.cli import main
 
     assert main(argv) == 2

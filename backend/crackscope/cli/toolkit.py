@@ -129,7 +129,13 @@ def params_from(args, fields=FIELDS, **extra) -> RunParams:
     try:
         return RunParams(**{**values, **extra})
     except ValidationError as exc:
-        raise UsageError(error_line(exc, rename_field, FIELDS)) from None
+        line = error_line(exc, rename_field, FIELDS)
+        flag = next((f for start, f in RULE_FLAGS.items() if line.startswith(start)), None)
+        raise UsageError(f"{flag}: {line}" if flag else line) from None
+
+
+#: RunParams' rules on several fields, by how their message starts -> the flags they name
+RULE_FLAGS = {"a0 must": "--a0", "L/d must": "--L", "lattice of": "--L/--W"}
 
 
 # -- output paths (checked before any work) ------------------------------------------
