@@ -24,6 +24,7 @@ COMMANDS = {
     "bench": "kernel throughput and time to one V point",
     "reproduce": "the paper's figures and numbers beside ours",
     "serve": "the web explorer",
+    "jobs": "the sweep jobs of a store: list them, export one's results",
 }
 MODULE = {"run": "run", "static": "run"}  # the others live in a module of their name
 #: a module only an extra installs -> that extra (pyproject.toml's optional-dependencies)
