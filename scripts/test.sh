@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up (idempotent) and run the default test suite; extra arguments go to pytest.
-#   scripts/test.sh            the default suite (a few minutes on 2 cores)
+#   scripts/test.sh            the default suite (its wall time: docs/performance.md, "The test suite")
 #   scripts/test.sh -m slow    the long physics runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
