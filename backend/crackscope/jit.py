@@ -64,7 +64,8 @@ if not hasattr(caching.IndexDataCacheFile.save, "__wrapped__"):  # a re-import m
 
 class _CompileReport(event.Listener):
     """Tells ``say`` of each kernel numba compiles (not those it loads from its disk cache):
-    its name and its arrays' dtypes when it starts, its seconds when done."""
+    its name and its arrays' dtypes when it starts (the kernels it calls, compiled within
+    it, indented), its seconds when done."""
 
     def __init__(self, say):
         self.say, self.depth, self.started, self.count = say, 0, [], 0
@@ -72,10 +73,10 @@ class _CompileReport(event.Listener):
     def on_start(self, ev):
         self.depth += 1
         self.started.append(time.perf_counter())
-        if self.depth == 1:
-            d = ev.data
-            kinds = sorted({str(getattr(a, "dtype", "")) for a in d["args"]} - {""})
-            self.say(f"compiling {d['dispatcher'].py_func.__name__} ({', '.join(kinds) or '-'})")
+        d = ev.data
+        kinds = sorted({str(getattr(a, "dtype", "")) for a in d["args"]} - {""})
+        what = f"{d['dispatcher'].py_func.__name__} ({', '.join(kinds) or '-'})"
+        self.say(f"compiling {what}" if self.depth == 1 else f"{'  ' * self.depth}and {what}")
 
     def on_end(self, ev):
         self.depth -= 1
