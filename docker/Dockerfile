@@ -28,6 +28,6 @@ USER crackscope
 VOLUME ["/data"]
 EXPOSE 8000
 
-# The first run in each container compiles the numba kernels (about 10 s) into
-# NUMBA_CACHE_DIR; later runs in that container load them in about 1 s.
+# The first run in each container compiles the numba kernels into NUMBA_CACHE_DIR (minutes
+# on 2 cores: docs/performance.md, "First start"); later runs in it load them in seconds.
 CMD ["crackscope", "serve"]

@@ -133,3 +133,9 @@ def test_a_mistyped_command_or_flag_gets_a_suggestion(argv, hint, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and hint in err
+
+
+def test_durations_read_as_a_person_would_say_them():
+    from crackscope.cli.toolkit import duration
+
+    assert [duration(s) for s in (4, 30, 300, 5400, 9000)] == ["4 s", "30 s", "5 min", "1.5 h", "2.5 h"]

@@ -16,7 +16,7 @@ from . import toolkit as T
 
 def parser(name: str = "accuracy") -> T.Parser:
     ladders = "; ".join(f"{k}: L = {v.L:g}, eps0/eps_c = {', '.join(map(str, v.ratios))} "
-                        f"(about {v.expected_s / 60:.0f} min on two cores)"
+                        f"(about {T.duration(v.expected_s)} on two cores)"
                         for k, v in LADDERS.items())
     ap = T.Parser("accuracy", "Run every accuracy preset and fixed-step settings along the V-G "
                               "curve and compare each V with the exact steady solver.")
@@ -34,7 +34,7 @@ def main(args) -> int:
     ladder = LADDERS[args.ladder]
     n = len(ladder.ratios) * len(settings(ladder))
     T.say(f"crackscope accuracy: {n} runs ({args.ladder} ladder, L = {ladder.L:g}), expected "
-          f"about {ladder.expected_s / 60:.0f} min on two cores; results in {args.out}/")
+          f"about {T.duration(ladder.expected_s)} on two cores; results in {args.out}/")
     os.makedirs(args.out, exist_ok=True)
     rows = []
     t0 = time.perf_counter()

@@ -197,6 +197,13 @@ def check_store(path: str | None, flag: str) -> None:
 
 
 # -- progress -------------------------------------------------------------------------
+def duration(seconds: float) -> str:
+    """A rough duration for a person: "30 s", "5 min", "1.5 h"."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 5400 else f"{seconds / 3600:.1f} h"
+
+
 def add_progress_flag(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="draw a progress bar on stderr (default: only when stderr is a "
