@@ -139,3 +139,32 @@ def test_durations_read_as_a_person_would_say_them():
     from crackscope.cli.toolkit import duration
 
     assert [duration(s) for s in (4, 30, 300, 5400, 9000)] == ["4 s", "30 s", "5 min", "1.5 h", "2.5 h"]
+
+
+CORE_ONLY = """
+import importlib, pkgutil, sys
+class Missing:
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in {'distributed', 'dask', 'matplotlib', 'yaml', 'httpx', 'httpx2'}:
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, Missing())
+import crackscope
+names = [m.name for m in pkgutil.walk_packages(crackscope.__path__, 'crackscope.')
+         if not m.name.endswith('__main__')]
+for name in names:
+    importlib.import_module(name)
+from crackscope.api.app import create_app
+from crackscope.settings import Settings
+create_app(Settings(warmup=False, db_path=sys.argv[1]))
+print(len(names))
+"""
+
+
+def test_the_core_imports_and_serves_without_any_extra(tmp_path):
+    """Every module imports, and the app is built, with the extras' modules missing: they are
+    imported only where a command needs them."""
+    r = subprocess.run([sys.executable, "-c", CORE_ONLY, str(tmp_path / "store.db")],
+                       capture_output=True, text=True, timeout=300,
+                       env={"PYTHONPATH": str(BACKEND), "PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert int(r.stdout.split()[-1]) > 50
