@@ -19,6 +19,9 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from .params import DEFAULT_MAX_BEADS
 
+#: The explorer's page, shipped inside the package (package data of the wheel).
+FRONTEND_DIR = Path(__file__).resolve().parent / "frontend"
+
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -40,7 +43,8 @@ class Settings(BaseModel):
         "frames per second at most (a page that acknowledges its frames sets the rate below it)"))
     db_path: Path = Path(".crackscope/crackscope.db")
     dask_address: str | None = None
-    frontend_dir: Path = REPO_ROOT / "frontend"
+    frontend_dir: Path = Field(FRONTEND_DIR, description=(
+        "the explorer's page (index.html, src/, styles.css); default: the installed package's"))
     warmup: bool = Field(True, description="compile the kernels in the lifespan")
     serve_while_warming: bool = Field(False, description=(
         "answer pages while the kernels compile (crackscope serve); otherwise the lifespan "

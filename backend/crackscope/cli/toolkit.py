@@ -9,6 +9,7 @@ and one progress bar that only draws on a terminal.
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import os
 import signal
@@ -46,7 +47,12 @@ class Parser(argparse.ArgumentParser):
                          formatter_class=_Help, allow_abbrev=False, **kwargs)
 
     def error(self, message):
-        raise UsageError(message.splitlines()[0].removeprefix("argument "))
+        line = message.splitlines()[0].removeprefix("argument ")
+        if line.startswith("unrecognized arguments: "):
+            flag = line.removeprefix("unrecognized arguments: ").split()[0].split("=")[0]
+            close = difflib.get_close_matches(flag, self._option_string_actions, n=1)
+            line += f" (did you mean {close[0]}?)" if close else ""
+        raise UsageError(line)
 
 
 def say(line: str) -> None:
@@ -125,7 +131,13 @@ def params_from(args, fields=FIELDS, **extra) -> RunParams:
 
         return RunParams.limited(get_settings().max_beads, **{**values, **extra})
     except ValidationError as exc:
-        raise UsageError(error_line(exc, rename_field, FIELDS)) from None
+        line = error_line(exc, rename_field, FIELDS)
+        flag = next((f for start, f in RULE_FLAGS.items() if line.startswith(start)), None)
+        raise UsageError(f"{flag}: {line}" if flag else line) from None
+
+
+#: RunParams' rules on several fields, by how their message starts -> the flags they name
+RULE_FLAGS = {"a0 must": "--a0", "L/d must": "--L", "lattice of": "--L/--W"}
 
 
 # -- output paths (checked before any work) ------------------------------------------
@@ -187,6 +199,13 @@ def check_store(path: str | None, flag: str) -> None:
 
 
 # -- progress -------------------------------------------------------------------------
+def duration(seconds: float) -> str:
+    """A rough duration for a person: "30 s", "5 min", "1.5 h"."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 5400 else f"{seconds / 3600:.1f} h"
+
+
 def add_progress_flag(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                     help="draw a progress bar on stderr (default: only when stderr is a "
