@@ -91,7 +91,15 @@ class Settings(BaseModel):
     allowed_origins: list[str] = Field(default_factory=list, description=(
         "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
     trusted_hosts: list[str] | None = Field(None, description=(
-        "Host headers served (None: any); e.g. [\"localhost\", \"127.0.0.1\"]"))
+        "Host names served besides the loopback names on loopback (None: on loopback only "
+        "those, on another address any); e.g. [\"lab.example\", \"*.school.example\"], "
+        "[\"*\"]: any (docs/limits.md, DNS rebinding)"))
+    job_history: int = Field(500, ge=1, description=(
+        "ended jobs (done, failed, cancelled) the store keeps; older ones are deleted"))
+    job_writes_per_s: float = Field(5.0, gt=0, description=(
+        "submits and cancels per second one address may make (beyond the burst: 429)"))
+    job_writes_burst: int = Field(40, ge=1, description=(
+        "submits and cancels one address may make at once"))
     anchor_c: Path | None = Field(None, description=(
         "C source of the loop `crackscope bench --table` measures the kernel against"))
     pick_threads: bool = Field(True, description=(

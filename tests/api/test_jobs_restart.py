@@ -49,7 +49,7 @@ def test_sigkill_mid_sweep_then_resume(tmp_path):
             assert c.get("/api/health").json()["jobs"] is True
             r = c.post("/api/jobs", json=SPEC)
             assert r.status_code == 201, r.text
-            jid = r.json()["id"]
+            jid, token = r.json()["id"], r.json()["token"]
             wait_job(c, jid, timeout=120, until=lambda j: j["progress"]["done"] >= 1)
         proc.send_signal(signal.SIGKILL)  # the server itself, with no chance to clean up
         proc.wait(10)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import sqlite3
 import threading
 import time
 from contextlib import asynccontextmanager
@@ -11,14 +12,13 @@ from pathlib import Path
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from starlette.middleware.trustedhost import TrustedHostMiddleware
-from fastapi.responses import FileResponse
+from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
 from ..sweeps.service import JobService
 from . import client
-from .limits import BodyLimit, validation_error
+from .limits import BodyLimit, HostCheck, RateLimit, SecurityHeaders, validation_error
 from .priority import yield_to_browsers
 from .routes import health, jobs, live, scenes
 from .settings import Settings, get_settings
@@ -49,6 +49,8 @@ async def lifespan(app: FastAPI):
         said.info(yield_to_browsers(settings.session_nice))
     app.state.jobs = service = JobService(settings)
     await service.start()
+    if service.token_key is not None:
+        app.state.tokens.key = service.token_key
     said.info("crackscope explorer %s on %s (API docs at /docs)",
               "answering" if settings.serve_while_warming else "ready", where)
     try:
@@ -86,6 +88,15 @@ def _tell_while_warming(said: logging.Logger, done: threading.Event, t0: float) 
                   time.monotonic() - t0)
 
 
+async def database_error(request: Request, exc: sqlite3.Error) -> JSONResponse:
+    """A store that fails (corrupt, full, locked) is a 503 naming it, in one log line."""
+    svc = request.app.state.jobs
+    where = svc.db_path if svc is not None else "the job store"
+    log.error("the database %s failed: %s: %s", where, type(exc).__name__, exc)
+    return JSONResponse({"detail": f"the database {where} is unusable: {exc}"},
+                        status_code=503, headers={"Retry-After": "30"})
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     from .share import ShareHub
@@ -97,9 +108,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                               "see `crackscope.api.schemas`.")
     app.state.settings = settings
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(SecurityHeaders)
+    app.add_middleware(HostCheck, trusted=settings.trusted_hosts)  # outermost: every route
     app.add_exception_handler(RequestValidationError, validation_error)
-    if settings.trusted_hosts:
-        app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
+    app.add_exception_handler(sqlite3.Error, database_error)
+    app.state.tokens = client.Tokens()  # its key: the job store's, once the lifespan opens it
+    app.state.job_writes = RateLimit(settings.job_writes_per_s, settings.job_writes_burst)
     app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
     app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
@@ -113,11 +127,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.middleware("http")
     async def client_cookie(request: Request, call_next):
-        """The page gives each browser a client id (its jobs are its own)."""
+        """The page gives each browser an owner token (its jobs are its own)."""
         response = await call_next(request)
-        if request.url.path in ("/", "/index.html") and client.client_id(request) is None:
-            response.set_cookie(client.COOKIE, client.new_client_id(), max_age=client.COOKIE_MAX_AGE,
-                                samesite="strict", httponly=True, path="/")
+        if (request.url.path in ("/", "/index.html")
+                and app.state.tokens.token(request) is None):
+            client.set_token_cookie(response, app.state.tokens.issue())
         return response
 
     plotly_js = plotly_js_path()

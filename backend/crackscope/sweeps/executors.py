@@ -150,13 +150,37 @@ def _dask_task(params: dict, accuracy: str, event_name: str, timeout_s: float | 
     return compute_point(params, accuracy, cancel, None, timeout_s)
 
 
+def _worker_main(conn, flags, progress, threads: int, server_pid: int) -> None:
+    """A pool worker: run the points the parent sends, one at a time, until told to stop
+    (``None``) or its pipe closes."""
+    _pool_init(flags, progress, threads, server_pid)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        try:
+            outcome = _pool_task(*task)
+        except Exception as exc:  # noqa: BLE001 - the point failed, the worker goes on
+            outcome = {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:2000]}
+        conn.send(outcome)
+
+
 # -- the interface ----------------------------------------------------------------
+class WorkerDied(RuntimeError):
+    """The process running a point ended without an outcome (killed, out of memory)."""
+
+
 @dataclass
 class Task:
     future: cf.Future
     cancel: Callable[[], None]
     progress: Callable[[], float | None] = lambda: None
     release: Callable[[], None] = lambda: None
+    #: end the point now, whatever it does (a hung worker): the future gets ``outcome``
+    kill: Callable[[dict], None] = lambda outcome: None
 
 
 class Executor:
@@ -173,10 +197,21 @@ class Executor:
         return {"kind": self.name, "capacity": self.capacity}
 
 
+@dataclass(eq=False)
+class _Worker:
+    process: object
+    conn: object
+    killed_with: dict | None = None
+
+
 class LocalPoolExecutor(Executor):
-    """A ProcessPoolExecutor (forkserver, else spawn), one process per core by default."""
+    """Worker processes of its own (forkserver, else spawn), one per core by default: a
+    point's worker can be killed and replaced (a hung point, a cancel it does not heed)
+    without touching the points of the others."""
 
     name = "local"
+    #: how long close() waits for running points to heed their cancel flag (seconds)
+    CLOSE_WAIT_S = 5.0
 
     def __init__(self, workers: int | None = None, context: str | None = None):
         self.workers = max(1, workers or os.cpu_count() or 1)
@@ -189,15 +224,22 @@ class LocalPoolExecutor(Executor):
         self._prog = self._ctx.Array("d", self._nslots, lock=False)
         self._free = list(range(self._nslots))
         self._lock = threading.Lock()
-        self._pool: cf.ProcessPoolExecutor | None = None
+        self._idle: list[_Worker] = []
+        self._workers: set[_Worker] = set()  # alive, idle or busy
+        self._closed = False
         self._threads = max(1, (os.cpu_count() or 1) // self.workers)
 
-    def _get_pool(self) -> cf.ProcessPoolExecutor:
-        if self._pool is None:
-            self._pool = cf.ProcessPoolExecutor(
-                self.workers, mp_context=self._ctx, initializer=_pool_init,
-                initargs=(self._flags, self._prog, self._threads, os.getpid()))
-        return self._pool
+    def _spawn(self) -> _Worker:
+        mine, theirs = self._ctx.Pipe()
+        proc = self._ctx.Process(target=_worker_main, name="crackscope-worker", daemon=True,
+                                 args=(theirs, self._flags, self._prog, self._threads,
+                                       os.getpid()))
+        proc.start()
+        theirs.close()
+        worker = _Worker(proc, mine)
+        with self._lock:
+            self._workers.add(worker)
+        return worker
 
     def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
         with self._lock:
@@ -206,14 +248,17 @@ class LocalPoolExecutor(Executor):
             slot = self._free.pop()
             self._flags[slot] = 0
             self._prog[slot] = 0.0
-            try:
-                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
-            except cf.process.BrokenProcessPool:
-                self._pool = None  # a worker died: start a fresh pool
-                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
-            except BaseException:
+        try:
+            worker = self._take()
+            worker.conn.send((params, accuracy, slot, timeout_s))
+        except BaseException:
+            with self._lock:
                 self._free.append(slot)
-                raise
+            raise
+        fut: cf.Future = cf.Future()
+        fut.set_running_or_notify_cancel()
+        threading.Thread(target=self._await, args=(worker, fut), daemon=True,
+                         name="crackscope-point").start()
         released = [False]
 
         def release() -> None:
@@ -225,22 +270,63 @@ class LocalPoolExecutor(Executor):
         def cancel() -> None:
             self._flags[slot] = 1
 
-        return Task(fut, cancel, lambda: float(self._prog[slot]), release)
+        def kill(outcome: dict) -> None:
+            worker.killed_with = outcome
+            worker.process.kill()
 
-    def reset_if_broken(self, exc: BaseException) -> None:
-        if isinstance(exc, cf.process.BrokenProcessPool):
-            with self._lock:
-                if self._pool is not None:
-                    self._pool.shutdown(wait=False, cancel_futures=True)
-                self._pool = None
+        return Task(fut, cancel, lambda: float(self._prog[slot]), release, kill)
+
+    def _take(self) -> _Worker:
+        with self._lock:
+            while self._idle:
+                worker = self._idle.pop()
+                if worker.process.is_alive():
+                    return worker
+        return self._spawn()
+
+    def _await(self, worker: _Worker, fut: cf.Future) -> None:
+        """Wait for the point's outcome or its worker's end; the worker goes back idle."""
+        from multiprocessing.connection import wait
+
+        outcome = None
+        wait([worker.conn, worker.process.sentinel])
+        try:
+            if worker.killed_with is None and worker.conn.poll():
+                outcome = worker.conn.recv()
+        except (EOFError, OSError):
+            outcome = None
+        with self._lock:
+            if outcome is not None and not self._closed:
+                self._idle.append(worker)
+                fut.set_result(outcome)
+                return
+            self._workers.discard(worker)
+        worker.process.join(5)
+        worker.conn.close()
+        if worker.killed_with is not None:
+            fut.set_result(worker.killed_with)
+        else:
+            fut.set_exception(WorkerDied(f"the worker process ended (exit code "
+                                         f"{worker.process.exitcode}) while running the point"))
 
     def close(self) -> None:
         with self._lock:
-            pool, self._pool = self._pool, None
-        if pool is not None:
-            for slot in range(self._nslots):
-                self._flags[slot] = 1  # stop running points promptly
-            pool.shutdown(wait=True, cancel_futures=True)
+            self._closed = True
+            idle, self._idle = self._idle, []
+            workers = list(self._workers)
+        for slot in range(self._nslots):
+            self._flags[slot] = 1  # stop running points promptly
+        for worker in idle:
+            try:
+                worker.conn.send(None)
+            except OSError:
+                pass
+        t0 = time.monotonic()
+        for worker in workers:
+            worker.process.join(max(0.0, self.CLOSE_WAIT_S - (time.monotonic() - t0)))
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join(5)
 
     def describe(self) -> dict:
         return {"kind": self.name, "capacity": self.capacity, "workers": self.workers,
@@ -274,6 +360,8 @@ class DaskExecutor(Executor):
         out.set_running_or_notify_cancel()
 
         def done(f) -> None:
+            if out.done():
+                return  # killed already
             try:
                 out.set_result(f.result())
             except BaseException as exc:  # noqa: BLE001 - forwarded to the runner
@@ -301,7 +389,13 @@ class DaskExecutor(Executor):
                 except Exception:
                     pass
 
-        return Task(out, cancel, lambda: None, release)  # cancel() holds dfut
+        def kill(outcome: dict) -> None:
+            # a Dask worker's thread cannot be killed: the task is dropped, its slot freed
+            dfut.cancel()
+            if not out.done():
+                out.set_result(outcome)
+
+        return Task(out, cancel, lambda: None, release, kill)  # cancel() holds dfut
 
     def close(self) -> None:
         try:

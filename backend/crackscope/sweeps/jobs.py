@@ -8,10 +8,15 @@
 * ``start()`` resumes: jobs left ``running`` by a dead process are queued again and
   only their points without a result are computed.
 * ``cancel(id)`` marks the job cancelled (one transaction) and stops its running
-  points through the executor's cancel signal.
-* A point that raises, times out (``point_timeout_s``) or kills its worker
-  ``max_attempts`` times is recorded as failed for that job; the job goes on with the
-  rest and ends ``failed`` (its other results kept), else ``done``.
+  points through the executor's cancel signal; a point that has not stopped
+  ``CANCEL_GRACE_S`` later has its worker killed (and replaced), so a hung worker never
+  keeps a slot.  The runner enforces ``point_timeout_s`` the same way.
+* A point that raises or times out is recorded as failed *for that job*; one whose
+  worker dies ``max_attempts`` times in that job likewise.  A dispatch cut short by the
+  server's own stop (SIGTERM, SIGKILL) is no attempt: the point stays pending.  The job
+  goes on with the rest and ends ``failed`` (its other results kept), else ``done``;
+  resubmitting a failed job retries its failed points.
+* A result whose save failed (a full disk) is kept and saved again; it costs no attempt.
 
 The runner knows nothing of HTTP; :class:`crackscope.sweeps.service.JobService` (the
 server's) and the CLI wrap it.
@@ -21,22 +26,24 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import logging
-import math
-import os
-import socket
 import threading
 import time
-import uuid
 from dataclasses import dataclass
 
 from .. import __version__
-from .executors import Executor
-from .spec import SweepSpec, job_id as make_job_id, point_key, point_params
+from .executors import Executor, WorkerDied
+from .spec import SweepSpec, job_id as make_job_id, point_key, point_params, spec_hash
 from .store import ACTIVE, NewPoint, QueueFull, Store
+from .upkeep import ErrorLog, Lease
 
 log = logging.getLogger("crackscope.jobs")
 
 __all__ = ["JobRunner", "QueueFull"]
+
+#: seconds a cancelled point may take to heed its cancel flag before its worker is killed
+CANCEL_GRACE_S = 0.5
+#: seconds past the point timeout that the worker's own check may take to report it
+TIMEOUT_GRACE_S = 2.0
 
 
 @dataclass
@@ -46,6 +53,13 @@ class _Flight:
     idx: int
     key: str
     started: float
+    cancel_at: float | None = None
+
+    def stop(self) -> None:
+        """Ask the point to stop (cooperatively); the runner kills it if it does not."""
+        if self.cancel_at is None:
+            self.cancel_at = time.monotonic()
+        self.task.cancel()
 
 
 class JobRunner:
@@ -53,7 +67,7 @@ class JobRunner:
                  max_points_per_job: int | None = None, point_timeout_s: float | None = None,
                  max_attempts: int = 3, poll_s: float = 0.1,
                  memory_budget: float | None = None, max_jobs_per_client: int | None = None,
-                 lease_s: float = 30.0):
+                 lease_s: float = 30.0, log_every_s: float = 60.0):
         self.store, self.executor = store, executor
         self.memory_budget = memory_budget
         self.max_jobs_per_client = max_jobs_per_client
@@ -69,22 +83,33 @@ class JobRunner:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._cancelled: set[str] = set()
+        self._unsaved: dict[str, dict] = {}  # key -> outcome whose save failed
+        self._errors = ErrorLog(log_every_s)
         self.computed = 0  # points computed by this runner (not served from the store)
 
     # -- the public side (any thread) ---------------------------------------------
-    def submit(self, spec: SweepSpec, client: str | None = None,
+    def submit(self, spec: SweepSpec, owner: str | None = None,
                submitter: str | None = None) -> tuple[dict, bool]:
-        """(job, created); raises SpecError for a point that cannot run, QueueFull."""
-        pts = spec.check(self.max_points_per_job, self.memory_budget)
-        values = spec.swept_values()
-        start = spec.point_start()
-        keys = [point_key(p, spec.accuracy, start=start) for p in pts]
-        new = [NewPoint(k, point_params(p, start), v) for k, p, v in zip(keys, pts, values)]
-        jid = make_job_id(keys)
+        """(job, created); raises SpecError for a point that cannot run, QueueFull.
+
+        ``owner``: the hash of the submitting client's token; the same sweep from another
+        owner is another job over the same shared points.  A spec submitted before is
+        found by its hash, without expanding or checking its points again."""
+        sh = spec_hash(spec, owner)
+        known = self.store.job_by_spec(sh)
+        if known is not None:
+            jid, new = known["id"], []
+        else:
+            pts = spec.check(self.max_points_per_job, self.memory_budget)
+            start = spec.point_start()
+            keys = [point_key(p, spec.accuracy, start=start) for p in pts]
+            new = [NewPoint(k, point_params(p, start), v)
+                   for k, p, v in zip(keys, pts, spec.swept_values())]
+            jid = make_job_id(keys, owner)
         job, created = self.store.create_job(jid, spec.model_dump(mode="json"), spec.name,
                                              spec.accuracy, __version__, new,
-                                             max_active=self.max_queued_jobs, client=client,
-                                             submitter=submitter,
+                                             max_active=self.max_queued_jobs, owner=owner,
+                                             spec_hash=sh, submitter=submitter,
                                              max_per_submitter=self.max_jobs_per_client)
         with self._lock:
             self._cancelled.discard(jid)
@@ -100,7 +125,7 @@ class JobRunner:
             with self._lock:
                 for f in self._flights.values():
                     if f.job_id == job_id and not self._needed_elsewhere(f.key, job_id):
-                        f.task.cancel()
+                        f.stop()
             self._wake.set()
         return changed
 
@@ -134,7 +159,7 @@ class JobRunner:
         self._wake.set()
         with self._lock:
             for f in self._flights.values():
-                f.task.cancel()
+                f.stop()
         if self._thread is not None:
             self._thread.join(timeout)
             self._thread = None
@@ -165,12 +190,15 @@ class JobRunner:
     def _loop(self) -> None:
         while not self._stop.is_set():
             try:
+                self._enforce()
                 self._reap()
+                self._save_unsaved()
                 self._stop_cancelled_elsewhere()
                 if self.lease.renew():
                     self._dispatch()
-            except Exception:  # keep the queue alive; the error is in the log
-                log.exception("job runner error")
+                self._errors.clear()
+            except Exception as exc:  # keep the queue alive; the error is in the log
+                self._errors.report(exc, self.store.path)
                 time.sleep(0.5)
             with self._lock:
                 futs = list(self._flights)
@@ -191,7 +219,7 @@ class JobRunner:
             jid = job["id"]
             pending = self.store.pending_points(jid)
             with self._lock:
-                flying = {f.key for f in self._flights.values()}
+                flying = {f.key for f in self._flights.values()} | set(self._unsaved)
                 mine = any(f.job_id == jid for f in self._flights.values())
             if not pending:
                 if not mine:
@@ -205,9 +233,10 @@ class JobRunner:
                 with self._lock:
                     if len(self._flights) >= self.executor.capacity:
                         return
-                if p["attempts"] >= self.max_attempts:
+                if p["failures"] >= self.max_attempts:
                     self.store.fail_point(jid, p["point_key"],
-                                          f"gave up after {p['attempts']} attempts")
+                                          f"gave up after {p['failures']} attempts: its worker "
+                                          "process died each time")
                     continue
                 with self._lock:
                     if jid in self._cancelled:
@@ -219,7 +248,7 @@ class JobRunner:
                                                          time.monotonic())
                     flying.add(p["point_key"])
                     if jid in self._cancelled:  # cancel() ran between the check and here
-                        task.cancel()
+                        self._flights[task.future].stop()
 
     def _stop_cancelled_elsewhere(self) -> None:
         """Cancel the flights of jobs that are no longer active in the store (a cancel
@@ -232,7 +261,7 @@ class JobRunner:
                 self._cancelled |= gone
                 for f in self._flights.values():
                     if f.job_id in gone and not self._needed_elsewhere(f.key, f.job_id):
-                        f.task.cancel()
+                        f.stop()
 
     def _finish(self, jid: str) -> None:
         c = self.store.point_counts(jid)
@@ -244,6 +273,23 @@ class JobRunner:
         else:
             self.store.set_status(jid, "done", only_from=ACTIVE)
 
+    def _enforce(self) -> None:
+        """Kill the worker of a point past its timeout, or cancelled and not stopping."""
+        now = time.monotonic()
+        with self._lock:
+            flights = [f for f in self._flights.values() if not f.task.future.done()]
+        for f in flights:
+            limit = self.point_timeout_s
+            if limit is not None and now - f.started > limit + TIMEOUT_GRACE_S:
+                log.warning("point %s of job %s ran past %g s: its worker is ended",
+                            f.key[:12], f.job_id, limit)
+                f.task.kill({"ok": False, "error": f"timeout: the point ran past {limit:g} s "
+                                                   "(CRACKSCOPE_POINT_TIMEOUT_S)"})
+            elif f.cancel_at is not None and now - f.cancel_at > CANCEL_GRACE_S:
+                log.warning("point %s did not stop %g s after its cancel: its worker is "
+                            "ended", f.key[:12], CANCEL_GRACE_S)
+                f.task.kill({"ok": False, "cancelled": True})
+
     def _reap(self) -> None:
         with self._lock:
             done = [f for f in self._flights if f.done()]
@@ -252,63 +298,28 @@ class JobRunner:
             fl.task.release()
             try:
                 outcome = fl.task.future.result()
+            except (WorkerDied, cf.process.BrokenProcessPool) as exc:
+                if self._stop.is_set():
+                    continue  # this server is stopping: no attempt, the point stays pending
+                n = self.store.count_failure(fl.job_id, fl.key)
+                log.warning("point %s of job %s: %s (attempt %d of %d)", fl.key[:12],
+                            fl.job_id, exc, n, self.max_attempts)
+                continue
             except BaseException as exc:  # noqa: BLE001
-                reset = getattr(self.executor, "reset_if_broken", None)
-                if reset is not None:
-                    reset(exc)
-                if isinstance(exc, cf.process.BrokenProcessPool):
-                    log.warning("worker died on point %s; it will be retried", fl.key[:12])
-                    continue  # stays pending; attempts bound the retries
                 log.warning("point %s of job %s failed: %r", fl.key[:12], fl.job_id, exc)
                 self.store.fail_point(fl.job_id, fl.key, f"{type(exc).__name__}: {exc}")
                 continue
             if outcome.get("ok"):
-                if self.store.save_result(fl.key, outcome["result"], self.executor.name):
-                    self.computed += 1
+                self._unsaved[fl.key] = outcome
             elif outcome.get("cancelled"):
                 pass  # stays pending (the job is cancelled, or another job will rerun it)
             else:
                 self.store.fail_point(fl.job_id, fl.key, outcome.get("error", "failed"))
 
-
-class Lease:
-    """The store's lease, held by the one runner that dispatches points; a runner that
-    does not hold it stands by, read-only (its server refuses submissions and cancels,
-    ``JobService.read_only_reason``), and takes over once the holder stops renewing it."""
-
-    def __init__(self, store: Store, ttl_s: float):
-        self.store, self.ttl_s = store, ttl_s
-        self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
-        self.holder: str | None = None
-        self._renewed = -math.inf
-
-    @property
-    def held(self) -> bool:
-        return self.holder == self.owner
-
-    @property
-    def same_process(self) -> bool:
-        """The holder is another runner of this very process (an app started twice on one
-        store, as test harnesses do): one server, not two."""
-        return (self.holder is not None
-                and self.holder.rsplit(":", 1)[0] == self.owner.rsplit(":", 1)[0])
-
-    def renew(self, force: bool = False) -> bool:
-        """Take or renew the lease (at most every ttl/3 s); True while this runner holds it."""
-        now = time.monotonic()
-        if force or now - self._renewed >= self.ttl_s / 3:
-            self._renewed = now
-            was = self.holder
-            _, self.holder = self.store.hold_lease(self.owner, self.ttl_s)
-            if self.holder != was:
-                if self.held:
-                    log.info("this server runs the jobs of %s", self.store.path)
-                else:
-                    log.warning("the jobs of %s are run by another server (%s); this one "
-                                "stands by", self.store.path, self.holder)
-        return self.held
-
-    def release(self) -> None:
-        if self.held:
-            self.store.release_lease(self.owner)
-            self.holder = None
+    def _save_unsaved(self) -> None:
+        """Write the results computed and not yet saved (a failed save is retried here,
+        the result kept in memory meanwhile: never lost, never recomputed)."""
+        for key, outcome in list(self._unsaved.items()):
+            if self.store.save_result(key, outcome["result"], self.executor.name):
+                self.computed += 1
+            del self._unsaved[key]

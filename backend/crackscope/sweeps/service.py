@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import secrets
 import sqlite3
 
 from ..settings import Settings
@@ -34,11 +35,13 @@ class JobService:
         self.runner: JobRunner | None = None
         self.executor = None
         self.error: str | None = None
+        self.token_key: bytes | None = None  # the key of client tokens, kept in the store
 
     async def start(self) -> None:
         # the explorer still serves when any of this fails; /api/jobs answers 503 with why
         try:
-            self.store = await asyncio.to_thread(Store, self.db_path)
+            self.store = await asyncio.to_thread(Store, self.db_path,
+                                                 self.settings.job_history)
         except (sqlite3.Error, OSError) as exc:
             self.error = f"the database {self.db_path} is unusable: {exc}"
             log.error("sweep jobs disabled: %s", self.error)
@@ -52,6 +55,12 @@ class JobService:
             self.store.close()
             self.store = None
             return
+        try:
+            self.token_key = bytes.fromhex(await asyncio.to_thread(
+                self.store.meta, "token_key", lambda: secrets.token_hex(32)))
+        except sqlite3.Error as exc:  # a full disk: tokens last as long as this process
+            log.error("the database %s holds no token key (%s): owner tokens of this "
+                      "server end with it", self.db_path, exc)
         s = self.settings
         self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
                                 max_points_per_job=self.max_points_per_job,

@@ -7,8 +7,8 @@ spec that passes is a spec that runs.  Errors name the field (``base.L``, ``valu
 
 Each point has an identity key, the SHA-256 of (parameters, accuracy, code version):
 the store serves an identical point from its cache instead of recomputing it, and a
-job's id is the hash of its ordered point keys (so submitting the same sweep twice is
-idempotent).
+job's id is the hash of its ordered point keys and its owner (so the same client
+submitting the same sweep twice is idempotent).
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, ValidationError,
+                      create_model, model_validator)
 
 from .. import __version__
 from ..accuracy import AccuracyName, StartName, get_accuracy
@@ -39,6 +40,19 @@ HARD_MAX_POINTS = 1000
 MAX_VALUE = 1e6
 
 Finite = Annotated[float, Field(allow_inf_nan=False, gt=0, le=MAX_VALUE)]
+
+
+def _unicode(text: str) -> str:
+    """Refuse a lone surrogate (``"\\ud800"``): no UTF-8 holds it, so no store or page could."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise ValueError(f"character {exc.start + 1} is a lone surrogate "
+                         f"(U+{ord(text[exc.start]):04X}), not a character") from None
+    return text
+
+
+Text = Annotated[str, AfterValidator(_unicode)]
 
 
 def _base_fields() -> dict:
@@ -120,7 +134,7 @@ class SweepSpec(BaseModel):
         "examples": [{"base": {"L": 20, "W": 80, "a0": 20}, "param": "eps0",
                       "range": {"start": 0.1, "stop": 0.3, "num": 5}, "accuracy": "preview"}]})
 
-    name: str | None = Field(None, max_length=200, description="free label, not part of the id")
+    name: Text | None = Field(None, max_length=200, description="free label, not part of the id")
     base: BaseParams = Field(default_factory=BaseParams)  # type: ignore[valid-type]
     param: SweepParam = Field("eps0", description="the swept parameter")  # type: ignore[valid-type]
     values: list[Finite] | None = Field(None, min_length=1, max_length=HARD_MAX_POINTS)
@@ -129,7 +143,7 @@ class SweepSpec(BaseModel):
     start: StartName | None = Field(None, description=(
         "the initial state of every point (docs/accuracy.md, 'Starts'): 'homogeneous' is the "
         "paper's; default: the preset's ('steady')"))
-    scene: str | None = Field(None, max_length=100, description=(
+    scene: Text | None = Field(None, max_length=100, description=(
         "a named scene (crackscope.scene presets): its parameters are the base (fields given "
         "in 'base' override them) and its accuracy the default; the scene's effects must be "
         "the plain engine's"))
@@ -262,6 +276,19 @@ def point_key(p: RunParams, accuracy: str, version: str = __version__,
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-def job_id(keys: list[str]) -> str:
-    """A job's id: the hash of its ordered point keys (so resubmission is idempotent)."""
-    return hashlib.sha256("\n".join(keys).encode()).hexdigest()[:16]
+def job_id(keys: list[str], owner: str | None = None) -> str:
+    """A job's id: the hash of its ordered point keys and its owner (so resubmission by
+    the same owner is idempotent, and another owner's id cannot be derived from a spec)."""
+    text = "\n".join(keys) if owner is None else "\n".join([*keys, "owner:" + owner])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def spec_hash(spec: SweepSpec, owner: str | None = None, version: str = __version__) -> str:
+    """The hash of (spec as submitted, owner, code version, accuracy definition): a spec
+    submitted again is found by it without expanding its points."""
+    from dataclasses import asdict
+
+    what = {"spec": spec.model_dump(mode="json"), "owner": owner, "version": version,
+            "definition": asdict(get_accuracy(spec.accuracy))}
+    blob = json.dumps(what, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()

@@ -1,19 +1,18 @@
 """The SQLite store of sweep jobs and computed points (stdlib sqlite3, WAL mode).
 
-Three tables:
+Tables (``schema.py``, which also migrates an older store):
 
 ``points``
     one row per distinct point (key = SHA-256 of parameters, accuracy, code version):
     the result JSON once computed, ``attempts`` (dispatches), ``computations`` (results
     written: never more than 1) and ``computed_at``. This is the cache that serves an
-    identical point without recomputing it, across jobs and restarts.
+    identical point without recomputing it, across jobs, clients and restarts.
 ``jobs``
-    one row per job (id = hash of its point keys): spec, status, timestamps.
+    one row per job (id = hash of its point keys and its owner): spec, status,
+    timestamps, ``owner`` (the hash of the submitting client's secret token).
 ``job_points``
-    the job's ordered points (job id, index, point key) and a per-job error for a
-    point that failed.
-``job_clients``
-    which clients (browsers, by their client id) submitted the job: they may cancel it.
+    the job's ordered points (job id, index, point key), a per-job error for a point
+    that failed and ``failures``, its failed attempts in this job.
 
 Every change is one transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``): a job is
 written with all its points or not at all, and a result is written at most once
@@ -32,59 +31,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import jsonsafe
+from .schema import migrate
 
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE = ("queued", "running")
-
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS points (
-    key           TEXT PRIMARY KEY,
-    params        TEXT NOT NULL,
-    accuracy      TEXT NOT NULL,
-    code_version  TEXT NOT NULL,
-    result        TEXT,
-    attempts      INTEGER NOT NULL DEFAULT 0,
-    computations  INTEGER NOT NULL DEFAULT 0,
-    computed_at   REAL,
-    executor      TEXT
-);
-CREATE TABLE IF NOT EXISTS jobs (
-    seq          INTEGER PRIMARY KEY AUTOINCREMENT,
-    id           TEXT NOT NULL UNIQUE,
-    name         TEXT,
-    spec         TEXT NOT NULL,
-    status       TEXT NOT NULL CHECK (status IN ('queued','running','done','failed','cancelled')),
-    n_points     INTEGER NOT NULL,
-    created_at   REAL NOT NULL,
-    updated_at   REAL NOT NULL,
-    started_at   REAL,
-    finished_at  REAL,
-    error        TEXT
-);
-CREATE TABLE IF NOT EXISTS job_points (
-    job_id     TEXT NOT NULL REFERENCES jobs(id),
-    idx        INTEGER NOT NULL,
-    point_key  TEXT NOT NULL REFERENCES points(key),
-    value      REAL NOT NULL,
-    error      TEXT,
-    PRIMARY KEY (job_id, idx)
-);
-CREATE TABLE IF NOT EXISTS job_clients (
-    job_id     TEXT NOT NULL REFERENCES jobs(id),
-    client     TEXT NOT NULL,
-    PRIMARY KEY (job_id, client)
-);
-CREATE INDEX IF NOT EXISTS job_points_key ON job_points(point_key);
-CREATE INDEX IF NOT EXISTS jobs_status ON jobs(status);
-CREATE TABLE IF NOT EXISTS lease (
-    id       INTEGER PRIMARY KEY CHECK (id = 1),
-    owner    TEXT NOT NULL,
-    expires  REAL NOT NULL
-);
-"""
-#: Columns added after the first release: (table, column, declaration).
-MIGRATIONS = (("jobs", "submitter", "TEXT"),)
-
+ENDED = ("done", "failed", "cancelled")
 
 @dataclass
 class NewPoint:
@@ -94,8 +45,9 @@ class NewPoint:
 
 
 class Store:
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, keep_ended: int | None = None):
         self.path = Path(path)
+        self.keep_ended = keep_ended  # ended jobs kept (None: all)
         if str(path) != ":memory:":
             self.path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.RLock()
@@ -105,14 +57,19 @@ class Store:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.execute("PRAGMA foreign_keys=ON")
-        with self.tx() as db:
-            for stmt in SCHEMA.split(";"):
-                if stmt.strip():
-                    db.execute(stmt)
-            for table, column, decl in MIGRATIONS:
-                have = {r["name"] for r in db.execute(f"PRAGMA table_info({table})")}
-                if column not in have:
-                    db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {decl}")
+        try:
+            with self.tx() as db:
+                migrate(db)
+            self.check()
+        except BaseException:
+            self._db.close()
+            raise
+
+    def check(self) -> None:
+        """Raise sqlite3.DatabaseError unless every page of the store reads back."""
+        (verdict,) = self._q("PRAGMA quick_check(1)")[0]
+        if verdict != "ok":
+            raise sqlite3.DatabaseError(f"database disk image is malformed ({verdict})")
 
     def close(self) -> None:
         with self._lock:
@@ -138,71 +95,103 @@ class Store:
     # -- jobs ----------------------------------------------------------------
     def create_job(self, job_id: str, spec: dict, name: str | None, accuracy: str,
                    code_version: str, points: list[NewPoint], *,
-                   max_active: int | None = None, client: str | None = None,
-                   submitter: str | None = None,
+                   max_active: int | None = None, owner: str | None = None,
+                   spec_hash: str | None = None, submitter: str | None = None,
                    max_per_submitter: int | None = None) -> tuple[dict, bool]:
         """Insert a job and its points in one transaction; (job, created).
 
         An identical job that exists already is returned as is (``created`` False),
         except a cancelled or failed one, which is queued again (its finished points
-        stay finished).  ``max_active``: raise QueueFull when that many jobs are
-        queued or running already, and when ``submitter`` (the key the per-client limit
-        counts by) holds ``max_per_submitter`` unfinished jobs.  ``client`` joins the job's
-        submitters.
+        stay finished, its failed ones are retried; ``points`` may then be empty).
+        ``max_active``: raise QueueFull when that many jobs are queued or running
+        already, and when ``submitter`` (the key the per-client limit counts by) holds
+        ``max_per_submitter`` unfinished jobs.  ``owner``: whom the job belongs to.
         """
         now = time.time()
         with self.tx() as db:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             if row is not None and row["status"] not in ("cancelled", "failed"):
-                self._own(db, job_id, client)
                 return self._job_dict(row), False
-            if max_active is not None:
-                (active,) = db.execute(
-                    "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')").fetchone()
-                if active >= max_active:
-                    raise QueueFull(active, max_active)
-            if max_per_submitter is not None and submitter is not None:
-                (mine,) = db.execute(
-                    "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running') "
-                    "AND submitter=?", (submitter,)).fetchone()
-                if mine >= max_per_submitter:
-                    raise QueueFull(mine, max_per_submitter, submitter)
+            self._check_room(db, max_active, submitter, max_per_submitter)
             if row is not None:  # requeue a cancelled or failed job
                 db.execute("UPDATE jobs SET status='queued', updated_at=?, finished_at=NULL, "
                            "error=NULL, submitter=? WHERE id=?", (now, submitter, job_id))
-                db.execute("UPDATE job_points SET error=NULL WHERE job_id=?", (job_id,))
+                db.execute("UPDATE job_points SET error=NULL, failures=0 WHERE job_id=?",
+                           (job_id,))
             else:
                 db.execute("INSERT INTO jobs (id, name, spec, status, n_points, created_at, "
-                           "updated_at, submitter) VALUES (?,?,?,?,?,?,?,?)",
+                           "updated_at, submitter, owner, spec_hash) "
+                           "VALUES (?,?,?,?,?,?,?,?,?,?)",
                            (job_id, name, json.dumps(spec), "queued", len(points), now, now,
-                            submitter))
-                for p in points:
-                    db.execute("INSERT OR IGNORE INTO points (key, params, accuracy, "
+                            submitter, owner, spec_hash))
+                db.executemany("INSERT OR IGNORE INTO points (key, params, accuracy, "
                                "code_version) VALUES (?,?,?,?)",
-                               (p.key, json.dumps(p.params), accuracy, code_version))
+                               [(p.key, json.dumps(p.params), accuracy, code_version)
+                                for p in points])
                 db.executemany("INSERT INTO job_points (job_id, idx, point_key, value) "
                                "VALUES (?,?,?,?)",
                                [(job_id, i, p.key, p.value) for i, p in enumerate(points)])
-            self._own(db, job_id, client)
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             return self._job_dict(row), True
 
     @staticmethod
-    def _own(db, job_id: str, client: str | None) -> None:
-        if client is not None:
-            db.execute("INSERT OR IGNORE INTO job_clients (job_id, client) VALUES (?,?)",
-                       (job_id, client))
+    def _check_room(db, max_active, submitter, max_per_submitter) -> None:
+        if max_active is not None:
+            (active,) = db.execute(
+                "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')").fetchone()
+            if active >= max_active:
+                raise QueueFull(active, max_active)
+        if max_per_submitter is not None and submitter is not None:
+            (mine,) = db.execute(
+                "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running') "
+                "AND submitter=?", (submitter,)).fetchone()
+            if mine >= max_per_submitter:
+                raise QueueFull(mine, max_per_submitter, submitter)
 
-    def owners(self, job_id: str) -> set[str]:
-        """Client ids that submitted the job (empty: submitted without one)."""
-        return {r[0] for r in self._q("SELECT client FROM job_clients WHERE job_id=?", (job_id,))}
+    def job_by_spec(self, spec_hash: str) -> dict | None:
+        """The job submitted with this spec hash (one index look-up), or None."""
+        rows = self._q("SELECT * FROM jobs WHERE spec_hash=? LIMIT 1", (spec_hash,))
+        return self._job_dict(rows[0]) if rows else None
+
+    def _prune(self, db) -> None:
+        """Delete the oldest ended jobs beyond ``keep_ended``, with their points that
+        hold no result and belong to no other job."""
+        if self.keep_ended is None:
+            return
+        (ended,) = db.execute("SELECT COUNT(*) FROM jobs WHERE finished_at IS NOT NULL "
+                              "AND status IN ('done','failed','cancelled')").fetchone()
+        if ended <= self.keep_ended:
+            return
+        old = [r[0] for r in db.execute(
+            "SELECT id FROM jobs WHERE finished_at IS NOT NULL AND status IN "
+            "('done','failed','cancelled') ORDER BY finished_at LIMIT ?",
+            (ended - self.keep_ended,))]
+        for jid in old:
+            keys = [r[0] for r in db.execute("SELECT point_key FROM job_points WHERE job_id=?",
+                                             (jid,))]
+            db.execute("DELETE FROM job_points WHERE job_id=?", (jid,))
+            db.execute("DELETE FROM job_clients WHERE job_id=?", (jid,))
+            db.execute("DELETE FROM jobs WHERE id=?", (jid,))
+            db.executemany("DELETE FROM points WHERE key=? AND result IS NULL AND NOT EXISTS "
+                           "(SELECT 1 FROM job_points WHERE point_key=?)",
+                           [(k, k) for k in keys])
+
+    def meta(self, name: str, make) -> str:
+        """The store's value ``name``, set to ``make()`` the first time it is asked for."""
+        with self.tx() as db:
+            row = db.execute("SELECT value FROM meta WHERE name=?", (name,)).fetchone()
+            if row is not None:
+                return row[0]
+            value = make()
+            db.execute("INSERT INTO meta (name, value) VALUES (?,?)", (name, value))
+            return value
 
     @staticmethod
     def _job_dict(row) -> dict:
         d = dict(row)
         d["spec"] = json.loads(d["spec"])
-        d.pop("seq", None)
-        d.pop("submitter", None)
+        for private in ("seq", "submitter", "spec_hash"):
+            d.pop(private, None)
         return d
 
     # -- the lease: which of the servers on this database runs the jobs ----------
@@ -234,19 +223,27 @@ class Store:
         rows = self._q("SELECT * FROM jobs WHERE id=?", (job_id,))
         return self._job_dict(rows[0]) if rows else None
 
-    def jobs(self, offset: int = 0, limit: int = 50, status: str | None = None) -> list[dict]:
-        if status is None:
-            rows = self._q("SELECT * FROM jobs ORDER BY seq DESC LIMIT ? OFFSET ?",
-                           (limit, offset))
-        else:
-            rows = self._q("SELECT * FROM jobs WHERE status=? ORDER BY seq DESC LIMIT ? OFFSET ?",
-                           (status, limit, offset))
+    @staticmethod
+    def _where(status: str | None, owner: str | None) -> tuple[str, tuple]:
+        conds, args = [], []
+        for column, value in (("owner", owner), ("status", status)):
+            if value is not None:
+                conds.append(f"{column}=?")
+                args.append(value)
+        return (" WHERE " + " AND ".join(conds)) if conds else "", tuple(args)
+
+    def jobs(self, offset: int = 0, limit: int = 50, status: str | None = None,
+             owner: str | None = None) -> list[dict]:
+        """Newest first; with ``owner``, that owner's jobs only (an index walk of
+        ``offset + limit`` rows, whatever the table holds)."""
+        where, args = self._where(status, owner)
+        rows = self._q(f"SELECT * FROM jobs{where} ORDER BY seq DESC LIMIT ? OFFSET ?",
+                       (*args, limit, offset))
         return [self._job_dict(r) for r in rows]
 
-    def count_jobs(self, status: str | None = None) -> int:
-        if status is None:
-            return self._q("SELECT COUNT(*) FROM jobs")[0][0]
-        return self._q("SELECT COUNT(*) FROM jobs WHERE status=?", (status,))[0][0]
+    def count_jobs(self, status: str | None = None, owner: str | None = None) -> int:
+        where, args = self._where(status, owner)
+        return self._q(f"SELECT COUNT(*) FROM jobs{where}", args)[0][0]
 
     def count_active(self) -> int:
         return self._q("SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')")[0][0]
@@ -276,6 +273,8 @@ class Store:
                 sets.append("error=?")
                 args.append(error)
             db.execute(f"UPDATE jobs SET {', '.join(sets)} WHERE id=?", (*args, job_id))
+            if status in ENDED:
+                self._prune(db)
             return True
 
     def requeue_running(self) -> int:
@@ -287,7 +286,7 @@ class Store:
     # -- points ----------------------------------------------------------------
     def job_points(self, job_id: str) -> list[dict]:
         rows = self._q(
-            "SELECT jp.idx, jp.point_key, jp.value, jp.error, p.params, p.accuracy, p.result, "
+            "SELECT jp.idx, jp.point_key, jp.value, jp.error, jp.failures, p.params, p.accuracy, p.result, "
             "p.attempts, p.computations, p.computed_at, p.executor FROM job_points jp "
             "JOIN points p ON p.key = jp.point_key WHERE jp.job_id=? ORDER BY jp.idx",
             (job_id,))
@@ -302,7 +301,7 @@ class Store:
     def pending_points(self, job_id: str) -> list[dict]:
         """The job's points with neither a result nor an error, in order."""
         rows = self._q(
-            "SELECT jp.idx, jp.point_key, p.params, p.accuracy, p.attempts FROM job_points jp "
+            "SELECT jp.idx, jp.point_key, p.params, p.accuracy, jp.failures FROM job_points jp "
             "JOIN points p ON p.key = jp.point_key "
             "WHERE jp.job_id=? AND p.result IS NULL AND jp.error IS NULL ORDER BY jp.idx",
             (job_id,))
@@ -337,8 +336,19 @@ class Store:
                              (jsonsafe.dumps(result), time.time(), executor, key))
             return cur.rowcount == 1
 
+    def count_failure(self, job_id: str, key: str) -> int:
+        """One more failed attempt of the point in this job (its worker died); the
+        job's count of them."""
+        with self.tx() as db:
+            db.execute("UPDATE job_points SET failures = failures + 1 WHERE job_id=? AND "
+                       "point_key=?", (job_id, key))
+            row = db.execute("SELECT MAX(failures) FROM job_points WHERE job_id=? AND "
+                             "point_key=?", (job_id, key)).fetchone()
+            return row[0] or 0
+
     def fail_point(self, job_id: str, key: str, error: str) -> None:
-        """Record that a point of this job failed (other jobs may retry it)."""
+        """Record that a point of this job failed (other jobs, and this one resubmitted,
+        retry it)."""
         with self.tx() as db:
             db.execute("UPDATE job_points SET error=? WHERE job_id=? AND point_key=?",
                        (error[:2000], job_id, key))

@@ -2,6 +2,11 @@
 
 The routes reach the app's ``JobService`` (``sweeps/service.py``) through the
 ``get_jobs`` dependency, which ``create_app`` binds as it binds the settings.
+
+A job belongs to the secret token of its submitter (``client.Tokens``): the browser's
+cookie, else the token a submission without one is given (returned once, as ``token``,
+and sent back as ``X-Crackscope-Token``).  Only that token cancels the job, and the list
+holds only its own jobs; a job's id, which its owner may share, reads it.
 """
 
 from __future__ import annotations
@@ -11,11 +16,12 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Depends, HTTPException, Path, Query, Request, Response
 from fastapi.responses import JSONResponse, PlainTextResponse
 
+from .. import client as clients
 from ...sweeps.views import job_view, results_csv
 from ...sweeps.service import JobService
 from ...sweeps.spec import SpecError, SweepSpec
 from ...sweeps.store import STATUSES, QueueFull
-from ..client import client_id, limit_key
+from ..client import limit_key
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
@@ -47,7 +53,25 @@ def _writable(svc: JobsDep) -> JobService:
     return svc
 
 
-WritableJobsDep = Annotated[JobService, Depends(_writable)]
+def _within_rate(request: Request, svc: Annotated[JobService, Depends(_writable)]) -> JobService:
+    """Submits and cancels of one address: a token bucket (CRACKSCOPE_JOB_WRITES_PER_S)."""
+    address = request.client.host if request.client else "unknown"
+    rate = request.app.state.job_writes
+    wait = rate.take(address)
+    if wait is not None:
+        raise HTTPException(429, f"too many submits and cancels from {address}: at most "
+                                 f"{rate.rate:g} a second "
+                                 "(CRACKSCOPE_JOB_WRITES_PER_S)",
+                            headers={"Retry-After": str(max(1, round(wait)))})
+    return svc
+
+
+WritableJobsDep = Annotated[JobService, Depends(_within_rate)]
+
+
+def _owner(request: Request) -> str | None:
+    token = request.app.state.tokens.token(request)
+    return clients.Tokens.owner(token) if token is not None else None
 
 
 def _job_or_404(svc: JobService, job_id: str) -> dict:
@@ -57,12 +81,10 @@ def _job_or_404(svc: JobService, job_id: str) -> dict:
     return job
 
 
-def _view(svc: JobService, job: dict, request: Request, *, points: bool = True) -> dict:
+def _view(svc: JobService, job: dict, owner: str | None, *, points: bool = True) -> dict:
     """A job's view, with ``mine``: did this client submit it (and so may cancel it)."""
-    owners = svc.store.owners(job["id"])
-    me = client_id(request)
     return {**job_view(svc.store, svc.runner, job, points=points),
-            "mine": me is not None and me in owners, "owned": bool(owners)}
+            "mine": owner is not None and job.get("owner") == owner}
 
 
 @router.post("", status_code=201, summary="Submit a sweep (idempotent: the same sweep is the same job)",
@@ -73,8 +95,13 @@ def _view(svc: JobService, job: dict, request: Request, *, points: bool = True) 
                         503: {"description": "jobs are not running, or this server "
                                             "stands by for another (read-only)"}})
 def submit_job(spec: SweepSpec, svc: WritableJobsDep, request: Request, response: Response) -> dict:
+    tokens = request.app.state.tokens
+    token = tokens.token(request)
+    issued = token is None
+    if issued:
+        token = tokens.issue()
     try:
-        job, created = svc.runner.submit(spec, client=client_id(request),
+        job, created = svc.runner.submit(spec, owner=clients.Tokens.owner(token),
                                          submitter=limit_key(request))
     except SpecError as exc:
         return JSONResponse({"detail": [exc.as_detail()]}, status_code=422)
@@ -83,7 +110,11 @@ def submit_job(spec: SweepSpec, svc: WritableJobsDep, request: Request, response
                             headers={"Retry-After": "10"})
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/jobs/{job['id']}"
-    return _view(svc, job, request)
+    view = _view(svc, job, clients.Tokens.owner(token))
+    if issued:  # the only time it is told: the submitter's own secret
+        clients.set_token_cookie(response, token)
+        view["token"] = token
+    return view
 
 
 def kernels_loaded() -> bool:
@@ -95,27 +126,31 @@ def kernels_loaded() -> bool:
     return bool(kernels.advance.signatures)
 
 
-@router.get("", summary="Jobs, newest first (paged)")
+@router.get("", summary="This client's jobs, newest first (paged)",
+            description="Only the jobs of the asking client's token (cookie or "
+                        "`X-Crackscope-Token`); without one, none.")
 def list_jobs(svc: JobsDep, request: Request,
               offset: Annotated[int, Query(ge=0, le=1_000_000_000)] = 0,
               limit: Annotated[int, Query(ge=1, le=200)] = 20,
               status: Annotated[Literal[STATUSES] | None, Query()] = None) -> dict:  # type: ignore[valid-type]
-    jobs = svc.store.jobs(offset, limit, status)
-    return {"items": [_view(svc, j, request, points=False) for j in jobs],
-            "total": svc.store.count_jobs(status), "offset": offset, "limit": limit,
+    owner = _owner(request)
+    jobs = svc.store.jobs(offset, limit, status, owner) if owner is not None else []
+    total = svc.store.count_jobs(status, owner) if owner is not None else 0
+    return {"items": [_view(svc, j, owner, points=False) for j in jobs],
+            "total": total, "offset": offset, "limit": limit,
             "kernels_loaded": kernels_loaded()}
 
 
 @router.get("/{job_id}", summary="A job: status, progress point by point, results so far",
             responses={404: {"description": "no such job"}})
 def get_job(job_id: JobId, svc: JobsDep, request: Request) -> dict:
-    return _view(svc, _job_or_404(svc, job_id), request)
+    return _view(svc, _job_or_404(svc, job_id), _owner(request))
 
 
 @router.delete("/{job_id}", summary="Cancel a job (a running point stops promptly)",
-               description="Only a client that submitted the job (by its client id: header "
-                           "`X-Crackscope-Client` or cookie `crackscope_client`) may cancel it; "
-                           "a job submitted without an id may be cancelled by anyone.",
+               description="Only the client that submitted the job (its token: the "
+                           "`crackscope_client` cookie, or the header `X-Crackscope-Token` "
+                           "holding the `token` its submission returned) may cancel it.",
                responses={403: {"description": "another client's job"},
                           404: {"description": "no such job"},
                           409: {"description": "the job has finished already"},
@@ -123,14 +158,14 @@ def get_job(job_id: JobId, svc: JobsDep, request: Request) -> dict:
                                               "(read-only)"}})
 def cancel_job(job_id: JobId, svc: WritableJobsDep, request: Request) -> dict:
     job = _job_or_404(svc, job_id)
-    owners = svc.store.owners(job_id)
-    if owners and client_id(request) not in owners:
-        raise HTTPException(403, f"job {job_id} was submitted by another browser; only it "
-                                 "can cancel the job")
+    owner = _owner(request)
+    if owner is None or job.get("owner") != owner:
+        raise HTTPException(403, f"job {job_id} belongs to another client; only its "
+                                 "submitter (its cookie or X-Crackscope-Token) can cancel it")
     if job["status"] in ("done", "failed"):
         raise HTTPException(409, f"job {job_id} is {job['status']}; nothing to cancel")
     svc.runner.cancel(job_id)
-    return _view(svc, _job_or_404(svc, job_id), request)
+    return _view(svc, _job_or_404(svc, job_id), owner)
 
 
 @router.get("/{job_id}/results.csv", summary="The job's points as CSV (results so far)",

@@ -1,0 +1,83 @@
+"""What keeps the job runner sound: the lease of its store (one runner per database runs
+the jobs) and a log of its errors that says each kind once, not once a loop."""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import socket
+import time
+import uuid
+
+from .store import Store
+
+log = logging.getLogger("crackscope.jobs")
+
+
+class ErrorLog:
+    """The runner's errors in the log: the first with its traceback, a repeat of the same
+    kind of error once every ``every_s`` seconds, in one line."""
+
+    def __init__(self, every_s: float):
+        self.every_s, self.last, self.said_at, self.repeats = every_s, None, -math.inf, 0
+
+    def report(self, exc: Exception, where) -> None:
+        kind = f"{type(exc).__name__}: {exc}"
+        now = time.monotonic()
+        if kind != self.last:
+            self.last, self.said_at, self.repeats = kind, now, 0
+            log.error("job runner error on %s", where, exc_info=exc)
+        elif now - self.said_at >= self.every_s:
+            log.error("job runner error on %s, %d times more: %s", where, self.repeats, kind)
+            self.said_at, self.repeats = now, 0
+        else:
+            self.repeats += 1
+
+    def clear(self) -> None:
+        if self.last is not None:
+            log.info("job runner working again")
+        self.last = None
+
+
+class Lease:
+    """The store's lease, held by the one runner that dispatches points; a runner that
+    does not hold it stands by, read-only (its server refuses submissions and cancels,
+    ``JobService.read_only_reason``), and takes over once the holder stops renewing it."""
+
+    def __init__(self, store: Store, ttl_s: float):
+        self.store, self.ttl_s = store, ttl_s
+        self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+        self.holder: str | None = None
+        self._renewed = -math.inf
+
+    @property
+    def held(self) -> bool:
+        return self.holder == self.owner
+
+    @property
+    def same_process(self) -> bool:
+        """The holder is another runner of this very process (an app started twice on one
+        store, as test harnesses do): one server, not two."""
+        return (self.holder is not None
+                and self.holder.rsplit(":", 1)[0] == self.owner.rsplit(":", 1)[0])
+
+    def renew(self, force: bool = False) -> bool:
+        """Take or renew the lease (at most every ttl/3 s); True while this runner holds it."""
+        now = time.monotonic()
+        if force or now - self._renewed >= self.ttl_s / 3:
+            self._renewed = now
+            was = self.holder
+            _, self.holder = self.store.hold_lease(self.owner, self.ttl_s)
+            if self.holder != was:
+                if self.held:
+                    log.info("this server runs the jobs of %s", self.store.path)
+                else:
+                    log.warning("the jobs of %s are run by another server (%s); this one "
+                                "stands by", self.store.path, self.holder)
+        return self.held
+
+    def release(self) -> None:
+        if self.held:
+            self.store.release_lease(self.owner)
+            self.holder = None
