@@ -1,6 +1,6 @@
 """The explorer's jobs panel in headless Chromium against a real server: submit a sweep
 from the current parameters, watch it finish, CSV link, cancel button; each browser sees
-its own jobs apart from others' and cancels only its own; ranges past eps_c and bad
+its own jobs only (its HttpOnly owner cookie) and cancels only its own; ranges past eps_c and bad
 fields are refused naming what the user typed; labels line up on a phone."""
 
 from __future__ import annotations
@@ -95,7 +95,7 @@ def message(page) -> str:
     return page.text_content("#jobs-panel .jobs-message")
 
 
-def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
+def test_own_jobs_only_and_only_own_cancelled(server, chromium):
     mine = chromium.new_page()
     theirs = chromium.new_page(viewport={"width": 390, "height": 844})
     try:
@@ -103,15 +103,23 @@ def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
         # slow cracks on a taller strip: the job must still be unfinished when the other browser looks
         open_sweep_form(mine, "L=100&eps0=0.07&acc=precise", "0.07", "0.08", "2", "precise")
         mine.click("#jobs-panel button[type=submit]")
-        mine.wait_for_selector("#jobs-panel ul.jobs-list:not(.jobs-others) li.job-mine button.job-cancel",
+        mine.wait_for_selector("#jobs-panel ul.jobs-list li.job-mine button.job-cancel",
                                timeout=30_000)
         jid = mine.get_attribute("#jobs-panel li.job-mine", "data-job")
+        # the owner token is a cookie no script of the page can read
+        cookie = next(c for c in mine.context.cookies() if c["name"] == "crackscope_client")
+        assert cookie["httpOnly"] and cookie["sameSite"] == "Strict"
+        assert "crackscope_client" not in mine.evaluate("document.cookie")
+        mine.reload()  # the page lists the job again from its cookie alone
+        mine.wait_for_selector(f"#jobs-panel li.job-mine[data-job='{jid}'] button.job-cancel",
+                               timeout=30_000)
 
         theirs.goto(f"{server}/?L=40")
-        theirs.wait_for_selector(f"#jobs-panel ul.jobs-others li[data-job='{jid}']", timeout=30_000)
-        assert theirs.is_visible("text=Jobs from other browsers")
-        assert theirs.locator("#jobs-panel ul.jobs-others button.job-cancel").count() == 0
+        theirs.wait_for_selector("#jobs-panel .jobs-empty", timeout=30_000)
         assert "No jobs from this browser yet." in theirs.text_content("#jobs-panel ul.jobs-list")
+        assert theirs.locator(f"#jobs-panel li[data-job='{jid}']").count() == 0  # not listed
+        listed = theirs.evaluate("fetch('/api/jobs').then(r => r.json())")
+        assert listed["items"] == [] and listed["total"] == 0
         # the server refuses another browser's cancel (its cookie is not the submitter's)
         status = theirs.evaluate(f"fetch('/api/jobs/{jid}', {{method: 'DELETE'}}).then(r => r.status)")
         assert status == 403

@@ -7,6 +7,7 @@ status 2 and one line on stderr, never a traceback.
 
 from __future__ import annotations
 
+import errno
 import importlib
 import sys
 
@@ -63,7 +64,9 @@ def main(argv=None) -> int:
         mod = command(name)
         args = mod.parser(name).parse_args(rest)
         check_settings()
-        return mod.main(args)
+        status = mod.main(args)
+        sys.stdout.flush()  # a full disk or closed pipe under the output says so here
+        return status
     except UsageError as exc:
         print(f"crackscope {name}: error: {exc}", file=sys.stderr)
         return 2
@@ -73,6 +76,13 @@ def main(argv=None) -> int:
         if not isinstance(exc, RunRefused):
             raise
         print(f"crackscope {name}: error: --{exc.field}: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EPIPE, errno.EIO, errno.EFBIG, errno.EDQUOT):
+            raise
+        from .toolkit import output_failed
+
+        print(f"crackscope {name}: error: {output_failed(exc)}", file=sys.stderr)
         return 2
     except SystemExit as exc:  # --help
         return exc.code if isinstance(exc.code, int) else 0

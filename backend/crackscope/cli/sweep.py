@@ -61,8 +61,10 @@ def spec_from_args(args):
             if ":" in text:
                 swept.append((flag, field, {"range": parse_range(text, args.log).model_dump()}))
             elif "," in text:
-                swept.append((flag, field, {"values": [T.number(x) for x in text.split(",")
-                                                       if x.strip()]}))
+                items = [x.strip() for x in text.split(",")]
+                if "" in items:
+                    raise ValueError(f"an empty value in the list {text!r} (give A,B,C)")
+                swept.append((flag, field, {"values": [T.number(x) for x in items]}))
             else:
                 base[field] = T.number(text)
         except ValueError as exc:  # T.BadValue too
@@ -77,7 +79,7 @@ def spec_from_args(args):
         head, _, rest = loc.partition(".")
         if head == "base":
             return T.param_flag(rest) if rest else "parameters"
-        return {"accuracy": "--accuracy", "start": "--start"}.get(head, flag)
+        return {"accuracy": "--accuracy", "start": "--start", "name": "--name"}.get(head, flag)
 
     try:
         spec = SweepSpec(base=base, param=field, accuracy=args.accuracy, name=args.name,
@@ -171,37 +173,76 @@ def run_local(spec, args, bar: T.Bar) -> dict:
 
 
 def run_remote(spec, args, bar: T.Bar) -> dict:
+    """Submit to ``--server`` and follow the job; Ctrl-C cancels it with the token the
+    submission returned (the job's owner: no other client can cancel it)."""
     import httpx
 
     base = args.server.rstrip("/")
-    with httpx.Client(base_url=base, timeout=30.0) as c:
+    try:
+        c = httpx.Client(base_url=base, timeout=30.0)
+    except (httpx.InvalidURL, ValueError) as exc:
+        raise T.UsageError(f"--server: not a URL: {base}: {_one_line(exc)}") from None
+    try:
         try:
             r = c.post("/api/jobs", json=spec.model_dump(mode="json"))
-        except httpx.HTTPError as exc:
-            raise T.UsageError(f"--server: cannot reach {base}: {exc}") from None
-        if r.status_code >= 400:
-            raise T.UsageError(f"--server: HTTP {r.status_code}: {_detail(r)}")
-        jid = r.json()["id"]
-        try:
-            while True:
-                v = c.get(f"/api/jobs/{jid}").json()
-                show(bar, v)
-                if v["status"] not in ("queued", "running"):
-                    break
-                time.sleep(0.5)
-        except KeyboardInterrupt:
-            c.delete(f"/api/jobs/{jid}")
-            raise
-        v["executor"] = {"kind": "server", "url": base}
-        return v
+        except (httpx.HTTPError, httpx.InvalidURL, ValueError) as exc:
+            raise T.UsageError(f"--server: cannot reach {base}: {_one_line(exc)}") from None
+        return _follow(c, r, base, bar)
+    finally:
+        c.close()
 
 
-def _detail(r) -> str:
+def _follow(c, r, base: str, bar: T.Bar) -> dict:
+    """Follow the submitted job ``r`` to its end (its token kept for a Ctrl-C cancel)."""
+    import httpx
+
+    body = _json_of(r, base)
+    if r.status_code >= 400:
+        raise T.UsageError(f"--server: HTTP {r.status_code}: {_detail(body, r)}")
+    jid, token = body.get("id"), body.get("token")
+    if not isinstance(jid, str):
+        raise T.UsageError(f"--server: {base} is no crackscope server (its answer "
+                           "holds no job id)")
+    if token:
+        c.headers["X-Crackscope-Token"] = token
     try:
-        d = r.json().get("detail")
-    except Exception:
-        return r.text[:200]
-    if isinstance(d, list) and d:
+        while True:
+            v = _json_of(c.get(f"/api/jobs/{jid}"), base)
+            show(bar, v)
+            if v["status"] not in ("queued", "running"):
+                break
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        c.delete(f"/api/jobs/{jid}")
+        raise
+    except httpx.HTTPError as exc:
+        raise T.UsageError(f"--server: lost {base}: {_one_line(exc)}") from None
+    v["executor"] = {"kind": "server", "url": base}
+    return v
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return (text[0] if text else type(exc).__name__)[:200]
+
+
+def _json_of(r, base: str) -> dict:
+    """The answer's JSON object; a one-line UsageError when the server sent something
+    else (an HTML page: another program answers at that address)."""
+    try:
+        body = r.json()
+    except ValueError:
+        kind = r.headers.get("content-type", "no content type").split(";")[0]
+        raise T.UsageError(f"--server: {base} answered HTTP {r.status_code} with {kind}, "
+                           "not JSON: is it a crackscope server?") from None
+    if not isinstance(body, dict):
+        raise T.UsageError(f"--server: {base} answered JSON that is no crackscope reply")
+    return body
+
+
+def _detail(body: dict, r) -> str:
+    d = body.get("detail")
+    if isinstance(d, list) and d and isinstance(d[0], dict):
         e = d[0]
-        return f"{'.'.join(map(str, e.get('loc', [])))}: {e.get('msg')}"
-    return str(d)
+        return f"{'.'.join(map(str, e.get('loc', [])))}: {e.get('msg')}"[:300]
+    return str(d)[:300] if d is not None else f"HTTP {r.status_code}"

@@ -13,6 +13,7 @@ import math
 import os
 import signal
 import sqlite3
+import stat
 import sys
 import time
 from contextlib import contextmanager
@@ -141,6 +142,11 @@ def check_out_file(path: str | None, flag: str) -> None:
     p = Path(path)
     if p.is_dir():
         raise UsageError(f"{flag}: {path} is a folder")
+    if p.exists() and not p.is_file():
+        mode = p.stat().st_mode
+        if not (stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)):
+            raise UsageError(f"{flag}: {path} is neither a regular file nor a device or FIFO")
+        return  # written through (write_atomic)
     folder = p.absolute().parent
     if not folder.is_dir():
         raise UsageError(f"{flag}: folder {folder} does not exist")
@@ -172,6 +178,9 @@ def check_store(path: str | None, flag: str) -> None:
         return
     if p.is_dir():
         raise UsageError(f"{flag}: {path} is a folder")
+    if not p.is_file():
+        raise UsageError(f"{flag}: {path} is not a regular file (an SQLite store is one, "
+                         "with a journal beside it)")
     try:
         db = sqlite3.connect(f"file:{p.absolute()}?mode=ro", uri=True)
         try:
@@ -233,8 +242,43 @@ def uninterrupted():
 
 
 def write_atomic(path: str | Path, text: str) -> None:
-    """Write through a temporary file beside ``path``: readers see old or new, never half."""
+    """Write through a temporary file beside ``path``: readers see old or new, never half.
+
+    A symlink is followed (its target is replaced, the link stays); a terminal, a device
+    or a FIFO is written through, as a shell's redirection would; anything else that is
+    no regular file is refused.  A failed write is a one-line UsageError."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    target = Path(os.path.realpath(path))
+    try:
+        mode = target.stat().st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise UsageError(f"{path}: {exc.strerror}") from None
+    try:
+        if mode is not None and (stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)):
+            with open(target, "w") as f:
+                f.write(text)
+            return
+        if mode is not None and not stat.S_ISREG(mode):
+            raise UsageError(f"{path} is neither a regular file nor a device or FIFO")
+        tmp = target.with_name(f".{target.name}.tmp")
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, target)
+        finally:
+            tmp.unlink(missing_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+def output_failed(exc: OSError) -> str:
+    """The line for a failed write of the standard output (a full disk, a closed pipe);
+    what is still buffered then goes nowhere, so that leaving raises nothing more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+    return f"cannot write the output: {exc.strerror or exc}"

@@ -19,8 +19,8 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, ValidationError,
-                      create_model, model_validator)
+from pydantic import (BaseModel, ConfigDict, Field, StringConstraints,
+                      ValidationError, create_model, model_validator)
 
 from .. import __version__
 from ..accuracy import AccuracyName, StartName, get_accuracy
@@ -42,17 +42,9 @@ MAX_VALUE = 1e6
 Finite = Annotated[float, Field(allow_inf_nan=False, gt=0, le=MAX_VALUE)]
 
 
-def _unicode(text: str) -> str:
-    """Refuse a lone surrogate (``"\\ud800"``): no UTF-8 holds it, so no store or page could."""
-    try:
-        text.encode("utf-8")
-    except UnicodeEncodeError as exc:
-        raise ValueError(f"character {exc.start + 1} is a lone surrogate "
-                         f"(U+{ord(text[exc.start]):04X}), not a character") from None
-    return text
-
-
-Text = Annotated[str, AfterValidator(_unicode)]
+def _text(max_length: int):
+    """A free text of at most ``max_length`` characters (pydantic refuses a lone surrogate)."""
+    return Annotated[str, StringConstraints(max_length=max_length)]
 
 
 def _base_fields() -> dict:
@@ -134,7 +126,7 @@ class SweepSpec(BaseModel):
         "examples": [{"base": {"L": 20, "W": 80, "a0": 20}, "param": "eps0",
                       "range": {"start": 0.1, "stop": 0.3, "num": 5}, "accuracy": "preview"}]})
 
-    name: Text | None = Field(None, max_length=200, description="free label, not part of the id")
+    name: _text(200) | None = Field(None, description="free label, not part of the id")
     base: BaseParams = Field(default_factory=BaseParams)  # type: ignore[valid-type]
     param: SweepParam = Field("eps0", description="the swept parameter")  # type: ignore[valid-type]
     values: list[Finite] | None = Field(None, min_length=1, max_length=HARD_MAX_POINTS)
@@ -143,7 +135,7 @@ class SweepSpec(BaseModel):
     start: StartName | None = Field(None, description=(
         "the initial state of every point (docs/accuracy.md, 'Starts'): 'homogeneous' is the "
         "paper's; default: the preset's ('steady')"))
-    scene: Text | None = Field(None, max_length=100, description=(
+    scene: _text(100) | None = Field(None, description=(
         "a named scene (crackscope.scene presets): its parameters are the base (fields given "
         "in 'base' override them) and its accuracy the default; the scene's effects must be "
         "the plain engine's"))

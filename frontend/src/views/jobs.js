@@ -1,5 +1,7 @@
 // Sweep-jobs panel: submit a sweep from the current parameters, watch progress bars,
 // draw finished points on the V–G plot beside the live ones, download CSV, cancel.
+// The server lists this browser's jobs only: they belong to its owner token, an HttpOnly
+// cookie the page never reads (fetch sends it: same origin).
 //
 //   mountJobsPanel(container, api)
 //     api.base       '/api/jobs'
@@ -124,13 +126,11 @@ export async function mountJobsPanel(container, api = {}) {
   const submit = el('button', { type: 'submit' }, 'Submit sweep');
   const message = el('p', { class: 'jobs-message', role: 'status', 'aria-live': 'polite' });
   const list = el('ul', { class: 'jobs-list' });
-  const others = el('ul', { class: 'jobs-list jobs-others' });
   const mineHead = el('h3', { class: 'jobs-group' }, 'Your jobs');
-  const othersHead = el('h3', { class: 'jobs-group' }, 'Jobs from other browsers (view only)');
   const form = el('form', { class: 'jobs-form' },
     field('sweep', param), field('from', start), field('to', stop), field('points', num),
     field('spacing', spacing), field('accuracy', accuracy), field('label', name), submit);
-  container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, mineHead, list, othersHead, others);
+  container.replaceChildren(el('h2', {}, 'Sweep jobs'), form, message, mineHead, list);
   if (SWEEPABLE.includes('eps0')) param.value = 'eps0'; // the load: the usual sweep
   accuracy.value = getAccuracy();
 
@@ -166,7 +166,7 @@ export async function mountJobsPanel(container, api = {}) {
   }
 
   async function call(path, opts = {}) {
-    const r = await doFetch(base + path, { headers: { Accept: 'application/json', 'Content-Type': 'application/json' }, ...opts });
+    const r = await doFetch(base + path, { credentials: 'same-origin', headers: { Accept: 'application/json', 'Content-Type': 'application/json' }, ...opts });
     let body = null;
     try { body = await r.json(); } catch { body = null; }
     return { status: r.status, ok: r.ok, body };
@@ -230,7 +230,7 @@ export async function mountJobsPanel(container, api = {}) {
       el('a', { href: `${base}/${encodeURIComponent(job.id)}/results.csv`, download: `crackscope-${job.id}.csv` }, 'CSV'));
     const instant = (job.points || []).filter((p) => p.result && p.result.stop_reason === 'instant').length;
     if (instant) li.append(' ', el('span', { class: 'job-note' }, `${instant} point(s) ε0 ≥ εc stopped at once: not on the plot`));
-    if (ACTIVE.has(job.status) && (job.mine || !job.owned)) {
+    if (ACTIVE.has(job.status) && job.mine) {
       li.append(' ', el('button', {
         type: 'button', class: 'job-cancel',
         onclick: async () => {
@@ -264,11 +264,7 @@ export async function mountJobsPanel(container, api = {}) {
       }));
       full.forEach(plotJob);
       follow(full);
-      const mine = full.filter((j) => j.mine);
-      const rest = full.filter((j) => !j.mine);
-      list.replaceChildren(...(mine.length ? mine.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs from this browser yet.')]));
-      others.replaceChildren(...rest.map(row));
-      othersHead.hidden = rest.length === 0;
+      list.replaceChildren(...(full.length ? full.map(row) : [el('li', { class: 'jobs-empty' }, 'No jobs from this browser yet.')]));
       return full.some((j) => ACTIVE.has(j.status));
     } catch (e) {
       say(`Jobs unavailable (${e.message}).`, 'error');
