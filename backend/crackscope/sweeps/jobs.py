@@ -54,6 +54,7 @@ class _Flight:
     key: str
     started: float
     cancel_at: float | None = None
+    killed: bool = False
 
     def stop(self) -> None:
         """Ask the point to stop (cooperatively); the runner kills it if it does not."""
@@ -277,17 +278,20 @@ class JobRunner:
         """Kill the worker of a point past its timeout, or cancelled and not stopping."""
         now = time.monotonic()
         with self._lock:
-            flights = [f for f in self._flights.values() if not f.task.future.done()]
+            flights = [f for f in self._flights.values()
+                       if not f.killed and not f.task.future.done()]
         for f in flights:
             limit = self.point_timeout_s
             if limit is not None and now - f.started > limit + TIMEOUT_GRACE_S:
                 log.warning("point %s of job %s ran past %g s: its worker is ended",
                             f.key[:12], f.job_id, limit)
+                f.killed = True
                 f.task.kill({"ok": False, "error": f"timeout: the point ran past {limit:g} s "
                                                    "(CRACKSCOPE_POINT_TIMEOUT_S)"})
             elif f.cancel_at is not None and now - f.cancel_at > CANCEL_GRACE_S:
                 log.warning("point %s did not stop %g s after its cancel: its worker is "
                             "ended", f.key[:12], CANCEL_GRACE_S)
+                f.killed = True
                 f.task.kill({"ok": False, "cancelled": True})
 
     def _reap(self) -> None:

@@ -86,7 +86,7 @@ class JobService:
         if lease is None or lease.held or lease.holder is None or lease.same_process:
             return None
         return (f"this server stands by, read-only: the sweep jobs of {self.db_path} are run "
-                f"by another server ({lease.holder}); submit and cancel there. This one "
+                f"by another server ({lease.holder_id}); submit and cancel there. This one "
                 f"takes over if that server stops renewing its lease for "
                 f"{self.settings.lease_s:g} s (CRACKSCOPE_LEASE_S)")
 
@@ -96,4 +96,4 @@ class JobService:
                 else None, "max_points_per_job": self.max_points_per_job,
                 "max_queued_jobs": self.max_queued_jobs,
                 "runs_jobs": bool(lease and lease.held),
-                "jobs_run_by": lease.holder if lease else None}
+                "jobs_run_by": lease.holder_id if lease else None}

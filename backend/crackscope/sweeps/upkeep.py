@@ -3,6 +3,7 @@ the jobs) and a log of its errors that says each kind once, not once a loop."""
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
 import os
@@ -52,6 +53,13 @@ class Lease:
         self._renewed = -math.inf
 
     @property
+    def holder_id(self) -> str | None:
+        """The holder as the public may see it: a stable hash, never its host or pid."""
+        if self.holder is None:
+            return None
+        return "server-" + hashlib.sha256(self.holder.encode()).hexdigest()[:10]
+
+    @property
     def held(self) -> bool:
         return self.holder == self.owner
 
@@ -73,8 +81,8 @@ class Lease:
                 if self.held:
                     log.info("this server runs the jobs of %s", self.store.path)
                 else:
-                    log.warning("the jobs of %s are run by another server (%s); this one "
-                                "stands by", self.store.path, self.holder)
+                    log.warning("the jobs of %s are run by another server (%s, %s); this "
+                                "one stands by", self.store.path, self.holder_id, self.holder)
         return self.held
 
     def release(self) -> None:

@@ -32,5 +32,5 @@ def _jobs_state(svc) -> dict:
     if svc is None or svc.runner is None:
         return {"state": "off", "error": getattr(svc, "error", None)}
     lease = svc.runner.lease
-    return {"state": "running" if lease.held else "standby", "run_by": lease.holder,
+    return {"state": "running" if lease.held else "standby", "run_by": lease.holder_id,
             "read_only": not lease.held, "message": svc.read_only_reason()}
