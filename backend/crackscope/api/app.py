@@ -18,6 +18,7 @@ from fastapi.staticfiles import StaticFiles
 from .. import __version__
 from ..sweeps.service import JobService
 from . import client
+from .apidocs import add_docs
 from .limits import BodyLimit, HostCheck, RateLimit, SecurityHeaders, validation_error
 from .priority import yield_to_browsers
 from .routes import health, jobs, live, scenes
@@ -103,6 +104,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     from .slots import LiveSlots
 
     app = FastAPI(title="crackscope", version=__version__, lifespan=lifespan,
+                  docs_url=None, redoc_url=None,  # apidocs: Swagger UI from local files
                   description="Live explorer of crack propagation in a visco-elastic lattice "
                               "(Aoyanagi & Okumura). WebSocket protocol: `/ws/live`, "
                               "see `crackscope.api.schemas`.")
@@ -134,6 +136,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             client.set_token_cookie(response, app.state.tokens.issue())
         return response
 
+    if not add_docs(app):
+        log.info("no swagger-ui-bundle package: /docs is off (/openapi.json is served)")
     plotly_js = plotly_js_path()
 
     @app.get("/vendor/plotly.min.js", include_in_schema=False)
