@@ -33,11 +33,12 @@ def attack(url: str, victims: list[tuple[str, dict]]) -> dict:
     listed = evil.get("/api/jobs", params={"limit": 200}).json()["items"]
     got = {"listed": len(listed), "specs_seen": sum("spec" in j for j in listed),
            "cancelled": 0, "same_job_on_resubmit": 0}
+    claimed = {"X-Crackscope-Client": "attacker-0001"}  # an id of its own choosing
     for jid, spec in victims:
-        r = evil.post("/api/jobs", json=spec)  # the spec it read, or guessed
+        r = evil.post("/api/jobs", json=spec, headers=claimed)  # the spec it read or guessed
         if r.status_code in (200, 201) and r.json()["id"] == jid:
             got["same_job_on_resubmit"] += 1
-        for headers in ({}, {"X-Crackscope-Token": secrets.token_urlsafe(33)[:44]},
+        for headers in (claimed, {}, {"X-Crackscope-Token": secrets.token_urlsafe(33)[:44]},
                         {"Cookie": f"crackscope_client={secrets.token_urlsafe(33)[:44]}"},
                         {"X-Crackscope-Client": "victim-browser-1"}):
             if evil.delete(f"/api/jobs/{jid}", headers=headers).status_code == 200:
@@ -63,7 +64,7 @@ def test_no_client_cancels_or_lists_another_clients_jobs(tmp_path):
         cli = httpx.Client(base_url=srv.url, timeout=30)  # a CLI: no cookie jar use
         spec = slow_spec(9)
         r = cli.post("/api/jobs", json=spec)
-        cli_job, cli_token = r.json()["id"], r.json()["token"]
+        cli_job, cli_token = r.json()["id"], r.json().get("token")
         cli.cookies.clear()  # it keeps the token alone (as crackscope sweep --server does)
         victims.append((cli_job, spec))
 

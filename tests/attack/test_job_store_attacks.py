@@ -161,7 +161,8 @@ def test_corrupt_database_is_503_naming_it_and_one_log_line(tmp_path):
 
 
 def _fsize(pid: int, limit: int) -> None:
-    psutil.Process(pid).rlimit(psutil.RLIMIT_FSIZE, (limit, limit))
+    """The soft limit only: raising it again needs no privilege."""
+    psutil.Process(pid).rlimit(psutil.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))
 
 
 class PipedServer(Server):
