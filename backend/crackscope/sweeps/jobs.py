@@ -1,7 +1,8 @@
 """The job runner: a queue of sweep jobs over a Store and an Executor.
 
-* ``submit(spec)`` writes the job and its points in one transaction; the job id is the
-  hash of its point keys, so submitting the same sweep again returns the same job.
+* ``submit(spec, owner)`` writes the job and its points in one transaction; the job id
+  is the hash of its point keys and owner, so the same owner submitting the same sweep
+  again gets the same job (found by the spec's hash).
 * One dispatcher thread keeps up to ``executor.capacity`` points in flight, oldest job
   first.  A point whose key already has a result (from any job, any run) is served
   from the store and never recomputed; a key in flight is not dispatched twice.
@@ -28,10 +29,10 @@ import concurrent.futures as cf
 import logging
 import threading
 import time
-from dataclasses import dataclass
 
 from .. import __version__
 from .executors import Executor, WorkerDied
+from .flights import Flight, enforce
 from .spec import SweepSpec, job_id as make_job_id, point_key, point_params, spec_hash
 from .store import ACTIVE, NewPoint, QueueFull, Store
 from .upkeep import ErrorLog, Lease
@@ -39,28 +40,6 @@ from .upkeep import ErrorLog, Lease
 log = logging.getLogger("crackscope.jobs")
 
 __all__ = ["JobRunner", "QueueFull"]
-
-#: seconds a cancelled point may take to heed its cancel flag before its worker is killed
-CANCEL_GRACE_S = 0.5
-#: seconds past the point timeout that the worker's own check may take to report it
-TIMEOUT_GRACE_S = 2.0
-
-
-@dataclass
-class _Flight:
-    task: object
-    job_id: str
-    idx: int
-    key: str
-    started: float
-    cancel_at: float | None = None
-    killed: bool = False
-
-    def stop(self) -> None:
-        """Ask the point to stop (cooperatively); the runner kills it if it does not."""
-        if self.cancel_at is None:
-            self.cancel_at = time.monotonic()
-        self.task.cancel()
 
 
 class JobRunner:
@@ -78,7 +57,7 @@ class JobRunner:
         self.point_timeout_s = point_timeout_s
         self.max_attempts = max_attempts
         self.poll_s = poll_s
-        self._flights: dict[cf.Future, _Flight] = {}
+        self._flights: dict[cf.Future, Flight] = {}
         self._lock = threading.RLock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -245,7 +224,7 @@ class JobRunner:
                 self.store.mark_attempt(p["point_key"])
                 task = self.executor.submit(p["params"], p["accuracy"], self.point_timeout_s)
                 with self._lock:
-                    self._flights[task.future] = _Flight(task, jid, p["idx"], p["point_key"],
+                    self._flights[task.future] = Flight(task, jid, p["idx"], p["point_key"],
                                                          time.monotonic())
                     flying.add(p["point_key"])
                     if jid in self._cancelled:  # cancel() ran between the check and here
@@ -275,24 +254,9 @@ class JobRunner:
             self.store.set_status(jid, "done", only_from=ACTIVE)
 
     def _enforce(self) -> None:
-        """Kill the worker of a point past its timeout, or cancelled and not stopping."""
-        now = time.monotonic()
         with self._lock:
-            flights = [f for f in self._flights.values()
-                       if not f.killed and not f.task.future.done()]
-        for f in flights:
-            limit = self.point_timeout_s
-            if limit is not None and now - f.started > limit + TIMEOUT_GRACE_S:
-                log.warning("point %s of job %s ran past %g s: its worker is ended",
-                            f.key[:12], f.job_id, limit)
-                f.killed = True
-                f.task.kill({"ok": False, "error": f"timeout: the point ran past {limit:g} s "
-                                                   "(CRACKSCOPE_POINT_TIMEOUT_S)"})
-            elif f.cancel_at is not None and now - f.cancel_at > CANCEL_GRACE_S:
-                log.warning("point %s did not stop %g s after its cancel: its worker is "
-                            "ended", f.key[:12], CANCEL_GRACE_S)
-                f.killed = True
-                f.task.kill({"ok": False, "cancelled": True})
+            flights = list(self._flights.values())
+        enforce(flights, self.point_timeout_s)
 
     def _reap(self) -> None:
         with self._lock:

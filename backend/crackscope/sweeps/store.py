@@ -14,10 +14,9 @@ Tables (``schema.py``, which also migrates an older store):
     the job's ordered points (job id, index, point key), a per-job error for a point
     that failed and ``failures``, its failed attempts in this job.
 
-Every change is one transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``): a job is
-written with all its points or not at all, and a result is written at most once
-(``UPDATE ... WHERE result IS NULL``).  One connection per store, guarded by a lock,
-so the store can be shared by the API's event loop and the runner thread.
+Every change is one transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``): a job is written
+with all its points or not at all, a result at most once (``... WHERE result IS NULL``).
+One connection per store, guarded by a lock (the API's event loop and the runner share it).
 """
 
 from __future__ import annotations
@@ -31,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import jsonsafe
+from .retention import QueueFull, check_room, prune  # noqa: F401 (QueueFull: re-exported)
 from .schema import migrate
 
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -112,7 +112,7 @@ class Store:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             if row is not None and row["status"] not in ("cancelled", "failed"):
                 return self._job_dict(row), False
-            self._check_room(db, max_active, submitter, max_per_submitter)
+            check_room(db, max_active, submitter, max_per_submitter)
             if row is not None:  # requeue a cancelled or failed job
                 db.execute("UPDATE jobs SET status='queued', updated_at=?, finished_at=NULL, "
                            "error=NULL, submitter=? WHERE id=?", (now, submitter, job_id))
@@ -134,47 +134,10 @@ class Store:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             return self._job_dict(row), True
 
-    @staticmethod
-    def _check_room(db, max_active, submitter, max_per_submitter) -> None:
-        if max_active is not None:
-            (active,) = db.execute(
-                "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running')").fetchone()
-            if active >= max_active:
-                raise QueueFull(active, max_active)
-        if max_per_submitter is not None and submitter is not None:
-            (mine,) = db.execute(
-                "SELECT COUNT(*) FROM jobs WHERE status IN ('queued','running') "
-                "AND submitter=?", (submitter,)).fetchone()
-            if mine >= max_per_submitter:
-                raise QueueFull(mine, max_per_submitter, submitter)
-
     def job_by_spec(self, spec_hash: str) -> dict | None:
         """The job submitted with this spec hash (one index look-up), or None."""
         rows = self._q("SELECT * FROM jobs WHERE spec_hash=? LIMIT 1", (spec_hash,))
         return self._job_dict(rows[0]) if rows else None
-
-    def _prune(self, db) -> None:
-        """Delete the oldest ended jobs beyond ``keep_ended``, with their points that
-        hold no result and belong to no other job."""
-        if self.keep_ended is None:
-            return
-        (ended,) = db.execute("SELECT COUNT(*) FROM jobs WHERE finished_at IS NOT NULL "
-                              "AND status IN ('done','failed','cancelled')").fetchone()
-        if ended <= self.keep_ended:
-            return
-        old = [r[0] for r in db.execute(
-            "SELECT id FROM jobs WHERE finished_at IS NOT NULL AND status IN "
-            "('done','failed','cancelled') ORDER BY finished_at LIMIT ?",
-            (ended - self.keep_ended,))]
-        for jid in old:
-            keys = [r[0] for r in db.execute("SELECT point_key FROM job_points WHERE job_id=?",
-                                             (jid,))]
-            db.execute("DELETE FROM job_points WHERE job_id=?", (jid,))
-            db.execute("DELETE FROM job_clients WHERE job_id=?", (jid,))
-            db.execute("DELETE FROM jobs WHERE id=?", (jid,))
-            db.executemany("DELETE FROM points WHERE key=? AND result IS NULL AND NOT EXISTS "
-                           "(SELECT 1 FROM job_points WHERE point_key=?)",
-                           [(k, k) for k in keys])
 
     def meta(self, name: str, make) -> str:
         """The store's value ``name``, set to ``make()`` the first time it is asked for."""
@@ -193,23 +156,6 @@ class Store:
         for private in ("seq", "submitter", "spec_hash"):
             d.pop(private, None)
         return d
-
-    # -- the lease: which of the servers on this database runs the jobs ----------
-    def hold_lease(self, owner: str, ttl_s: float) -> tuple[bool, str]:
-        """Take or renew the lease for ``ttl_s`` seconds; (held, current holder)."""
-        now = time.time()
-        with self.tx() as db:
-            row = db.execute("SELECT owner, expires FROM lease WHERE id=1").fetchone()
-            if row is not None and row["owner"] != owner and row["expires"] > now:
-                return False, row["owner"]
-            db.execute("INSERT INTO lease (id, owner, expires) VALUES (1, ?, ?) "
-                       "ON CONFLICT(id) DO UPDATE SET owner=excluded.owner, "
-                       "expires=excluded.expires", (owner, now + ttl_s))
-            return True, owner
-
-    def release_lease(self, owner: str) -> None:
-        with self.tx() as db:
-            db.execute("DELETE FROM lease WHERE id=1 AND owner=?", (owner,))
 
     def statuses(self, job_ids) -> dict[str, str]:
         ids = list(set(job_ids))
@@ -273,8 +219,8 @@ class Store:
                 sets.append("error=?")
                 args.append(error)
             db.execute(f"UPDATE jobs SET {', '.join(sets)} WHERE id=?", (*args, job_id))
-            if status in ENDED:
-                self._prune(db)
+            if status in ENDED and self.keep_ended is not None:
+                prune(db, self.keep_ended)
             return True
 
     def requeue_running(self) -> int:
@@ -352,15 +298,3 @@ class Store:
         with self.tx() as db:
             db.execute("UPDATE job_points SET error=? WHERE job_id=? AND point_key=?",
                        (error[:2000], job_id, key))
-
-
-class QueueFull(Exception):
-    def __init__(self, active: int, limit: int, client: str | None = None):
-        if client is None:
-            msg = (f"{active} jobs are queued or running; the limit is {limit} "
-                   "(CRACKSCOPE_MAX_QUEUED_JOBS)")
-        else:
-            msg = (f"client {client[:64]!r} has {active} unfinished jobs; the limit per client "
-                   f"is {limit} (CRACKSCOPE_MAX_JOBS_PER_CLIENT)")
-        super().__init__(msg)
-        self.active, self.limit, self.client = active, limit, client

@@ -76,7 +76,7 @@ class Lease:
         if force or now - self._renewed >= self.ttl_s / 3:
             self._renewed = now
             was = self.holder
-            _, self.holder = self.store.hold_lease(self.owner, self.ttl_s)
+            self.holder = self._hold()
             if self.holder != was:
                 if self.held:
                     log.info("this server runs the jobs of %s", self.store.path)
@@ -85,7 +85,20 @@ class Lease:
                                 "one stands by", self.store.path, self.holder_id, self.holder)
         return self.held
 
+    def _hold(self) -> str:
+        """Take or renew the store's lease row for ``ttl_s`` seconds; its holder now."""
+        now = time.time()
+        with self.store.tx() as db:
+            row = db.execute("SELECT owner, expires FROM lease WHERE id=1").fetchone()
+            if row is not None and row["owner"] != self.owner and row["expires"] > now:
+                return row["owner"]
+            db.execute("INSERT INTO lease (id, owner, expires) VALUES (1, ?, ?) "
+                       "ON CONFLICT(id) DO UPDATE SET owner=excluded.owner, "
+                       "expires=excluded.expires", (self.owner, now + self.ttl_s))
+            return self.owner
+
     def release(self) -> None:
         if self.held:
-            self.store.release_lease(self.owner)
+            with self.store.tx() as db:
+                db.execute("DELETE FROM lease WHERE id=1 AND owner=?", (self.owner,))
             self.holder = None
