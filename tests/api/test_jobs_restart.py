@@ -64,7 +64,8 @@ def test_sigkill_mid_sweep_then_resume(tmp_path):
 
     proc = server(db, port, log)
     try:
-        with httpx.Client(base_url=base, timeout=10) as c:
+        with httpx.Client(base_url=base, timeout=10,
+                          headers={"X-Crackscope-Token": token}) as c:  # still its owner
             done = wait_job(c, jid, timeout=150)
             assert done["status"] == "done", done
             assert [p["status"] for p in done["points"]] == ["done"] * 3

@@ -13,6 +13,8 @@ log = logging.getLogger("crackscope.jobs")
 CANCEL_GRACE_S = 0.5
 #: seconds past the point timeout that the worker's own check may take to report it
 TIMEOUT_GRACE_S = 2.0
+#: seconds a worker may take to begin a point (start its process) before the timeout counts
+START_GRACE_S = 60.0
 
 
 @dataclass
@@ -41,7 +43,8 @@ def enforce(flights: list[Flight], limit: float | None) -> None:
     for f in flights:
         if f.killed or f.task.future.done():
             continue
-        if limit is not None and now - f.started > limit + TIMEOUT_GRACE_S:
+        began = f.task.began() or f.started + START_GRACE_S
+        if limit is not None and now - began > limit + TIMEOUT_GRACE_S:
             log.warning("point %s of job %s ran past %g s: its worker is ended",
                         f.key[:12], f.job_id, limit)
             f.killed = True

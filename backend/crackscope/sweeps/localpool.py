@@ -18,6 +18,7 @@ from .pointtask import Executor, Task, WorkerDied, compute_point
 
 _FLAGS = None     # multiprocessing.Array('b'): cancel flag per slot
 _PROGRESS = None  # multiprocessing.Array('d'): progress per slot
+_BEGAN = None     # multiprocessing.Array('d'): time.monotonic() the slot's point began
 
 
 #: How often a pool worker checks that the server that started it is alive (seconds).
@@ -55,9 +56,9 @@ def exit_with(server_pid: int) -> None:
     threading.Thread(target=watch, name="crackscope-watchdog", daemon=True).start()
 
 
-def _pool_init(flags, progress, threads: int, server_pid: int | None = None) -> None:
-    global _FLAGS, _PROGRESS
-    _FLAGS, _PROGRESS = flags, progress
+def _pool_init(flags, progress, began, threads: int, server_pid: int | None = None) -> None:
+    global _FLAGS, _PROGRESS, _BEGAN
+    _FLAGS, _PROGRESS, _BEGAN = flags, progress, began
     if server_pid is not None:
         exit_with(server_pid)
     try:
@@ -69,6 +70,7 @@ def _pool_init(flags, progress, threads: int, server_pid: int | None = None) -> 
 
 
 def _pool_task(params: dict, accuracy: str, slot: int, timeout_s: float | None) -> dict:
+    _BEGAN[slot] = time.monotonic()  # one clock for all processes (CLOCK_MONOTONIC)
     def cancel() -> bool:
         return bool(_FLAGS[slot])
 
@@ -78,10 +80,10 @@ def _pool_task(params: dict, accuracy: str, slot: int, timeout_s: float | None) 
     return compute_point(params, accuracy, cancel, progress, timeout_s)
 
 
-def _worker_main(conn, flags, progress, threads: int, server_pid: int) -> None:
+def _worker_main(conn, flags, progress, began, threads: int, server_pid: int) -> None:
     """A pool worker: run the points the parent sends, one at a time, until told to stop
     (``None``) or its pipe closes."""
-    _pool_init(flags, progress, threads, server_pid)
+    _pool_init(flags, progress, began, threads, server_pid)
     while True:
         try:
             task = conn.recv()
@@ -121,6 +123,7 @@ class LocalPoolExecutor(Executor):
         self._nslots = 2 * self.workers + 2
         self._flags = self._ctx.Array("b", self._nslots, lock=False)
         self._prog = self._ctx.Array("d", self._nslots, lock=False)
+        self._began = self._ctx.Array("d", self._nslots, lock=False)
         self._free = list(range(self._nslots))
         self._lock = threading.Lock()
         self._idle: list[_Worker] = []
@@ -131,7 +134,7 @@ class LocalPoolExecutor(Executor):
     def _spawn(self) -> _Worker:
         mine, theirs = self._ctx.Pipe()
         proc = self._ctx.Process(target=_worker_main, name="crackscope-worker", daemon=True,
-                                 args=(theirs, self._flags, self._prog, self._threads,
+                                 args=(theirs, self._flags, self._prog, self._began, self._threads,
                                        os.getpid()))
         proc.start()
         theirs.close()
@@ -147,6 +150,7 @@ class LocalPoolExecutor(Executor):
             slot = self._free.pop()
             self._flags[slot] = 0
             self._prog[slot] = 0.0
+            self._began[slot] = 0.0
         try:
             worker = self._take()
             worker.conn.send((params, accuracy, slot, timeout_s))
@@ -173,7 +177,10 @@ class LocalPoolExecutor(Executor):
             worker.killed_with = outcome
             worker.process.kill()
 
-        return Task(fut, cancel, lambda: float(self._prog[slot]), release, kill)
+        def began() -> float | None:
+            return float(self._began[slot]) or None
+
+        return Task(fut, cancel, lambda: float(self._prog[slot]), release, kill, began)
 
     def _take(self) -> _Worker:
         with self._lock:
