@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import re
 import socket
+import stat
 import subprocess
 import sys
 import threading
@@ -53,10 +54,22 @@ def one_line_error(r: subprocess.CompletedProcess, *words) -> str:
     return lines[0]
 
 
+def full_device(tmp_path) -> str:
+    """A device that is always full: a private one where this test may make one (as root,
+    a version that renames over devices must not replace the machine's /dev/full)."""
+    private = tmp_path / "full"
+    try:
+        os.mknod(private, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
+        return str(private)
+    except OSError:
+        return "/dev/full"  # unprivileged: nothing can rename over it
+
+
 def test_history_onto_a_device_a_fifo_and_a_symlink(tmp_path):
-    r = cli("run", *TINY_RUN, "--history", "/dev/full")
-    one_line_error(r, "/dev/full", "No space left")
-    assert os.path.exists("/dev/full") and not os.path.isfile("/dev/full")  # still a device
+    full = full_device(tmp_path)
+    r = cli("run", *TINY_RUN, "--history", full)
+    one_line_error(r, full, "No space left")
+    assert stat.S_ISCHR(os.stat(full).st_mode)  # still the device
     target = tmp_path / "real.csv"
     target.write_text("old")
     link = tmp_path / "link.csv"
@@ -74,7 +87,7 @@ def test_history_onto_a_device_a_fifo_and_a_symlink(tmp_path):
 
 
 def test_cli_errors_are_one_line(tmp_path):
-    with open("/dev/full", "w") as full:
+    with open(full_device(tmp_path), "w") as full:
         r = cli("run", *TINY_RUN, "--json", stdout=full)
     one_line_error(r, "cannot write the output")
     sweep = ["sweep", "--eps0", "0.4,0.5", "--L", "20", "--W", "80", "--a0", "20",
@@ -82,8 +95,12 @@ def test_cli_errors_are_one_line(tmp_path):
     one_line_error(cli(*sweep, "--server", "http://[::1"), "--server")
     journal = "/dev/null-journal"
     existed = os.path.exists(journal)
-    one_line_error(cli(*sweep, "--db", "/dev/null"), "--db", "not a regular file")
-    assert os.path.exists(journal) == existed
+    try:
+        one_line_error(cli(*sweep, "--db", "/dev/null"), "--db", "not a regular file")
+        assert os.path.exists(journal) == existed
+    finally:
+        if not existed and os.path.exists(journal):
+            os.unlink(journal)  # what a version that opens /dev/null as a store leaves
     one_line_error(cli(*sweep[:1], "--eps0", "0.1,", *sweep[3:]), "--eps0", "empty")
     one_line_error(cli(*sweep, "--name", "n" * 300, "--db", str(tmp_path / "s.db")),
                    "--name", "200")

@@ -38,21 +38,26 @@ def point_view(p: dict, running: dict) -> dict:
 
 
 def job_view(store: Store, runner: JobRunner | None, job: dict, *, points: bool = True) -> dict:
+    """The job with its progress; ``points``: each point too (else only their counts,
+    one aggregate query: a list's cost follows its length, not its jobs' sizes)."""
     running = runner.running_points(job["id"]) if runner is not None else {}
-    pts = store.job_points(job["id"])
-    views = [point_view(p, running) for p in pts]
-    done = sum(v["status"] == "done" for v in views)
-    failed = sum(v["status"] == "failed" for v in views)
-    frac = done + failed + sum((v.get("progress") or 0.0) for v in views
-                               if v["status"] == "running")
+    if points:
+        views = [point_view(p, running) for p in store.job_points(job["id"])]
+        total = len(views)
+        done = sum(v["status"] == "done" for v in views)
+        failed = sum(v["status"] == "failed" for v in views)
+        moving = [v.get("progress") or 0.0 for v in views if v["status"] == "running"]
+    else:
+        counts = store.point_counts(job["id"])
+        total, done, failed = counts["total"], counts["done"], counts["failed"]
+        moving = [f or 0.0 for f in running.values()]
     out = {
         "id": job["id"], "name": job["name"], "status": job["status"],
         "created_at": job["created_at"], "started_at": job["started_at"],
         "finished_at": job["finished_at"], "error": job["error"],
         "spec": job["spec"],
-        "progress": {"total": len(views), "done": done, "failed": failed,
-                     "running": sum(v["status"] == "running" for v in views),
-                     "fraction": frac / len(views) if views else 1.0},
+        "progress": {"total": total, "done": done, "failed": failed, "running": len(moving),
+                     "fraction": (done + failed + sum(moving)) / total if total else 1.0},
     }
     if points:
         out["points"] = views
