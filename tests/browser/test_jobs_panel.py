@@ -42,6 +42,11 @@ def open_sweep_form(page, query: str, start: str, stop: str, num: str, accuracy:
     page.select_option("#jobs-panel select[name=accuracy]", accuracy)
 
 
+def listed(page) -> dict:
+    """GET /api/jobs as the page asks it: with its own cookie (its jobs, no others)."""
+    return page.evaluate("fetch('/api/jobs').then(r => r.json())")
+
+
 def test_submit_watch_and_download(page):
     open_sweep_form(page, "L=20&eps0=0.2&acc=preview", "0.15", "0.2", "2", "preview")
     page.fill("#jobs-panel input[name=name]", "from the browser")
@@ -78,7 +83,7 @@ def test_submit_watch_and_download(page):
     page.click("#jobs-panel button[type=submit]")
     page.wait_for_function(
         "document.querySelector('#jobs-panel .jobs-message').textContent.includes('from: ')")
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 1
+    assert listed(page)["total"] == 1
 
 
 def test_cancel_button(page):
@@ -87,7 +92,7 @@ def test_cancel_button(page):
     page.wait_for_selector("#jobs-panel li.job-running button.job-cancel", timeout=30_000)
     page.click("#jobs-panel li.job-running button.job-cancel")
     page.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
-    jobs = httpx.get(page.base + "/api/jobs").json()["items"]
+    jobs = listed(page)["items"]
     assert [j["status"] for j in jobs] == ["cancelled"]
 
 
@@ -98,6 +103,10 @@ def message(page) -> str:
 def test_own_jobs_only_and_only_own_cancelled(server, chromium):
     mine = chromium.new_page()
     theirs = chromium.new_page(viewport={"width": 390, "height": 844})
+    refused = []  # what the page's Content-Security-Policy blocked
+    for pg in (mine, theirs):
+        pg.on("console", lambda m: refused.append(m.text)
+              if "Content Security Policy" in m.text else None)
     try:
         mine.base = theirs.base = server
         # slow cracks on a taller strip: the job must still be unfinished when the other browser looks
@@ -118,8 +127,8 @@ def test_own_jobs_only_and_only_own_cancelled(server, chromium):
         theirs.wait_for_selector("#jobs-panel .jobs-empty", timeout=30_000)
         assert "No jobs from this browser yet." in theirs.text_content("#jobs-panel ul.jobs-list")
         assert theirs.locator(f"#jobs-panel li[data-job='{jid}']").count() == 0  # not listed
-        listed = theirs.evaluate("fetch('/api/jobs').then(r => r.json())")
-        assert listed["items"] == [] and listed["total"] == 0
+        seen = listed(theirs)
+        assert seen["items"] == [] and seen["total"] == 0
         # the server refuses another browser's cancel (its cookie is not the submitter's)
         status = theirs.evaluate(f"fetch('/api/jobs/{jid}', {{method: 'DELETE'}}).then(r => r.status)")
         assert status == 403
@@ -135,6 +144,8 @@ def test_own_jobs_only_and_only_own_cancelled(server, chromium):
 
         mine.click("#jobs-panel li.job-mine button.job-cancel")
         mine.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
+        assert mine.evaluate("typeof Plotly") == "object"  # plotly.js loaded from the server
+        assert refused == [], refused
     finally:
         mine.close()
         theirs.close()
@@ -151,7 +162,7 @@ def test_range_past_eps_c_and_bad_fields_are_refused_by_name(page):
     r = httpx.post(page.base + "/api/jobs", json=spec)
     assert r.status_code == 422
     assert r.json()["detail"][0]["loc"] == ["body", "range", "stop"] and "eps_c" in r.json()["detail"][0]["msg"]
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0
+    assert listed(page)["total"] == 0
 
     # an L the user typed as -5 is reported as L (not the W and a0 the explorer derives)
     page.fill("#L", "-5")
@@ -161,4 +172,4 @@ def test_range_past_eps_c_and_bad_fields_are_refused_by_name(page):
     page.wait_for_function("document.querySelector('#jobs-panel .jobs-message').textContent.includes('L (')")
     text = message(page)
     assert "W" not in text and "a0" not in text, text
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0
+    assert listed(page)["total"] == 0
