@@ -13,7 +13,8 @@ log = logging.getLogger("crackscope.jobs")
 CANCEL_GRACE_S = 0.5
 #: seconds past the point timeout that the worker's own check may take to report it
 TIMEOUT_GRACE_S = 2.0
-#: seconds a worker may take to begin a point (start its process) before the timeout counts
+#: seconds a worker may take to begin stepping a point (start, load its kernels) before
+#: the timeout counts
 START_GRACE_S = 60.0
 
 

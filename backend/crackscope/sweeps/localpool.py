@@ -70,8 +70,9 @@ def _pool_init(flags, progress, began, threads: int, server_pid: int | None = No
 
 
 def _pool_task(params: dict, accuracy: str, slot: int, timeout_s: float | None) -> dict:
-    _BEGAN[slot] = time.monotonic()  # one clock for all processes (CLOCK_MONOTONIC)
     def cancel() -> bool:
+        if not _BEGAN[slot]:  # the first poll: the kernels are loaded, the point steps
+            _BEGAN[slot] = time.monotonic()  # one clock for all processes (CLOCK_MONOTONIC)
         return bool(_FLAGS[slot])
 
     def progress(f: float) -> None:

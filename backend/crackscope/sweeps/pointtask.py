@@ -61,7 +61,7 @@ class Task:
     release: Callable[[], None] = lambda: None
     #: end the point now, whatever it does (a hung worker): the future gets ``outcome``
     kill: Callable[[dict], None] = lambda outcome: None
-    #: when the point began running in its worker (time.monotonic()), None: not yet or unseen
+    #: when the point began stepping in its worker (time.monotonic()), None: not yet or unseen
     began: Callable[[], float | None] = lambda: None
 
 

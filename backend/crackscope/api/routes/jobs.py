@@ -154,6 +154,8 @@ def get_job(job_id: JobId, svc: JobsDep, request: Request) -> dict:
                responses={403: {"description": "another client's job"},
                           404: {"description": "no such job"},
                           409: {"description": "the job has finished already"},
+                          429: {"description": "too many submits and cancels from this "
+                                             "address (Retry-After)"},
                           503: {"description": "this server stands by for another "
                                               "(read-only)"}})
 def cancel_job(job_id: JobId, svc: WritableJobsDep, request: Request) -> dict:
