@@ -141,3 +141,57 @@ def test_instant_points_and_version_in_key(tmp_path, pool):
     finally:
         runner.stop()
         st.close()
+
+
+#: the tables of a store written before schema versions (PRAGMA user_version 0)
+OLD_SCHEMA = """
+CREATE TABLE points (key TEXT PRIMARY KEY, params TEXT NOT NULL, accuracy TEXT NOT NULL,
+    code_version TEXT NOT NULL, result TEXT, attempts INTEGER NOT NULL DEFAULT 0,
+    computations INTEGER NOT NULL DEFAULT 0, computed_at REAL, executor TEXT);
+CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, name TEXT,
+    spec TEXT NOT NULL, status TEXT NOT NULL, n_points INTEGER NOT NULL,
+    created_at REAL NOT NULL, updated_at REAL NOT NULL, started_at REAL, finished_at REAL,
+    error TEXT, submitter TEXT);
+CREATE TABLE job_points (job_id TEXT NOT NULL, idx INTEGER NOT NULL, point_key TEXT NOT NULL,
+    value REAL NOT NULL, error TEXT, PRIMARY KEY (job_id, idx));
+CREATE TABLE job_clients (job_id TEXT NOT NULL, client TEXT NOT NULL,
+    PRIMARY KEY (job_id, client));
+INSERT INTO points (key, params, accuracy, code_version, attempts) VALUES ('k0', '{}',
+    'preview', 'old', 3);
+INSERT INTO jobs (id, spec, status, n_points, created_at, updated_at)
+    VALUES ('old', '{}', 'queued', 1, 0, 0);
+INSERT INTO job_points VALUES ('old', 0, 'k0', 0.1, NULL);
+INSERT INTO job_clients VALUES ('old', 'browser-1');
+"""
+
+
+def test_an_old_store_is_migrated_keeping_its_jobs(tmp_path):
+    path = tmp_path / "old.db"
+    db = sqlite3.connect(path)
+    db.executescript(OLD_SCHEMA)
+    db.close()
+    st = Store(path)
+    assert st._q("PRAGMA user_version")[0][0] == 2
+    job = st.job("old")
+    assert job["status"] == "queued" and job["owner"] is None  # nobody's: read-only
+    (p,) = st.pending_points("old")
+    assert p["failures"] == 0  # the old dispatch count is no failure of this job
+    assert st.count_jobs(owner="anyone") == 0 and st.count_jobs() == 1
+    st.close()
+    Store(path).close()  # opening it again changes nothing
+
+
+def test_failures_belong_to_the_job_and_history_is_pruned(tmp_path):
+    st = Store(tmp_path / "s.db", keep_ended=2)
+    for j in ("a", "b"):
+        st.create_job(j, {}, None, "preview", __version__, pts(1, "shared"), owner=j)
+    assert st.count_failure("a", "shared0") == 1
+    assert [p["failures"] for p in st.pending_points("b")] == [0]  # b's point is untouched
+    st.fail_point("a", "shared0", "gave up")
+    assert st.point_counts("b")["failed"] == 0
+    for j in ("c", "d", "e"):
+        st.create_job(j, {}, None, "preview", __version__, pts(1, j), owner=j)
+        st.set_status(j, "cancelled")
+    assert {r[0] for r in st._q("SELECT id FROM jobs")} == {"a", "b", "d", "e"}
+    assert st.point("c0") is None and st.point("d0") is not None  # c's point went with it
+    assert st.count_jobs(owner="a") == 1 and st.jobs(owner="e")[0]["id"] == "e"
