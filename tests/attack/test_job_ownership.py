@@ -9,7 +9,11 @@ from __future__ import annotations
 import secrets
 
 import httpx
+import pytest
 from attackhelpers import running, tiny_spec, wait_job
+
+#: attack tests run apart from the default suite (pytest -m slow)
+pytestmark = pytest.mark.slow
 
 #: slow enough to stay unfinished while the attack runs (one worker: the rest queue)
 SLOW = {"L": 40, "W": 400, "a0": 40}

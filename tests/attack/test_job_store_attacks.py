@@ -13,6 +13,9 @@ import psutil
 import pytest
 from attackhelpers import Server, free_port, running, tiny_spec, wait_job, wait_until
 
+#: attack tests run apart from the default suite (pytest -m slow)
+pytestmark = pytest.mark.slow
+
 #: fifty points that stop at once (eps0 >= eps_c): a big job that costs nothing to run
 BIG = tiny_spec([0.36 + 0.001 * i for i in range(50)])
 

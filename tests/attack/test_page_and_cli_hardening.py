@@ -16,6 +16,9 @@ import httpx
 import pytest
 from attackhelpers import VENV_BIN, running
 
+#: attack tests run apart from the default suite (pytest -m slow)
+pytestmark = pytest.mark.slow
+
 CLI = [str(VENV_BIN / "crackscope")]
 TINY_RUN = ["--L", "20", "--W", "80", "--a0", "20", "--accuracy", "preview"]
 
