@@ -1,6 +1,6 @@
 """The explorer's jobs panel in headless Chromium against a real server: submit a sweep
 from the current parameters, watch it finish, CSV link, cancel button; each browser sees
-its own jobs apart from others' and cancels only its own; ranges past eps_c and bad
+its own jobs only (its HttpOnly owner cookie) and cancels only its own; ranges past eps_c and bad
 fields are refused naming what the user typed; labels line up on a phone."""
 
 from __future__ import annotations
@@ -42,6 +42,11 @@ def open_sweep_form(page, query: str, start: str, stop: str, num: str, accuracy:
     page.select_option("#jobs-panel select[name=accuracy]", accuracy)
 
 
+def listed(page) -> dict:
+    """GET /api/jobs as the page asks it: with its own cookie (its jobs, no others)."""
+    return page.evaluate("fetch('/api/jobs').then(r => r.json())")
+
+
 def test_submit_watch_and_download(page):
     open_sweep_form(page, "L=20&eps0=0.2&acc=preview", "0.15", "0.2", "2", "preview")
     page.fill("#jobs-panel input[name=name]", "from the browser")
@@ -78,7 +83,7 @@ def test_submit_watch_and_download(page):
     page.click("#jobs-panel button[type=submit]")
     page.wait_for_function(
         "document.querySelector('#jobs-panel .jobs-message').textContent.includes('from: ')")
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 1
+    assert listed(page)["total"] == 1
 
 
 def test_cancel_button(page):
@@ -87,7 +92,7 @@ def test_cancel_button(page):
     page.wait_for_selector("#jobs-panel li.job-running button.job-cancel", timeout=30_000)
     page.click("#jobs-panel li.job-running button.job-cancel")
     page.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
-    jobs = httpx.get(page.base + "/api/jobs").json()["items"]
+    jobs = listed(page)["items"]
     assert [j["status"] for j in jobs] == ["cancelled"]
 
 
@@ -95,23 +100,35 @@ def message(page) -> str:
     return page.text_content("#jobs-panel .jobs-message")
 
 
-def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
+def test_own_jobs_only_and_only_own_cancelled(server, chromium):
     mine = chromium.new_page()
     theirs = chromium.new_page(viewport={"width": 390, "height": 844})
+    refused = []  # what the page's Content-Security-Policy blocked
+    for pg in (mine, theirs):
+        pg.on("console", lambda m: refused.append(m.text)
+              if "Content Security Policy" in m.text else None)
     try:
         mine.base = theirs.base = server
         # slow cracks on a taller strip: the job must still be unfinished when the other browser looks
         open_sweep_form(mine, "L=100&eps0=0.07&acc=precise", "0.07", "0.08", "2", "precise")
         mine.click("#jobs-panel button[type=submit]")
-        mine.wait_for_selector("#jobs-panel ul.jobs-list:not(.jobs-others) li.job-mine button.job-cancel",
+        mine.wait_for_selector("#jobs-panel ul.jobs-list li.job-mine button.job-cancel",
                                timeout=30_000)
         jid = mine.get_attribute("#jobs-panel li.job-mine", "data-job")
+        # the owner token is a cookie no script of the page can read
+        cookie = next(c for c in mine.context.cookies() if c["name"] == "crackscope_client")
+        assert cookie["httpOnly"] and cookie["sameSite"] == "Strict"
+        assert "crackscope_client" not in mine.evaluate("document.cookie")
+        mine.reload()  # the page lists the job again from its cookie alone
+        mine.wait_for_selector(f"#jobs-panel li.job-mine[data-job='{jid}'] button.job-cancel",
+                               timeout=30_000)
 
         theirs.goto(f"{server}/?L=40")
-        theirs.wait_for_selector(f"#jobs-panel ul.jobs-others li[data-job='{jid}']", timeout=30_000)
-        assert theirs.is_visible("text=Jobs from other browsers")
-        assert theirs.locator("#jobs-panel ul.jobs-others button.job-cancel").count() == 0
+        theirs.wait_for_selector("#jobs-panel .jobs-empty", timeout=30_000)
         assert "No jobs from this browser yet." in theirs.text_content("#jobs-panel ul.jobs-list")
+        assert theirs.locator(f"#jobs-panel li[data-job='{jid}']").count() == 0  # not listed
+        seen = listed(theirs)
+        assert seen["items"] == [] and seen["total"] == 0
         # the server refuses another browser's cancel (its cookie is not the submitter's)
         status = theirs.evaluate(f"fetch('/api/jobs/{jid}', {{method: 'DELETE'}}).then(r => r.status)")
         assert status == 403
@@ -127,6 +144,8 @@ def test_own_jobs_apart_from_others_and_only_own_cancelled(server, chromium):
 
         mine.click("#jobs-panel li.job-mine button.job-cancel")
         mine.wait_for_selector("#jobs-panel li.job-cancelled", timeout=10_000)
+        assert mine.evaluate("typeof Plotly") == "object"  # plotly.js loaded from the server
+        assert refused == [], refused
     finally:
         mine.close()
         theirs.close()
@@ -143,7 +162,7 @@ def test_range_past_eps_c_and_bad_fields_are_refused_by_name(page):
     r = httpx.post(page.base + "/api/jobs", json=spec)
     assert r.status_code == 422
     assert r.json()["detail"][0]["loc"] == ["body", "range", "stop"] and "eps_c" in r.json()["detail"][0]["msg"]
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0
+    assert listed(page)["total"] == 0
 
     # an L the user typed as -5 is reported as L (not the W and a0 the explorer derives)
     page.fill("#L", "-5")
@@ -153,4 +172,4 @@ def test_range_past_eps_c_and_bad_fields_are_refused_by_name(page):
     page.wait_for_function("document.querySelector('#jobs-panel .jobs-message').textContent.includes('L (')")
     text = message(page)
     assert "W" not in text and "a0" not in text, text
-    assert httpx.get(page.base + "/api/jobs").json()["total"] == 0
+    assert listed(page)["total"] == 0

@@ -8,6 +8,7 @@ status 2 and one line on stderr, never a traceback.
 from __future__ import annotations
 
 import difflib
+import errno
 import importlib
 import importlib.util
 import sys
@@ -104,7 +105,9 @@ def main(argv=None) -> int:
         args = mod.parser(name).parse_args(rest)
         check_settings()
         check_extras(name, args)
-        return mod.main(args)
+        status = mod.main(args)
+        sys.stdout.flush()  # a full disk or closed pipe under the output says so here
+        return status
     except UsageError as exc:
         print(f"crackscope {name}: error: {exc}", file=sys.stderr)
         return 2
@@ -119,6 +122,13 @@ def main(argv=None) -> int:
         if (exc.name or "").split(".")[0] not in EXTRA_OF:
             raise
         print(f"crackscope {name}: error: {missing_extra(exc.name)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EPIPE, errno.EIO, errno.EFBIG, errno.EDQUOT):
+            raise
+        from .toolkit import output_failed
+
+        print(f"crackscope {name}: error: {output_failed(exc)}", file=sys.stderr)
         return 2
     except SystemExit as exc:  # --help
         return exc.code if isinstance(exc.code, int) else 0

@@ -1,137 +1,31 @@
-"""Where points run: a local process pool or a Dask cluster, behind one interface.
+"""Where points run: the local process pool (``localpool``) or a Dask cluster, behind one
+interface (``pointtask``).
 
 ``Executor.submit(params, accuracy, timeout_s)`` returns a :class:`Task`: a
-``concurrent.futures.Future`` whose result is an *outcome* dict, a ``cancel()``
-that stops the running point promptly, and ``progress()`` (a fraction, or None where
-the executor cannot see inside the point).  The job runner only sees this interface.
-
-Outcomes (what the worker function returns)::
-
-    {"ok": True,  "result": RunResult.to_dict()}
-    {"ok": False, "cancelled": True}
-    {"ok": False, "error": "timeout: ..."}
-
-Any other failure arrives as the future's exception.
+``concurrent.futures.Future`` whose result is an outcome dict, a ``cancel()`` that stops
+the running point promptly, ``progress()`` (a fraction, or None where the executor cannot
+see inside the point) and ``kill(outcome)``, which ends the point now (its worker process,
+on the local pool).  The job runner only sees this interface.
 
 Cancellation reaches the running point through ``run_point``'s ``cancel`` callback,
-which the engine polls between compiled chunks (about 0.1–0.3 s):
-
-* local pool: a shared ``multiprocessing.Array`` of per-slot flags handed to each
-  worker process at start (``initargs``, the only way to share it under spawn or
-  forkserver); the parent sets the task's slot;
-* Dask: a ``distributed.Event`` named per task, polled at most every 0.25 s.
+which the engine polls between compiled chunks (about 0.1–0.3 s): on the local pool a
+shared flag per slot, on Dask a ``distributed.Event`` named per task, polled at most every
+0.25 s.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing as mp
-import os
-import threading
 import time
 import uuid
-from dataclasses import dataclass
-from typing import Callable
+
+from .localpool import LocalPoolExecutor, exit_with, process_alive  # noqa: F401
+from .pointtask import Executor, Task, WorkerDied, compute_point  # noqa: F401
 
 #: polls of a Dask cancel event, at most this often (seconds)
 DASK_POLL_S = 0.25
 #: how long to wait for a Dask scheduler at start (seconds)
 DASK_CONNECT_TIMEOUT_S = 20.0
-
-
-# -- the worker side: plain functions that a worker process can import ------------
-def compute_point(params: dict, accuracy: str, cancel: Callable[[], bool],
-                  progress: Callable[[float], None] | None = None,
-                  timeout_s: float | None = None) -> dict:
-    """Run one point (``params``: ``spec.point_params``); an outcome dict (see the
-    module docstring)."""
-    from ..params import RunParams
-    from ..run import Cancelled, run_point
-    from ..settings import get_settings
-
-    settings = get_settings()
-    t0 = time.monotonic()
-    timed_out = [False]
-
-    def stop() -> bool:
-        if timeout_s is not None and time.monotonic() - t0 > timeout_s:
-            timed_out[0] = True
-            return True
-        return cancel()
-
-    try:
-        fields = {k: v for k, v in params.items() if k != "start"}
-        r = run_point(RunParams.limited(settings.max_beads, **fields), accuracy,
-                      progress=progress, cancel=stop, start=params.get("start"),
-                      memory_budget=settings.memory_budget, pick_threads=settings.pick_threads)
-    except Cancelled:
-        if timed_out[0]:
-            return {"ok": False, "error": f"timeout: the point ran past {timeout_s:g} s "
-                                          "(CRACKSCOPE_POINT_TIMEOUT_S)"}
-        return {"ok": False, "cancelled": True}
-    return {"ok": True, "result": r.to_dict()}
-
-
-_FLAGS = None     # multiprocessing.Array('b'): cancel flag per slot
-_PROGRESS = None  # multiprocessing.Array('d'): progress per slot
-
-
-#: How often a pool worker checks that the server that started it is alive (seconds).
-WATCHDOG_S = 0.5
-
-
-def process_alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie, dead but not yet reaped, counts as gone)."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
-    except FileNotFoundError:
-        return False
-    except OSError:  # no /proc: ask the kernel
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            return True
-        return True
-
-
-def exit_with(server_pid: int) -> None:
-    """End this worker process when the server process ends, however it ends (SIGKILL
-    included): a daemon thread polls the server's pid.  (The pool's parent is the
-    forkserver, which outlives the server while workers hold its pipe, so a parent-death
-    signal would not fire.)"""
-
-    def watch() -> None:
-        while process_alive(server_pid):
-            time.sleep(WATCHDOG_S)
-        os._exit(0)
-
-    threading.Thread(target=watch, name="crackscope-watchdog", daemon=True).start()
-
-
-def _pool_init(flags, progress, threads: int, server_pid: int | None = None) -> None:
-    global _FLAGS, _PROGRESS
-    _FLAGS, _PROGRESS = flags, progress
-    if server_pid is not None:
-        exit_with(server_pid)
-    try:
-        import numba
-
-        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    except Exception:  # pragma: no cover - numba missing threads layer
-        pass
-
-
-def _pool_task(params: dict, accuracy: str, slot: int, timeout_s: float | None) -> dict:
-    def cancel() -> bool:
-        return bool(_FLAGS[slot])
-
-    def progress(f: float) -> None:
-        _PROGRESS[slot] = f
-
-    return compute_point(params, accuracy, cancel, progress, timeout_s)
 
 
 def _dask_task(params: dict, accuracy: str, event_name: str, timeout_s: float | None) -> dict:
@@ -151,103 +45,6 @@ def _dask_task(params: dict, accuracy: str, event_name: str, timeout_s: float | 
         return last[1]
 
     return compute_point(params, accuracy, cancel, None, timeout_s)
-
-
-# -- the interface ----------------------------------------------------------------
-@dataclass
-class Task:
-    future: cf.Future
-    cancel: Callable[[], None]
-    progress: Callable[[], float | None] = lambda: None
-    release: Callable[[], None] = lambda: None
-
-
-class Executor:
-    name = "executor"
-    capacity = 1  # points worth keeping in flight
-
-    def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
-        raise NotImplementedError
-
-    def close(self) -> None:
-        pass
-
-    def describe(self) -> dict:
-        return {"kind": self.name, "capacity": self.capacity}
-
-
-class LocalPoolExecutor(Executor):
-    """A ProcessPoolExecutor (forkserver, else spawn), one process per core by default."""
-
-    name = "local"
-
-    def __init__(self, workers: int | None = None, context: str | None = None):
-        self.workers = max(1, workers or os.cpu_count() or 1)
-        self.capacity = self.workers
-        methods = mp.get_all_start_methods()
-        self._ctx = mp.get_context(context or ("forkserver" if "forkserver" in methods
-                                               else "spawn"))
-        self._nslots = 2 * self.workers + 2
-        self._flags = self._ctx.Array("b", self._nslots, lock=False)
-        self._prog = self._ctx.Array("d", self._nslots, lock=False)
-        self._free = list(range(self._nslots))
-        self._lock = threading.Lock()
-        self._pool: cf.ProcessPoolExecutor | None = None
-        self._threads = max(1, (os.cpu_count() or 1) // self.workers)
-
-    def _get_pool(self) -> cf.ProcessPoolExecutor:
-        if self._pool is None:
-            self._pool = cf.ProcessPoolExecutor(
-                self.workers, mp_context=self._ctx, initializer=_pool_init,
-                initargs=(self._flags, self._prog, self._threads, os.getpid()))
-        return self._pool
-
-    def submit(self, params: dict, accuracy: str, timeout_s: float | None = None) -> Task:
-        with self._lock:
-            if not self._free:
-                raise RuntimeError("no free cancel slot: more tasks in flight than capacity")
-            slot = self._free.pop()
-            self._flags[slot] = 0
-            self._prog[slot] = 0.0
-            try:
-                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
-            except cf.process.BrokenProcessPool:
-                self._pool = None  # a worker died: start a fresh pool
-                fut = self._get_pool().submit(_pool_task, params, accuracy, slot, timeout_s)
-            except BaseException:
-                self._free.append(slot)
-                raise
-        released = [False]
-
-        def release() -> None:
-            with self._lock:
-                if not released[0]:
-                    released[0] = True
-                    self._free.append(slot)
-
-        def cancel() -> None:
-            self._flags[slot] = 1
-
-        return Task(fut, cancel, lambda: float(self._prog[slot]), release)
-
-    def reset_if_broken(self, exc: BaseException) -> None:
-        if isinstance(exc, cf.process.BrokenProcessPool):
-            with self._lock:
-                if self._pool is not None:
-                    self._pool.shutdown(wait=False, cancel_futures=True)
-                self._pool = None
-
-    def close(self) -> None:
-        with self._lock:
-            pool, self._pool = self._pool, None
-        if pool is not None:
-            for slot in range(self._nslots):
-                self._flags[slot] = 1  # stop running points promptly
-            pool.shutdown(wait=True, cancel_futures=True)
-
-    def describe(self) -> dict:
-        return {"kind": self.name, "capacity": self.capacity, "workers": self.workers,
-                "start_method": self._ctx.get_start_method()}
 
 
 class DaskExecutor(Executor):
@@ -277,6 +74,8 @@ class DaskExecutor(Executor):
         out.set_running_or_notify_cancel()
 
         def done(f) -> None:
+            if out.done():
+                return  # killed already
             try:
                 out.set_result(f.result())
             except BaseException as exc:  # noqa: BLE001 - forwarded to the runner
@@ -304,7 +103,13 @@ class DaskExecutor(Executor):
                 except Exception:
                     pass
 
-        return Task(out, cancel, lambda: None, release)  # cancel() holds dfut
+        def kill(outcome: dict) -> None:
+            # a Dask worker's thread cannot be killed: the task is dropped, its slot freed
+            dfut.cancel()
+            if not out.done():
+                out.set_result(outcome)
+
+        return Task(out, cancel, lambda: None, release, kill)  # cancel() holds dfut
 
     def close(self) -> None:
         try:

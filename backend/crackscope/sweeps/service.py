@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import secrets
 import sqlite3
 
 from ..settings import Settings
@@ -34,11 +35,13 @@ class JobService:
         self.runner: JobRunner | None = None
         self.executor = None
         self.error: str | None = None
+        self.token_key: bytes | None = None  # the key of client tokens, kept in the store
 
     async def start(self) -> None:
         # the explorer still serves when any of this fails; /api/jobs answers 503 with why
         try:
-            self.store = await asyncio.to_thread(Store, self.db_path)
+            self.store = await asyncio.to_thread(Store, self.db_path,
+                                                 self.settings.job_history)
         except (sqlite3.Error, OSError) as exc:
             self.error = f"the database {self.db_path} is unusable: {exc}"
             log.error("sweep jobs disabled: %s", self.error)
@@ -52,6 +55,12 @@ class JobService:
             self.store.close()
             self.store = None
             return
+        try:
+            self.token_key = bytes.fromhex(await asyncio.to_thread(
+                self.store.meta, "token_key", lambda: secrets.token_hex(32)))
+        except sqlite3.Error as exc:  # a full disk: tokens last as long as this process
+            log.error("the database %s holds no token key (%s): owner tokens of this "
+                      "server end with it", self.db_path, exc)
         s = self.settings
         self.runner = JobRunner(self.store, self.executor, max_queued_jobs=self.max_queued_jobs,
                                 max_points_per_job=self.max_points_per_job,
@@ -77,7 +86,7 @@ class JobService:
         if lease is None or lease.held or lease.holder is None or lease.same_process:
             return None
         return (f"this server stands by, read-only: the sweep jobs of {self.db_path} are run "
-                f"by another server ({lease.holder}); submit and cancel there. This one "
+                f"by another server ({lease.holder_id}); submit and cancel there. This one "
                 f"takes over if that server stops renewing its lease for "
                 f"{self.settings.lease_s:g} s (CRACKSCOPE_LEASE_S)")
 
@@ -87,4 +96,4 @@ class JobService:
                 else None, "max_points_per_job": self.max_points_per_job,
                 "max_queued_jobs": self.max_queued_jobs,
                 "runs_jobs": bool(lease and lease.held),
-                "jobs_run_by": lease.holder if lease else None}
+                "jobs_run_by": lease.holder_id if lease else None}
