@@ -99,6 +99,23 @@ class Settings(BaseModel):
         "(threads.py; false: numba's count)"))
     lease_s: float = Field(30.0, gt=0, description=(
         "how long the job lease of a server lasts without renewal (two servers, one database)"))
+    # connections and the live side, per address (docs/limits.md)
+    max_connections_per_address: int = Field(64, ge=1, description=(
+        "open connections of one client address (its share of max_connections)"))
+    header_timeout_s: float = Field(10.0, gt=0, description=(
+        "an HTTP request or WebSocket handshake whose headers are not complete by then "
+        "is closed"))
+    live_wait_s: float = Field(900.0, gt=0, description=(
+        "a place in line for a live slot is held this long at most (then: busy, 1013)"))
+    max_shares_per_address: int = Field(2, ge=1, description=(
+        "shared live sessions of one client address"))
+    max_viewers_per_address: int = Field(16, ge=1, description=(
+        "viewers of one shared session from one client address"))
+    max_view_sizes: int = Field(4, ge=1, description=(
+        "canvas size buckets encoded per shared session (a viewer gets the nearest)"))
+    watch_misses_per_minute: int = Field(30, ge=1, description=(
+        "unknown watch codes one client address may try per minute (then: refused for a "
+        "while)"))
 
     def run_memory_budget(self) -> int:
         """``memory_budget``, else the machine's share for one of the server's runs side

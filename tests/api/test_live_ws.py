@@ -242,7 +242,7 @@ def test_a_slot_is_taken_by_start_and_disconnect_frees_it():
 
 
 def test_the_first_in_line_takes_the_slot_that_frees():
-    app = create_app(Settings(max_live=1, warmup=False))
+    app = create_app(Settings(max_live=1, max_live_per_client=3, warmup=False))
     with TestClient(app) as c:
         first = c.websocket_connect("/ws/live")
         assert first.__enter__().receive_json()["type"] == "hello"

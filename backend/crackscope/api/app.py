@@ -101,7 +101,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings.trusted_hosts:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
     app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
-    app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
+    app.state.shares = ShareHub(
+        max_shares=settings.max_shares, max_viewers=settings.max_viewers,
+        per_address=settings.max_shares_per_address,
+        viewers_per_address=settings.max_viewers_per_address, max_sizes=settings.max_view_sizes)
     app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings

@@ -36,5 +36,11 @@ def limit_key(conn: HTTPConnection) -> str:
     return "ip:" + (conn.client.host if conn.client else "unknown")
 
 
+def address_key(conn: HTTPConnection) -> str:
+    """Whom the live side's caps count against: the peer's address (an id is free to
+    mint, an address is not)."""
+    return "ip:" + (conn.client.host if conn.client else "unknown")
+
+
 def new_client_id() -> str:
     return secrets.token_urlsafe(16)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import uvicorn
 
 from .app import create_app
+from .connections import guarded_protocols
 from .settings import get_settings
 from .wsprotocol import BoundedWebSocketProtocol
 
@@ -16,12 +17,16 @@ from .wsprotocol import BoundedWebSocketProtocol
 WS_MAX_SIZE = 64 * 1024
 
 
-def uvicorn_options(settings) -> dict:
-    """The uvicorn settings that bound what clients can make the server hold."""
-    return {"ws": BoundedWebSocketProtocol, "ws_max_size": WS_MAX_SIZE,
+def uvicorn_options(settings, app) -> dict:
+    """The uvicorn settings that bound what clients can make the server hold; ``app``
+    gets the server's ``ConnectionGuard`` (``app.state.connections``, shown by health)."""
+    http, ws, app.state.connections = guarded_protocols(settings, BoundedWebSocketProtocol)
+    return {"http": http, "ws": ws, "ws_max_size": WS_MAX_SIZE,
             "ws_per_message_deflate": False,  # frames: compressing each one per viewer cost
             # more CPU than its bytes (measured: benchmarks/bench_share.py)
-            "limit_concurrency": settings.max_connections}
+            # the guard caps connections at accept; uvicorn's own check stays behind it
+            # for request tasks (one over the cap, so that it never refuses first)
+            "limit_concurrency": settings.max_connections + 1}
 
 
 def serve(host: str | None = None, port: int | None = None, **settings_changes) -> None:
@@ -34,7 +39,7 @@ def serve(host: str | None = None, port: int | None = None, **settings_changes) 
           "(pages open at once; the first start after installing compiles the kernels, up to "
           "a few minutes, and the log says when they are ready)", flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="info",
-                **uvicorn_options(settings))
+                **uvicorn_options(settings, app))
 
 
 if __name__ == "__main__":

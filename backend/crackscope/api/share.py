@@ -74,6 +74,7 @@ class Viewer:
         self._wake = asyncio.Event()
         self.limit = limit
         self.size: tuple[int, int] | None = None
+        self.address: str | None = None
         self.flow = FrameFlow()
         self.overflowed = False
         self.closed = False
@@ -124,9 +125,13 @@ class Share:
     one (so that a share published later has the latest messages for its first viewer);
     ``code`` is None until the hub publishes it."""
 
-    def __init__(self, *, max_viewers: int, on_sizes=lambda sizes: None):
+    def __init__(self, *, max_viewers: int, on_sizes=lambda sizes: None,
+                 per_address: int | None = None, max_sizes: int = 4):
         self.code: str | None = None
+        self.owner: str | None = None  # who published it (the presenter's address)
         self.max_viewers = max_viewers
+        self.per_address = per_address or max_viewers  # viewers from one address
+        self.max_sizes = max_sizes
         self.viewers: set[Viewer] = set()
         self.latest: dict[str, str] = {}
         self.points: deque[str] = deque(maxlen=POINTS_KEPT)
@@ -139,7 +144,11 @@ class Share:
         return {v.size for v in self.viewers if v.size is not None}
 
     def set_size(self, viewer: Viewer, size: tuple[int, int]) -> None:
-        """A viewer's canvas size bucket: from the next frame on it gets frames of it."""
+        """A viewer's canvas size bucket: from the next frame on it gets frames of it; a
+        new bucket beyond ``max_sizes`` is snapped to the nearest one encoded already."""
+        others = {v.size for v in self.viewers if v is not viewer and v.size is not None}
+        if size not in others and len(others) >= self.max_sizes:
+            size = min(others, key=lambda s: abs(s[0] - size[0]) + abs(s[1] - size[1]))
         if viewer.size != size:
             viewer.size = size
             self._on_sizes(self.sizes())
@@ -170,8 +179,10 @@ class Share:
             if v.size in sized:
                 v.push_frame(sized[v.size])
 
-    def add(self, viewer: Viewer) -> bool:
-        if self.ended or len(self.viewers) >= self.max_viewers:
+    def add(self, viewer: Viewer, address: str | None = None) -> bool:
+        viewer.address = address
+        if (self.ended or len(self.viewers) >= self.max_viewers or address is not None
+                and sum(v.address == address for v in self.viewers) >= self.per_address):
             return False
         for kind in REPLAYED:
             if kind in self.latest:
@@ -199,27 +210,37 @@ class Share:
 class ShareHub:
     """The shares of one server, by code (bounded)."""
 
-    def __init__(self, *, max_shares: int, max_viewers: int):
+    def __init__(self, *, max_shares: int, max_viewers: int, per_address: int | None = None,
+                 viewers_per_address: int | None = None, max_sizes: int = 4):
         self.max_shares = max_shares
         self.max_viewers = max_viewers
+        self.per_address = per_address or max_shares  # shares of one presenter address
+        self.viewers_per_address = viewers_per_address
+        self.max_sizes = max_sizes
         self.shares: dict[str, Share] = {}
 
     def new(self, on_sizes=lambda sizes: None) -> Share:
-        return Share(max_viewers=self.max_viewers, on_sizes=on_sizes)
+        return Share(max_viewers=self.max_viewers, on_sizes=on_sizes,
+                     per_address=self.viewers_per_address, max_sizes=self.max_sizes)
 
-    def publish(self, share: Share) -> bool:
-        """Give the share a code (once); False when the server has its maximum of shares."""
+    def publish(self, share: Share, owner: str | None = None) -> str | None:
+        """Give the share a code (once); None, or why not (the server's or the owner's
+        maximum of shares)."""
         if share.code is not None:
-            return True
+            return None
         if len(self.shares) >= self.max_shares:
-            return False
+            return f"all {self.max_shares} shared sessions of this server are in use"
+        if owner is not None and sum(s.owner == owner
+                                     for s in self.shares.values()) >= self.per_address:
+            return (f"this address shares {self.per_address} sessions already "
+                    "(CRACKSCOPE_MAX_SHARES_PER_ADDRESS)")
         while True:
             code = "".join(secrets.choice(CODE_ALPHABET) for _ in range(CODE_LENGTH))
             if code not in self.shares:
                 break
-        share.code = code
+        share.code, share.owner = code, owner
         self.shares[code] = share
-        return True
+        return None
 
     def get(self, code: str) -> Share | None:
         return self.shares.get(code.strip().upper())

@@ -50,6 +50,9 @@ class LiveSlots:
                 if not self._by_client[client]:
                     del self._by_client[client]
 
+    def held(self, client: str) -> int:
+        return self._by_client[client]
+
     @property
     def active(self) -> int:
         return self._active

@@ -28,7 +28,7 @@ def running_server(settings: Settings | None = None, *, timeout: float = 60.0):
     settings = settings.model_copy(update={"host": "127.0.0.1", "port": port})
     app = create_app(settings)
     config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning",
-                            lifespan="on", **uvicorn_options(settings))
+                            lifespan="on", **uvicorn_options(settings, app))
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, name="crackscope-test-server", daemon=True)
     thread.start()

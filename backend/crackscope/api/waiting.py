@@ -6,13 +6,16 @@ frees to the first in line (a newcomer joins the line while anyone waits, so nob
 passed over), starting its simulation with the ``start`` it sent.  The line, not the
 waiting connection, does the handing out, so a client in line that stops reading holds up
 nobody behind it.  Only when the line is full is a client told busy and closed, to ask
-again later.  Everything here runs on the server's event loop.
+again later.  A client (its address) holds at most its cap of slots and places in line
+together, and a place is held ``live_wait_s`` at most (``liverouter``).  Everything here
+runs on the server's event loop.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
+import time
 from collections import deque
 from typing import TYPE_CHECKING, Callable
 
@@ -37,6 +40,7 @@ class Seat:
         self.client = client
         self._begin, self._tell = begin, tell
         self.waiting = False
+        self.joined = 0.0  # when it took its place in line (monotonic)
         self._told: tuple[int, int] | None = None
         self.turned: asyncio.Future = asyncio.get_running_loop().create_future()
 
@@ -71,7 +75,11 @@ class WaitingLine:
                 return refused
         if len(self._line) >= self.limit:
             return "busy"
+        cap = self.slots.per_client
+        if cap is not None and self.slots.held(seat.client) + self.places(seat.client) >= cap:
+            return "client"  # its slots and places in line together
         seat.waiting = True
+        seat.joined = time.monotonic()
         self._line.append(seat)
         self.hand_out()
         return "line"
@@ -96,6 +104,9 @@ class WaitingLine:
             self._line.remove(seat)
             self.hand_out()  # the places behind it move up
 
+    def places(self, client: str) -> int:
+        return sum(seat.client == client for seat in self._line)
+
     def __len__(self) -> int:
         return len(self._line)
 
@@ -115,5 +126,7 @@ def refusal(slots: LiveSlots, shared: int, refused: str) -> S.Busy:
     return busy(slots, shared, (
         f"all {slots.max_live} live simulations are in use and the line is full; "
         "try again when one is free" if refused == "busy" else
-        f"this client has {slots.per_client} live sessions already "
-        "(CRACKSCOPE_MAX_LIVE_PER_CLIENT)"))
+        "this place in line was held for CRACKSCOPE_LIVE_WAIT_S: ask again"
+        if refused == "waited" else
+        f"this client address has {slots.per_client} live sessions or places in line "
+        "already (CRACKSCOPE_MAX_LIVE_PER_CLIENT)"))

@@ -18,6 +18,8 @@ FEED = 2048    # bytes parsed at a time: at most FEED / 6 messages
 
 
 class BoundedWebSocketProtocol(WebSocketsSansIOProtocol):
+    guard = None  # the server's ConnectionGuard (``connections.guarded_protocols``)
+
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._held = bytearray()
@@ -37,6 +39,11 @@ class BoundedWebSocketProtocol(WebSocketsSansIOProtocol):
             del self._held[:FEED]
             super().data_received(chunk)  # after its close, messages are dropped unqueued
         self._held.clear()  # nothing held once fed, or the connection is closing
+
+    def connection_lost(self, exc) -> None:
+        if self.guard is not None:
+            self.guard.release(self.transport)  # counted in when its HTTP side was accepted
+        super().connection_lost(exc)
 
     async def receive(self):
         message = await self.queue.get()

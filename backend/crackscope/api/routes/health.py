@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Request
@@ -10,6 +11,7 @@ from ... import __version__
 from ...sweeps.service import JobService
 from ..settings import SettingsDep
 from .jobs import get_jobs, kernels_loaded
+from .livesocket import TaskCount
 
 router = APIRouter(prefix="/api", tags=["health"])
 
@@ -17,10 +19,14 @@ router = APIRouter(prefix="/api", tags=["health"])
 @router.get("/health", summary="Is the server up, and how busy is it")
 async def health(request: Request, settings: SettingsDep,
                  jobs: Annotated[JobService | None, Depends(get_jobs)]) -> dict:
-    live = request.app.state.live
+    live, state = request.app.state.live, request.app.state
+    guard = getattr(state, "connections", None)
     return {"status": "ok", "version": __version__,
             "live": {"active": live.active, "max": live.max_live, "threads": live.threads(),
-                     "waiting": len(request.app.state.waiting)},
+                     "waiting": len(state.waiting), "connection_tasks": TaskCount.alive,
+                     "shares": len(state.shares.shares), "viewers": state.shares.viewers},
+            "connections": guard.figures() if guard is not None else None,
+            "tasks": len(asyncio.all_tasks()),
             "frame_rate": settings.frame_rate,
             "jobs": jobs is not None,
             "jobs_service": _jobs_state(jobs),

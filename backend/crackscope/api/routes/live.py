@@ -3,191 +3,118 @@
 A presenter may share its session (``{"type": "share"}``: answered with a short code);
 ``/ws/live?watch=CODE`` then receives the same frames and events without a simulation of
 its own, and may not drive it (``watch.py``).  When the presenter leaves, every viewer
-is told.  ``livesocket.py`` moves the session's messages to the socket.
+is told.
+
+Here: admission (the Origin check, watch mode, the session, its seat for a slot and its
+share) and the connection's life.  Its tasks, the sender (``livesocket.send_outbox``)
+and the receive loop (``liverouter``), belong to one group (``livesocket.first_ends``):
+when either ends, for whatever reason, the other is cancelled, so none outlives the
+socket.  Live slots, places in line and shares count by the client's address.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
+import time
 
-from fastapi import APIRouter, WebSocket, WebSocketDisconnect
-from pydantic import ValidationError
+from fastapi import APIRouter, WebSocket
 
 from ...live import LiveSession
-from ...live.controls import needs_simulation
-from ...live.session import idle_error
 from .. import schemas as S
-from ..client import limit_key
+from ..client import address_key
 from ..settings import SettingsDep
 from ..share import FrameFlow, ShareHub
 from ..slots import LiveSlots
-from ..waiting import Seat, WaitingLine, place_message, refusal
-from .livesocket import (MAX_JSON_DEPTH, POLICY_VIOLATION, call_soon, close_after_outbox, hello,
-                         json_depth, message_type, origin_allowed, put, send_outbox)
+from ..waiting import Seat, WaitingLine, place_message
+from .livesocket import (POLICY_VIOLATION, call_soon, counted, first_ends, origin_allowed,
+                         send_outbox)
+from .liverouter import receive_loop
 from .watch import watch
 
 router = APIRouter(tags=["live"])
 log = logging.getLogger("crackscope.live")
 
-TRY_AGAIN_LATER = 1013
-
 
 @router.websocket("/ws/live")
 async def live(ws: WebSocket, settings: SettingsDep) -> None:
-    if not origin_allowed(ws, settings.allowed_origins):
-        log.warning("live connection from origin %r refused", ws.headers.get("origin"))
-        await ws.close(code=POLICY_VIOLATION, reason="origin not allowed")  # before accept: 403
-        return
-    if "watch" in ws.query_params:
-        await watch(ws, settings, ws.query_params["watch"])
-        return
-    slots: LiveSlots = ws.app.state.live
-    hub: ShareHub = ws.app.state.shares
-    line: WaitingLine = ws.app.state.waiting
-    await ws.accept()
-    client = limit_key(ws)
-    loop = asyncio.get_running_loop()
-    wake = asyncio.Event()
-    session = LiveSession(
-        frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
-        default_accuracy=settings.live_accuracy,
-        wake=lambda: call_soon(loop, wake.set),
-        control_limit=settings.live_controls, idle_s=settings.live_idle_s,
-        max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
-        nice=settings.live_nice, hold_s=settings.live_hold_s,
-        on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
-    seat = Seat(client, begin=lambda: _begin(session, slots, client),
-                tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
-                    "busy", place_message(slots, len(hub.shares), place, waiting).model_dump_json()))
-    slots.sessions.add(session)
-    share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
-    flow = FrameFlow()
-    sender = asyncio.create_task(send_outbox(ws, session, wake, share, flow))
-    receive: asyncio.Future | None = None
-    try:
-        await ws.send_text(hello(settings))
-        while True:
-            if receive is None:
-                receive = asyncio.ensure_future(ws.receive())
-            timeout = None if session.started or seat.waiting else settings.live_idle_s
-            done, _ = await asyncio.wait({receive, seat.turned} if seat.waiting else {receive},
-                                         timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
-            if seat.turned.done() and seat.turned.result() is not None:  # its client's cap
-                await _turn_away(ws, session, slots, hub, seat.turned.result())
-                break
-            if not done:  # no start, and no message for live_idle_s
-                await put(session, idle_error(settings.live_idle_s))
-                await close_after_outbox(ws, session, "idle", code=1000)
-                break
-            if receive not in done:
-                continue
-            msg, receive = receive.result(), None
-            if msg["type"] == "websocket.disconnect":
-                break
-            text = msg.get("text")
-            if text is None:
-                await put(session, S.Error(message="binary messages are not accepted; "
-                                                   "send JSON text tagged by 'type'"))
-                continue
-            if json_depth(text, MAX_JSON_DEPTH) > MAX_JSON_DEPTH:
-                await put(session, S.Error(message=f"message nested deeper than "
-                                                   f"{MAX_JSON_DEPTH} levels: refused"))
-                await close_after_outbox(ws, session, "message too deeply nested")
-                break
-            if message_type(text) == "seen":  # the page drew (or dropped) a frame
-                flow.ack()
-                wake.set()
-                continue
-            if message_type(text) == "share":
-                if hub.publish(share):
-                    await put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
-                else:
-                    await put(session, S.Error(message=(
-                        f"all {hub.max_shares} shared sessions of this server are in use")))
-                continue
-            try:
-                parsed = S.CLIENT_MESSAGE.validate_json(text)
-            except ValidationError as exc:
-                message, detail = S.describe_error(exc)
-                kind = message_type(text)
-                if kind is not None and kind not in S.CONNECTION_TYPES:
-                    message = (f"unknown message type {kind!r}; expected one of "
-                               f"{', '.join(S.CONNECTION_TYPES)}")
-                await put(session, S.Error(message=message, detail=detail))
-                continue
-            first_start = False
-            if not session.started:  # no simulation thread and no slot (yet)
-                if parsed.type == "ping":
-                    await put(session, S.Ack(of="ping",
-                                             state="waiting" if seat.waiting else "idle"))
-                    continue
-                why = None if seat.waiting else needs_simulation(parsed.type)
-                if why is not None:
-                    await put(session, S.Error(message=why))
-                    continue
-                first_start = parsed.type == "start" and not seat.waiting
-            if not session.submit(parsed):  # before a slot: kept for the thread, in order
-                await put(session, S.Error(message=(
-                    f"more than {settings.live_controls} control messages waiting: this "
-                    "client sends faster than its session works (CRACKSCOPE_LIVE_CONTROLS)")))
-                await close_after_outbox(ws, session, "too many control messages")
-                break
-            if first_start:
-                refused = line.ask(seat)
-                if refused is None:
-                    _begin(session, slots, client)
-                elif refused != "line":
-                    await _turn_away(ws, session, slots, hub, refused)
-                    break
-    except WebSocketDisconnect:
-        pass
-    finally:
-        if receive is not None and not receive.done():
-            receive.cancel()
-        line.leave(seat)
-        hub.end(share, S.Ended(message=(
-            "the presenter left: this shared session has ended")).model_dump_json())
-        slots.sessions.discard(session)
-        session.close()
-        sender.cancel()
-        try:
-            await sender
-        except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
-            pass
-        except Exception:  # a broken socket while sending: the client has gone
-            log.debug("sender ended", exc_info=True)
-
-
-def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:
-    """Start the session's thread on the slot just taken for it."""
-    try:
-        session.start()
-    except RuntimeError:  # no thread could start: the slot is not held
-        slots.release(client)
-        raise
-
-
-def _free_when_ended(loop, session: LiveSession, slots: LiveSlots, line: WaitingLine,
-                     client: str) -> None:
-    """Called by the session's thread in its last lines: once it has ended, its slot is
-    given back and handed to the first in line (so threads never outnumber slots)."""
-    def ended() -> None:
-        if session.alive:
-            loop.call_later(0.002, ended)
+    with counted():
+        if not origin_allowed(ws, settings.allowed_origins):
+            log.warning("live connection from origin %r refused", ws.headers.get("origin"))
+            await ws.close(code=POLICY_VIOLATION, reason="origin not allowed")  # 403
             return
-        slots.release(client)
-        line.hand_out()
-
-    try:
-        loop.call_soon_threadsafe(ended)
-    except RuntimeError:  # the event loop has closed: the server has stopped
-        slots.release(client)
+        if "watch" in ws.query_params:
+            await watch(ws, settings, ws.query_params["watch"])
+            return
+        await ws.accept()
+        await LiveConnection(ws, settings).serve()
 
 
-async def _turn_away(ws: WebSocket, session: LiveSession, slots: LiveSlots, hub: ShareHub,
-                     refused: str) -> None:
-    await put(session, refusal(slots, len(hub.shares), refused))
-    await close_after_outbox(ws, session, "busy", code=TRY_AGAIN_LATER)
+class LiveConnection:
+    """One presenter connection: its session (no thread until its first ``start``), its
+    seat for a live slot, its share (published when it asks) and what its tasks share."""
 
+    def __init__(self, ws: WebSocket, settings) -> None:
+        self.ws, self.settings = ws, settings
+        self.slots: LiveSlots = ws.app.state.live
+        self.hub: ShareHub = ws.app.state.shares
+        self.line: WaitingLine = ws.app.state.waiting
+        self.client = address_key(ws)
+        self.opened = time.monotonic()
+        self.wake = asyncio.Event()  # the session has output
+        self.room = asyncio.Event()  # the outbox has had messages taken
+        self.flow = FrameFlow()
+        loop = asyncio.get_running_loop()
+        self.session = LiveSession(
+            frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
+            default_accuracy=settings.live_accuracy,
+            wake=lambda: call_soon(loop, self.wake.set),
+            control_limit=settings.live_controls, idle_s=settings.live_idle_s,
+            max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
+            nice=settings.live_nice, hold_s=settings.live_hold_s,
+            on_exit=lambda: self._free_when_ended(loop))
+        self.seat = Seat(self.client, begin=self.begin, tell=self._tell_place)
+        self.share = self.hub.new(self.session.want_sizes)
 
+    def _tell_place(self, place: int, waiting: int) -> None:
+        self.session.outbox.put_latest(  # never blocks
+            "busy", place_message(self.slots, len(self.hub.shares), place,
+                                  waiting).model_dump_json())
+
+    async def serve(self) -> None:
+        self.slots.sessions.add(self.session)
+        try:
+            await first_ends(
+                send_outbox(self.ws, self.session, self.wake, self.share, self.flow, self.room),
+                receive_loop(self))
+        finally:
+            self.line.leave(self.seat)
+            self.hub.end(self.share, S.Ended(message=(
+                "the presenter left: this shared session has ended")).model_dump_json())
+            self.slots.sessions.discard(self.session)
+            self.session.close()
+
+    def begin(self) -> None:
+        """Start the session's thread on the slot just taken for it."""
+        try:
+            self.session.start()
+        except RuntimeError:  # no thread could start: the slot is not held
+            self.slots.release(self.client)
+            raise
+
+    def _free_when_ended(self, loop) -> None:
+        """Called by the session's thread in its last lines: once it has ended, its slot is
+        given back and handed to the first in line (so threads never outnumber slots)."""
+        session, slots, line, client = self.session, self.slots, self.line, self.client
+
+        def ended() -> None:
+            if session.alive:
+                loop.call_later(0.002, ended)
+                return
+            slots.release(client)
+            line.hand_out()
+
+        try:
+            loop.call_soon_threadsafe(ended)
+        except RuntimeError:  # the event loop has closed: the server has stopped
+            slots.release(client)

@@ -1,14 +1,16 @@
 """What moves between a live session and its WebSocket: the sender task (outbox to
 socket and to the viewers of its share), must-arrive messages put from the event loop,
-the close after the last words, the hello, and the checks on what arrives (origin, JSON depth,
-message type)."""
+the close after the last words, the hello, the checks on what arrives (origin, JSON depth,
+message type), and ``first_ends``, the one owner of a connection's tasks."""
 
 from __future__ import annotations
 
 import asyncio
 import json
+import logging
+from contextlib import contextmanager
 
-from fastapi import WebSocket
+from fastapi import WebSocket, WebSocketDisconnect
 
 from ...accuracy import PRESETS
 from ...live import LiveSession
@@ -22,9 +24,49 @@ from .jobs import kernels_loaded
 MAX_JSON_DEPTH = 32
 POLICY_VIOLATION = 1008
 
+log = logging.getLogger("crackscope.live")
+
+#: What a task meets when its client has gone: a disconnect, uvicorn's ClientDisconnected
+#: (an OSError), a send after the close (RuntimeError).
+CLIENT_GONE = (WebSocketDisconnect, OSError, RuntimeError)
+
+
+class TaskCount:
+    """Tasks of live and watching connections alive in this process (``/api/health``)."""
+    alive = 0
+
+
+@contextmanager
+def counted():
+    TaskCount.alive += 1
+    try:
+        yield
+    finally:
+        TaskCount.alive -= 1
+
+
+async def _owned(coro) -> None:
+    with counted():
+        try:
+            await coro
+        except CLIENT_GONE:
+            log.debug("a connection task ended with its client", exc_info=True)
+        except Exception:
+            log.exception("a live connection's task failed")
+
+
+async def first_ends(*coros) -> None:
+    """Run ``coros`` as the tasks of one group until any of them ends, however it ends;
+    the others are cancelled, and all have ended when this returns (or is cancelled)."""
+    async with asyncio.TaskGroup() as group:
+        tasks = [group.create_task(_owned(c)) for c in coros]
+        await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+        for t in tasks:
+            t.cancel()
+
 
 async def send_outbox(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
-                      share: Share, flow: FrameFlow) -> None:
+                      share: Share, flow: FrameFlow, room: asyncio.Event) -> None:
     """Move the outbox to the socket and through its share (to its viewers, if it is
     published); a page that has not drawn its last frames (``flow``) gets no new frame
     made (``Outbox.frame_wanted``) unless viewers watch, and a slow socket makes frames
@@ -37,7 +79,9 @@ async def send_outbox(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
         ended = session.ended
         if ended is not None:
             await asyncio.to_thread(session.join, 2.0)  # it is in its last lines
-        for kind, payload in session.outbox.take():
+        taken = session.outbox.take()
+        room.set()  # what waited for a place in the outbox (``put``) may go on
+        for kind, payload in taken:
             if kind == "bytes":
                 share.relay_frame(payload)
                 frame = payload
@@ -62,7 +106,7 @@ async def send_outbox(ws: WebSocket, session: LiveSession, wake: asyncio.Event,
 async def close_after_outbox(ws: WebSocket, session: LiveSession, reason: str,
                               code: int = POLICY_VIOLATION) -> None:
     """Send what waits (the message saying why), then close (policy violation by default)."""
-    for kind, payload in session.outbox.take():
+    for kind, payload in list(session.outbox.take()):
         if kind == "text":
             await ws.send_text(payload)
     await ws.close(code=code, reason=reason)
@@ -94,10 +138,13 @@ def json_depth(text: str, limit: int) -> int:
     return deepest
 
 
-async def put(session: LiveSession, msg) -> None:
-    """Queue a must-arrive message from the event loop without blocking it."""
+async def put(session: LiveSession, msg, room: asyncio.Event) -> None:
+    """Queue a must-arrive message from the event loop, waiting for a place in the outbox
+    (``room`` is set by the sender as it takes); the connection's task group cancels this
+    wait when its socket ends."""
     while not session.outbox.has_room() and not session.outbox.closed:
-        await asyncio.sleep(0.01)
+        room.clear()
+        await room.wait()
     session.outbox.put_must(msg.model_dump_json(), block=False)
 
 

@@ -1,75 +1,124 @@
 """/ws/live?watch=CODE: a viewer of a shared session gets its presenter's frames and
-events, without a slot or a simulation of its own, and may not drive it."""
+events, without a slot or a simulation of its own, and may not drive it.
+
+A viewer's tasks (its sender, ``Viewer.run``, and its receive loop) are one group
+(``livesocket.first_ends``).  Seats count by address (``CRACKSCOPE_MAX_VIEWERS_PER_ADDRESS``),
+a viewer changes its canvas size at most every ``VIEW_EVERY_S``, and an address that
+tries unknown codes is answered slowly and then refused for a while (``Misses``)."""
 
 from __future__ import annotations
 
 import asyncio
-import logging
+import time
+from collections import deque
 
-from fastapi import WebSocket, WebSocketDisconnect
+from fastapi import WebSocket
 from pydantic import ValidationError
 
 from ...observers.frames import size_bucket
 from .. import schemas as S
-from ..share import ShareHub, Viewer
-from .livesocket import hello, message_type
+from ..share import Share, ShareHub, Viewer
+from .livesocket import CLIENT_GONE, first_ends, hello, message_type
 
-log = logging.getLogger("crackscope.live")
+VIEW_EVERY_S = 0.5   # a viewer's size bucket changes at most this often (the latest wins)
+MISS_DELAY_S = 0.25  # an unknown code is answered after this
+MISS_WINDOW_S = 60.0
+
+
+class Misses:
+    """Unknown watch codes tried per address in the last minute."""
+
+    def __init__(self, per_minute: int):
+        self.per_minute = per_minute
+        self._seen: dict[str, deque[float]] = {}
+
+    def blocked(self, address: str) -> bool:
+        times = self._seen.get(address)
+        if times is None:
+            return False
+        while times and times[0] < time.monotonic() - MISS_WINDOW_S:
+            times.popleft()
+        if not times:
+            del self._seen[address]
+        return len(times) >= self.per_minute
+
+    def add(self, address: str) -> None:
+        if len(self._seen) > 10_000:  # bounded: the oldest addresses go first
+            self._seen.pop(next(iter(self._seen)))
+        self._seen.setdefault(address, deque()).append(time.monotonic())
+
+
+def _misses(ws: WebSocket, settings) -> Misses:
+    state = ws.app.state
+    if getattr(state, "watch_misses", None) is None:
+        state.watch_misses = Misses(settings.watch_misses_per_minute)
+    return state.watch_misses
 
 
 async def watch(ws: WebSocket, settings, code: str) -> None:
     """A viewer: the shared session's frames and events, no slot, no driving."""
+    try:
+        await _watch(ws, settings, code)
+    except CLIENT_GONE:  # it left while being told something: nothing to say
+        pass
+
+
+async def _watch(ws: WebSocket, settings, code: str) -> None:
     hub: ShareHub = ws.app.state.shares
+    address = ws.client.host if ws.client else "unknown"
+    misses = _misses(ws, settings)
     await ws.accept()
-    share = hub.get(code)
+    share = None if misses.blocked(address) else hub.get(code)
     viewer = Viewer(ws.send_text, ws.send_bytes, limit=settings.live_queue * 4)
-    if share is None or not share.add(viewer):
-        why = (f"no shared session {code!r} (it may have ended)" if share is None else
-               f"shared session {share.code} has its {share.max_viewers} viewers already")
-        await ws.send_text(S.Ended(message=why).model_dump_json())
+    if share is None or not share.add(viewer, address):
+        if share is None:
+            misses.add(address)
+            await asyncio.sleep(MISS_DELAY_S)
+        await ws.send_text(S.Ended(message=_why_not(share, code)).model_dump_json())
         await ws.close(code=4404, reason="no such session")
         return
-    await ws.send_text(hello(settings, watching=share.code))
-    task = asyncio.create_task(viewer.run())
-    refusal = S.Error(message=(f"this page watches shared session {share.code}: only its "
-                               "presenter drives it")).model_dump_json()
     try:
-        while not task.done():
-            receive = asyncio.ensure_future(ws.receive())
-            done, _ = await asyncio.wait({receive, task}, return_when=asyncio.FIRST_COMPLETED)
-            if receive not in done:
-                receive.cancel()
-                break
-            msg = receive.result()
-            if msg["type"] == "websocket.disconnect":
-                break
-            text = msg.get("text") or ""
-            kind = message_type(text)
-            if kind == "seen":
-                viewer.ack()
-            elif kind == "view":  # its canvas: frames of its size bucket from now on
-                try:
-                    vp = S.SetView.model_validate_json(text)
-                    share.set_size(viewer, size_bucket(vp.width, vp.height))
-                except ValidationError as exc:
-                    viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
-            elif kind != "ping":
-                viewer.push_text(refusal)
-    except WebSocketDisconnect:
-        pass
+        await ws.send_text(hello(settings, watching=share.code))
+        await first_ends(viewer.run(), _receive(ws, share, viewer))
     finally:
         share.discard(viewer)
         viewer.close()
-        if not task.done():
-            task.cancel()
+    if viewer.overflowed or share.ended:
+        await ws.close(code=1000 if share.ended else 1008)
+
+
+def _why_not(share: Share | None, code: str) -> str:
+    if share is None:
+        return f"no shared session {code[:16]!r} (it may have ended)"
+    return (f"shared session {share.code} has its {share.max_viewers} viewers already, or "
+            f"{share.per_address} from this address (CRACKSCOPE_MAX_VIEWERS_PER_ADDRESS)")
+
+
+async def _receive(ws: WebSocket, share: Share, viewer: Viewer) -> None:
+    """What a viewer sends: acknowledgements, its canvas size, pings; nothing else."""
+    refusal = S.Error(message=(f"this page watches shared session {share.code}: only its "
+                               "presenter drives it")).model_dump_json()
+    pending, last_view = None, 0.0
+    while True:
+        timeout = None if pending is None else max(0.0, last_view + VIEW_EVERY_S - time.monotonic())
         try:
-            await task
-        except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
-            pass
-        except Exception:
-            log.debug("viewer ended", exc_info=True)
-        if viewer.overflowed or share.ended:
+            msg = await asyncio.wait_for(ws.receive(), timeout)
+        except TimeoutError:
+            msg = None
+        if msg is not None and msg["type"] == "websocket.disconnect":
+            return
+        text = (msg or {}).get("text") or ""
+        kind = message_type(text)
+        if kind == "view":  # its canvas: frames of its size bucket from now on
             try:
-                await ws.close(code=1000 if share.ended else 1008)
-            except (RuntimeError, OSError):
-                pass
+                vp = S.SetView.model_validate_json(text)
+                pending = size_bucket(vp.width, vp.height)
+            except ValidationError as exc:
+                viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
+        elif kind == "seen":
+            viewer.ack()
+        elif msg is not None and kind != "ping":
+            viewer.push_text(refusal)
+        if pending is not None and time.monotonic() - last_view >= VIEW_EVERY_S:
+            share.set_size(viewer, pending)
+            pending, last_view = None, time.monotonic()
