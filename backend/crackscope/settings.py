@@ -87,7 +87,7 @@ class Settings(BaseModel):
     live_max_s: float = Field(1800.0, gt=0, description=(
         "a live run pauses after running this long (resume to go on)"))
     max_live_per_client: int = Field(2, ge=1, description=(
-        "live sessions of one client (X-Crackscope-Client header, cookie, else address)"))
+        "live sessions and places in line of one client address"))
     allowed_origins: list[str] = Field(default_factory=list, description=(
         "Origins allowed on /ws/live besides the server's own (e.g. http://lab:8000)"))
     trusted_hosts: list[str] | None = Field(None, description=(

@@ -28,6 +28,12 @@ def health(url: str) -> dict:
     return httpx.get(url + "/api/health", timeout=5).json()
 
 
+def connections(url: str) -> dict | int:
+    """The health's connection figures, or the status that came instead."""
+    r = httpx.get(url + "/api/health", timeout=5)
+    return r.json().get("connections") if r.status_code == 200 else r.status_code
+
+
 def test_one_address_cannot_take_every_connection(tmp_path):
     """200 idle WebSockets from one address: 16 are admitted (its share), the others get
     503 at accept, and a request from another address is answered meanwhile."""
@@ -41,9 +47,8 @@ def test_one_address_cannot_take_every_connection(tmp_path):
         ok = sum(b" 101 " in st for st in statuses)
         refused = sum(b" 503 " in st for st in statuses)
         other = health_status(srv.url)  # from 127.0.0.1
-        h = health(srv.url)
         print(f"200 WebSockets from one address: {ok} admitted, {refused} refused with 503; "
-              f"another address: {other}; open connections {h['connections']}")
+              f"another address: {other}; open connections {connections(srv.url)}")
         for s in held:
             s.close()
         assert ok == 16 and refused == 184 and other == 200
@@ -130,15 +135,15 @@ def test_memory_is_bounded_with_the_connections_full(tmp_path):
         full = health_status(srv.url)  # the cap is full: 503 at accept
         held[0][0].close()  # a place for the next request
         time.sleep(0.5)
-        h = health(srv.url)
+        h = connections(srv.url)
         admitted = sum(b" 101 " in st for _, st in held)
         refused = sum(b" 503 " in st for _, st in held)
         print(f"{len(held)} tries in {took:.0f} s: {admitted} admitted, {refused} refused; "
               f"server RSS {rss0:.0f} -> {rss1:.0f} MiB ({(rss1 - rss0) * 1024 / max(1, admitted):.0f} "
-              f"KiB a connection); health while full {full}, then {h['connections']}")
+              f"KiB a connection); health while full {full}, then {h}")
         for s, _ in held:
             s.close()
-        assert full == 503 and h["connections"]["open"] <= CAP and admitted <= CAP and refused >= CAP // 2
+        assert full == 503 and h["open"] <= CAP and admitted <= CAP and refused >= CAP // 2
         assert (rss1 - rss0) * 1024 / admitted < 400
         wait_until(lambda: health_status(srv.url) == 200
                    and health(srv.url)["live"]["connection_tasks"] == 0, 20)

@@ -17,7 +17,8 @@ DRIVING = ["#play", "#step", "#reset", "#eps0", "#scene", "#apply"]
 
 
 def test_busy_pages_wait_in_line_disabled_then_join_by_themselves(chromium, tmp_path):
-    with running_server(Settings(max_live=1, warmup=False, db_path=tmp_path / "j.db")) as (url, app):
+    with running_server(Settings(max_live=1, max_live_per_client=3, warmup=False,
+                                 db_path=tmp_path / "j.db")) as (url, app):
         first = chromium.new_page(viewport={"width": 1280, "height": 800})
         problems = watch(first)
         first.goto(url + SETUP)

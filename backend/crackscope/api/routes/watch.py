@@ -3,7 +3,8 @@ events, without a slot or a simulation of its own, and may not drive it.
 
 A viewer's tasks (its sender, ``Viewer.run``, and its receive loop) are one group
 (``livesocket.first_ends``).  Seats count by address (``CRACKSCOPE_MAX_VIEWERS_PER_ADDRESS``),
-a viewer changes its canvas size at most every ``VIEW_EVERY_S``, and an address that
+a viewer changes its canvas size at most every ``VIEW_EVERY_S`` and is closed (1008) past
+``EXTRA_PER_S`` (besides its acknowledgements), and an address that
 tries unknown codes is answered slowly and then refused for a while (``Misses``)."""
 
 from __future__ import annotations
@@ -23,6 +24,11 @@ from .livesocket import CLIENT_GONE, first_ends, hello, message_type
 VIEW_EVERY_S = 0.5   # a viewer's size bucket changes at most this often (the latest wins)
 MISS_DELAY_S = 0.25  # an unknown code is answered after this
 MISS_WINDOW_S = 60.0
+#: Messages a viewer may send besides one ``seen`` per frame it was sent: EXTRA_PER_S a
+#: second on average, EXTRA_BURST at once (a page says its size, and seldom more).
+EXTRA_PER_S, EXTRA_BURST = 4.0, 20
+TOO_MANY = S.Error(message=(f"more than {EXTRA_PER_S:g} messages a second besides "
+                            "acknowledgements: closed")).model_dump_json()
 
 
 class Misses:
@@ -95,30 +101,48 @@ def _why_not(share: Share | None, code: str) -> str:
 
 
 async def _receive(ws: WebSocket, share: Share, viewer: Viewer) -> None:
-    """What a viewer sends: acknowledgements, its canvas size, pings; nothing else."""
+    """What a viewer sends: acknowledgements, its canvas size (the latest applied at most
+    every ``VIEW_EVERY_S``), pings; nothing else, and few (``EXTRA_PER_S``)."""
     refusal = S.Error(message=(f"this page watches shared session {share.code}: only its "
                                "presenter drives it")).model_dump_json()
-    pending, last_view = None, 0.0
+    pending, last_view, seen = None, 0.0, 0
+    allowance, since = float(EXTRA_BURST), time.monotonic()
     while True:
-        timeout = None if pending is None else max(0.0, last_view + VIEW_EVERY_S - time.monotonic())
+        due = None if pending is None else max(0.0, last_view + VIEW_EVERY_S - time.monotonic())
         try:
-            msg = await asyncio.wait_for(ws.receive(), timeout)
+            msg = await asyncio.wait_for(ws.receive(), due)
         except TimeoutError:
-            msg = None
-        if msg is not None and msg["type"] == "websocket.disconnect":
+            msg = {"type": "websocket.receive"}
+        if msg["type"] == "websocket.disconnect":
             return
-        text = (msg or {}).get("text") or ""
+        text = msg.get("text") or ""
         kind = message_type(text)
-        if kind == "view":  # its canvas: frames of its size bucket from now on
-            try:
-                vp = S.SetView.model_validate_json(text)
-                pending = size_bucket(vp.width, vp.height)
-            except ValidationError as exc:
-                viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
+        said = text or msg.get("bytes")
+        if said and not (kind == "seen" and seen < viewer.frames_sent + 2):
+            allowance = min(EXTRA_BURST, allowance + EXTRA_PER_S * (time.monotonic() - since))
+            since = time.monotonic()
+            if allowance < 1:
+                viewer.push_text(TOO_MANY)
+                await ws.close(code=1008, reason="too many messages")
+                return
+            allowance -= 1
+        seen += kind == "seen"
+        if kind == "view":
+            pending = text  # parsed when it is due: only the latest counts
         elif kind == "seen":
             viewer.ack()
-        elif msg is not None and kind != "ping":
+        elif said and kind != "ping":
             viewer.push_text(refusal)
         if pending is not None and time.monotonic() - last_view >= VIEW_EVERY_S:
-            share.set_size(viewer, pending)
+            _set_view(share, viewer, pending)
             pending, last_view = None, time.monotonic()
+
+
+def _set_view(share: Share, viewer: Viewer, text: str) -> None:
+    """Its canvas: frames of its size bucket from now on."""
+    try:
+        vp = S.SetView.model_validate_json(text)
+    except ValidationError as exc:
+        viewer.push_text(S.Error(message=S.describe_error(exc)[0]).model_dump_json())
+        return
+    share.set_size(viewer, size_bucket(vp.width, vp.height))
