@@ -129,7 +129,7 @@ def test_share_only_sockets_take_no_class_s_share(tmp_path):
         got, teacher_got, codes, took = run_async(scenario())
         h = health(srv)["live"]
         print(f"16 share-only sockets: {got.count('shared')} shared; teacher: {teacher_got}; "
-              f"close codes {set(codes)}; shares left {h['shares']}")
+              f"close codes {set(codes)}; shares left {h.get('shares')}")
         assert got.count("shared") == 2 and teacher_got == "shared"
         assert set(codes) == {1000} and h["shares"] == 0
 
@@ -137,6 +137,13 @@ def test_share_only_sockets_take_no_class_s_share(tmp_path):
 def frame_size(data: bytes) -> tuple[int, int]:
     head = FRAME_HEADER.unpack_from(data)
     return head[8], head[9]
+
+
+async def collect(ws, into) -> None:
+    """Every frame's size, into ``into``, until the connection closes."""
+    async for m in ws:
+        if isinstance(m, bytes):
+            into(frame_size(m))
 
 
 #: canvases small enough that each size bucket makes frames of its own dimensions
@@ -147,8 +154,8 @@ SMALL_CANVASES = [(48, 12), (64, 16), (96, 24), (128, 32), (192, 48), (256, 64),
 def test_viewer_seats_and_size_buckets_are_bounded(tmp_path):
     """One address opens 40 viewers of a share (16 seated); viewers from 6 other
     addresses each ask for a canvas size of their own, and one flaps its size every
-    5 ms: the session encodes at most 4 sizes, and a flapping viewer's size changes
-    at most twice a second."""
+    0.1 s, then every 5 ms: the session encodes at most 4 sizes, a flapping viewer's size
+    changes at most twice a second, and it is closed once it says too much."""
     env = {"CRACKSCOPE_MAX_VIEWERS": "100", "CRACKSCOPE_FRAME_RATE": "30"}
     with running(tmp_path, env) as srv:
         async def scenario():
@@ -164,23 +171,23 @@ def test_viewer_seats_and_size_buckets_are_bounded(tmp_path):
                 firsts = [json.loads(await ws.recv())["type"] for ws in crowd]
                 flapper = await at("127.0.0.11", url)
                 await until_type(flapper, "hello")
-                sizes, flaps = set(), []
+                sizes, flaps, presenter_frames = set(), [], []
 
-                async def collect(ws, into):
-                    async for m in ws:
-                        if isinstance(m, bytes):
-                            into(frame_size(m))
-
-                async def flap():
-                    for k in range(600):  # every 5 ms for 3 s or more
-                        w = 200 + 300 * (k % 2)
-                        await flapper.send(json.dumps({"type": "view", "width": w, "height": w}))
-                        await asyncio.sleep(0.005)
+                async def flap(every: float, times: int):
+                    try:
+                        for k in range(times):
+                            w = 200 + 300 * (k % 2)
+                            await flapper.send(json.dumps({"type": "view", "width": w,
+                                                           "height": w}))
+                            await asyncio.sleep(every)
+                    except websockets.ConnectionClosed as exc:
+                        return exc.rcvd and exc.rcvd.code
                 readers = [asyncio.create_task(collect(flapper, flaps.append)),
-                           asyncio.create_task(collect(presenter, lambda size: None))]
+                           asyncio.create_task(collect(presenter, presenter_frames.append))]
                 t0 = time.monotonic()
-                await flap()
+                await flap(0.1, 28)  # 10 a second: within what a viewer may say
                 took = time.monotonic() - t0
+                flapper_closed = await flap(0.005, 600)  # 200 a second: too many
                 await asyncio.sleep(0.5)
                 readers.pop(0).cancel()
                 sized = []
@@ -197,14 +204,15 @@ def test_viewer_seats_and_size_buckets_are_bounded(tmp_path):
                 changes = sum(1 for a, b in zip(flaps, flaps[1:]) if a != b)
                 for ws in crowd + sized + [flapper]:
                     await ws.close()
-                return firsts, sizes, changes, took, len(flaps)
-        firsts, sizes, changes, took, flap_frames = run_async(scenario())
+                return firsts, sizes - set(presenter_frames), changes, took, len(flaps), \
+                    flapper_closed
+        firsts, sizes, changes, took, flap_frames, flapper_closed = run_async(scenario())
         print(f"40 viewers from one address: {firsts.count('hello')} seated; 8 sizes asked, "
-              f"{len(sizes)} frame sizes sent: {sorted(sizes)}; the flapper's frames changed "
-              f"size {changes} times in {took:.1f} s ({flap_frames} frames)")
+              f"{len(sizes)} frame sizes sent besides the presenter's own: {sorted(sizes)}; the flapper's frames changed "
+              f"size {changes} times in {took:.1f} s ({flap_frames} frames), then closed with {flapper_closed}")
         assert firsts.count("hello") == 16
         assert len(sizes) <= 4
-        assert changes <= 2 * (took + 0.5) + 2
+        assert changes <= 2 * (took + 0.5) + 2 and flapper_closed == 1008
 
 
 def test_a_code_guesser_is_slowed_and_stopped(tmp_path):

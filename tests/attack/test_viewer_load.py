@@ -18,7 +18,7 @@ from test_live_caps import at, frame_size
 
 from crackscope.api.schemas import FRAME_HEADER
 
-pytestmark = [pytest.mark.timeout(300), pytest.mark.slow]
+pytestmark = [pytest.mark.timeout(420), pytest.mark.slow]
 
 VIEWERS = 100
 PRESENTER_RUN = {"L": 100, "W": 1600, "a0": 200, "eps0": 0.3}
@@ -62,7 +62,9 @@ def test_viewers_in_sizes_of_their_own_leave_the_presenter_its_frames(tmp_path):
                 await until_type(presenter, "started")
                 await presenter.send('{"type": "share"}')
                 code = (await until_type(presenter, "shared"))["code"]
-                await frames_per_s(presenter, 4)  # the kernels load, the run settles
+                while not isinstance(await asyncio.wait_for(presenter.recv(), 280), bytes):
+                    pass  # the kernels load (compiled on a first run)
+                await frames_per_s(presenter, 2)  # the run settles
                 alone = await frames_per_s(presenter, 4)
                 url = ws_url(srv) + "?watch=" + code
                 viewers, by_instant = [], {}
@@ -90,10 +92,10 @@ def test_viewers_in_sizes_of_their_own_leave_the_presenter_its_frames(tmp_path):
                     t.cancel()
                 for ws in viewers:
                     await ws.close()
-                return alone, loaded, flapping, max(map(len, by_instant.values()))
+                return alone, loaded, flapping, max(map(len, by_instant.values()), default=0)
         alone, loaded, flapping, most = run_async(scenario())
         print(f"presenter frames/s: {alone:.1f} alone, {loaded:.1f} with {VIEWERS} viewers "
               f"in sizes of their own, {flapping:.1f} with {VIEWERS // 2} more flapping theirs "
               f"every 5 ms; at most {most} sizes of one instant sent to viewers")
-        assert most <= 4 + 1  # the buckets, and the presenter's own frame for a viewer
+        assert 1 <= most <= 4 + 1  # the buckets, and the presenter's own frame for a viewer
         # whose bucket is not encoded yet
