@@ -46,8 +46,7 @@ def test_flood_then_disconnect_leaves_no_task_behind(tmp_path):
     keep every later request at 503."""
     env = {"CRACKSCOPE_MAX_CONNECTIONS": "32", "CRACKSCOPE_MAX_LIVE": "2"}
     with running(tmp_path, env) as srv:
-        base_tasks = live_figures(srv.url)[1]["tasks"] if "tasks" in live_figures(srv.url)[1] \
-            else None
+        base_tasks = live_figures(srv.url)[1].get("tasks")  # None before health showed it
         results = []
         with ThreadPoolExecutor(WAVE) as pool:
             for wave in range(CLIENTS // WAVE):
