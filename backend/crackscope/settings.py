@@ -73,7 +73,11 @@ class Settings(BaseModel):
     live_controls: int = Field(64, ge=4, description=(
         "control messages waiting per live client before it is closed (1008)"))
     live_idle_s: float = Field(120.0, gt=0, description=(
-        "a live session with nothing running and no message for this long is closed"))
+        "a live session with nothing running and no message for this long is closed "
+        "(never a shared one: its presenter ends it)"))
+    share_grace_s: float = Field(600.0, gt=0, description=(
+        "a shared session whose presenter's socket went is held this long for the presenter "
+        "to come back (reload, network drop) with its token"))
     live_nice: int = Field(10, ge=0, le=19, description=(
         "nice value of each live simulation's threads (Linux): the server's event loop "
         "comes first, the simulations take what is left of the server's share"))

@@ -63,12 +63,13 @@ async def same_instant(a, b, limit=20.0) -> tuple[bytes, bytes]:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    settings = Settings(max_live=1, warmup=True, db_path=tmp_path_factory.mktemp("s") / "j.db")
+    settings = Settings(max_live=1, warmup=True, share_grace_s=2.0,  # a left share frees its slot soon
+                        db_path=tmp_path_factory.mktemp("s") / "j.db")
     with running_server(settings) as (url, app):
         yield url.replace("http://", "ws://") + "/ws/live", url
 
 
-def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(server):
+def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_ends_the_share(server):
     ws_url, http = server
 
     async def scenario():
@@ -105,11 +106,12 @@ def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(serv
         stats = await until(viewers[1], lambda k, m: k == "stats" and m["t"] > 0)
         assert stats[-1][1]["eps0"] == pytest.approx(0.25) and stats[-1][1]["state"] == "running"
 
-        # the presenter leaves: every viewer is told, and its socket closes
-        await presenter.close()
+        # the presenter ends the share: every viewer is told, and its socket closes
+        await presenter.send(json.dumps({"type": "end_share"}))
+        await until(presenter, lambda k, m: k == "unshared" and m["code"] == code)
         for v in viewers:
             got = await until(v, lambda k, m: k == "ended", limit=10)
-            assert "presenter left" in got[-1][1]["message"]
+            assert "presenter ended" in got[-1][1]["message"]
             with pytest.raises(websockets.ConnectionClosed):
                 await asyncio.wait_for(v.recv(), 10)
         # and the code is gone
@@ -117,6 +119,7 @@ def test_viewers_follow_cannot_drive_and_are_told_when_the_presenter_leaves(serv
         got = await until(late, lambda k, m: k == "ended")
         assert "no shared session" in got[-1][1]["message"]
         await late.close()
+        await presenter.close()
 
     run_async(scenario())
 

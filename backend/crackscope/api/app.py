@@ -88,6 +88,7 @@ def _tell_while_warming(said: logging.Logger, done: threading.Event, t0: float) 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    from .presenters import Presenters
     from .share import ShareHub
     from .slots import LiveSlots
 
@@ -103,6 +104,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
     app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
+    app.state.presenters = Presenters(settings.share_grace_s, settings.host)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs

@@ -35,6 +35,8 @@ class Hello(Msg):
     watching: str | None = Field(None, description="the shared session this viewer watches")
     kernels_ready: bool = Field(True, description=(
         "false while the server compiles its kernels (a first start then waits for them)"))
+    resumed: str | None = Field(None, description=(
+        "the shared session (its code) a presenter's token took back: no start needed"))
 
 
 class Busy(Msg):
@@ -58,10 +60,37 @@ class Seen(Msg):
     type: Literal["seen"]
 
 
+class EndShare(Msg):
+    """Presenter: end the share (its viewers are told; the run goes on, unshared)."""
+
+    type: Literal["end_share"]
+
+
 class Shared(Msg):
     type: Literal["shared"] = "shared"
     code: str
     max_viewers: int
+    token: str | None = Field(None, description=(
+        "proves the presenter on a later socket (/ws/live?presenter=TOKEN) within grace_s"))
+    grace_s: float | None = None
+    addresses: list[str] = Field(default_factory=list, description=(
+        "the server's non-loopback addresses, for a link viewers on the LAN can open"))
+
+
+class Unshared(Msg):
+    """To the presenter: its share has ended (code and token are void)."""
+
+    type: Literal["unshared"] = "unshared"
+    code: str
+
+
+class Presenter(Msg):
+    """To a viewer: the presenter's socket went (``away``: the run is held for
+    ``grace_s``) or came back."""
+
+    type: Literal["presenter"] = "presenter"
+    state: Literal["away", "back"]
+    grace_s: float | None = None
 
 
 class Ended(Msg):
@@ -72,17 +101,18 @@ class Ended(Msg):
 
 
 #: what a connection accepts: the session's controls and ``share``
-CONNECTION_TYPES = (*CLIENT_TYPES, "share", "seen")
+CONNECTION_TYPES = (*CLIENT_TYPES, "share", "end_share", "seen")
 
 
 ServerMessage = Annotated[
-    Union[Hello, Busy, Shared, Ended, Error, Started, Ack, Stats, Breaks, Ligament, Point, Profile,
-          Stopped],
+    Union[Hello, Busy, Shared, Unshared, Presenter, Ended, Error, Started, Ack, Stats, Breaks,
+          Ligament, Point, Profile, Stopped],
     Field(discriminator="type"),
 ]
 SERVER_MESSAGE = TypeAdapter(ServerMessage)
 
-__all__ = ["CLIENT_MESSAGE", "CLIENT_TYPES", "CONNECTION_TYPES", "Ended", "Seen", "Share", "Shared", "PROTOCOL_VERSION", "SERVER_MESSAGE", "Ack",
+__all__ = ["CLIENT_MESSAGE", "CLIENT_TYPES", "CONNECTION_TYPES", "Ended", "EndShare", "Presenter",
+           "Unshared", "Seen", "Share", "Shared", "PROTOCOL_VERSION", "SERVER_MESSAGE", "Ack",
            "Breaks", "Busy", "ClientMessage", "Error", "FLAG_ARRESTED", "FLAG_PAUSED",
            "FRAME_HEADER", "FRAME_HEADER_SIZE", "FRAME_MAGIC", "Hello", "Ligament", "Pause", "Ping", "Point",
            "Profile", "QUANT_FLOAT32", "QUANT_UINT16", "Reset", "Resume", "STRAIN_BROKEN",

@@ -26,6 +26,7 @@ CODE_ALPHABET = "ABCDEFGHJKMNPQRSTUVWXYZ23456789"
 CODE_LENGTH = 6
 REPLAYED = ("started", "stats", "profile")  # the latest of each goes to a late joiner
 POINTS_KEPT = 200
+PRIVATE = ("shared", "unshared")  # the presenter's own (its token): never relayed
 
 
 def _kind(text: str) -> str | None:
@@ -146,6 +147,8 @@ class Share:
 
     def relay_text(self, text: str) -> None:
         kind = _kind(text)
+        if kind in PRIVATE:
+            return
         if kind in REPLAYED:
             self.latest[kind] = text
             if kind == "started":
@@ -194,6 +197,12 @@ class Share:
         for v in list(self.viewers):
             v.push_text(text)
             v.close()
+
+    def reopen(self) -> None:
+        """After an end: no code and no viewers, ready to be published again."""
+        self.code, self.ended = None, False
+        self.viewers = set()
+        self._on_sizes(set())
 
 
 class ShareHub:

@@ -103,6 +103,7 @@ class LiveSession(Controls, Work, Output):
         self.memory_budget = memory_budget
         self._on_exit = on_exit
         self._wake = wake
+        self.kept: Callable[[], bool] = lambda: False  # true: never idles out (a shared run)
         self.ended: str | None = None  # why the thread ended: closed | idle | failed
         self._last_control = self._run_since = time.monotonic()
         self.frames_sent = 0      # counted by the sender on the event loop
@@ -238,6 +239,8 @@ class LiveSession(Controls, Work, Output):
         now = time.monotonic()
         if not self._running():
             self._run_since = now
+            if self.kept():
+                self._last_control = now
             if self.idle_s is not None and now - self._last_control > self.idle_s:
                 self.ended = "idle"
                 self._send(idle_error(self.idle_s))

@@ -20,6 +20,8 @@ from ...live.session import idle_error
 from .. import schemas as S
 from ..client import limit_key
 from ..settings import SettingsDep
+from ..presenters import Presence, Presenters, share_message
+from ..presenters import shared_again as _shared_again
 from ..share import FrameFlow, ShareHub
 from ..slots import LiveSlots
 from ..waiting import Seat, WaitingLine, place_message, refusal
@@ -45,34 +47,32 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     slots: LiveSlots = ws.app.state.live
     hub: ShareHub = ws.app.state.shares
     line: WaitingLine = ws.app.state.waiting
+    presenters: Presenters = ws.app.state.presenters
+    held = presenters.claim(ws.query_params.get("presenter"))  # a presenter coming back
     await ws.accept()
-    client = limit_key(ws)
-    loop = asyncio.get_running_loop()
-    wake = asyncio.Event()
-    session = LiveSession(
-        frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
-        default_accuracy=settings.live_accuracy,
-        wake=lambda: call_soon(loop, wake.set),
-        control_limit=settings.live_controls, idle_s=settings.live_idle_s,
-        max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
-        nice=settings.live_nice, hold_s=settings.live_hold_s,
-        on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
-    seat = Seat(client, begin=lambda: _begin(session, slots, client),
-                tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
-                    "busy", place_message(slots, len(hub.shares), place, waiting).model_dump_json()))
-    slots.sessions.add(session)
-    share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
+    presence = held or _new_presence(ws, settings)
+    session, share, seat, wake = presence.session, presence.share, presence.seat, presence.wake
+    client = seat.client
+    presenters.attach(presence, ws)
+    lost = presence.lost  # done when a later socket with the token takes the run over
     flow = FrameFlow()
-    sender = asyncio.create_task(send_outbox(ws, session, wake, share, flow))
     receive: asyncio.Future | None = None
+    sender: asyncio.Task | None = None
     try:
-        await ws.send_text(hello(settings))
+        await ws.send_text(hello(settings, resumed=share.code if held else None))
+        for text in _shared_again(presence, presenters, hub) if held else ():
+            await ws.send_text(text)
+        sender = asyncio.create_task(send_outbox(ws, session, wake, share, flow))
         while True:
             if receive is None:
                 receive = asyncio.ensure_future(ws.receive())
             timeout = None if session.started or seat.waiting else settings.live_idle_s
-            done, _ = await asyncio.wait({receive, seat.turned} if seat.waiting else {receive},
-                                         timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
+            waits = {receive, lost, seat.turned} if seat.waiting else {receive, lost}
+            done, _ = await asyncio.wait(waits, timeout=timeout,
+                                         return_when=asyncio.FIRST_COMPLETED)
+            if lost.done():  # the presenter came back on another socket
+                await ws.close(code=1000, reason="the presenter reconnected elsewhere")
+                break
             if seat.turned.done() and seat.turned.result() is not None:  # its client's cap
                 await _turn_away(ws, session, slots, hub, seat.turned.result())
                 break
@@ -99,12 +99,8 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
                 flow.ack()
                 wake.set()
                 continue
-            if message_type(text) == "share":
-                if hub.publish(share):
-                    await put(session, S.Shared(code=share.code, max_viewers=hub.max_viewers))
-                else:
-                    await put(session, S.Error(message=(
-                        f"all {hub.max_shares} shared sessions of this server are in use")))
+            if message_type(text) in ("share", "end_share"):
+                await put(session, share_message(presence, presenters, hub, message_type(text)))
                 continue
             try:
                 parsed = S.CLIENT_MESSAGE.validate_json(text)
@@ -145,18 +141,50 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
     finally:
         if receive is not None and not receive.done():
             receive.cancel()
+        if sender is not None:
+            sender.cancel()
+            try:
+                await sender
+            except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
+                pass
+            except Exception:  # a broken socket while sending: the client has gone
+                log.debug("sender ended", exc_info=True)
+        # a shared run is held for its presenter's return; any other ends with its socket
+        presenters.let_go(presence, ws, "the presenter left: this shared session has ended")
+
+
+def _new_presence(ws: WebSocket, settings) -> Presence:
+    """A fresh session for this socket, with its seat in the line and its (unpublished)
+    share; ``finish`` ends all of it."""
+    slots: LiveSlots = ws.app.state.live
+    hub: ShareHub = ws.app.state.shares
+    line: WaitingLine = ws.app.state.waiting
+    client = limit_key(ws)
+    loop = asyncio.get_running_loop()
+    wake = asyncio.Event()
+    session = LiveSession(
+        frame_rate=settings.frame_rate, queue_limit=settings.live_queue,
+        default_accuracy=settings.live_accuracy,
+        wake=lambda: call_soon(loop, wake.set),
+        control_limit=settings.live_controls, idle_s=settings.live_idle_s,
+        max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
+        nice=settings.live_nice, hold_s=settings.live_hold_s,
+        on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
+    seat = Seat(client, begin=lambda: _begin(session, slots, client),
+                tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
+                    "busy", place_message(slots, len(hub.shares), place, waiting).model_dump_json()))
+    slots.sessions.add(session)
+    share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
+
+    def finish(why: str) -> None:
         line.leave(seat)
-        hub.end(share, S.Ended(message=(
-            "the presenter left: this shared session has ended")).model_dump_json())
+        hub.end(share, S.Ended(message=why).model_dump_json())
         slots.sessions.discard(session)
         session.close()
-        sender.cancel()
-        try:
-            await sender
-        except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
-            pass
-        except Exception:  # a broken socket while sending: the client has gone
-            log.debug("sender ended", exc_info=True)
+
+    presence = Presence(session, share, wake, finish, seat=seat)
+    session.kept = lambda: presence.shared  # a shared run never idles out
+    return presence
 
 
 def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:

@@ -101,10 +101,10 @@ async def put(session: LiveSession, msg) -> None:
     session.outbox.put_must(msg.model_dump_json(), block=False)
 
 
-def hello(settings, watching: str | None = None) -> str:
+def hello(settings, watching: str | None = None, resumed: str | None = None) -> str:
     return S.Hello(frame_rate=settings.frame_rate, scenes=preset_catalog(),
-                   accuracy=list(PRESETS), sweepable=list(SWEEPABLE),
-                   watching=watching, kernels_ready=kernels_loaded()).model_dump_json()
+                   accuracy=list(PRESETS), sweepable=list(SWEEPABLE), watching=watching,
+                   resumed=resumed, kernels_ready=kernels_loaded()).model_dump_json()
 
 
 def message_type(text: str) -> str | None:

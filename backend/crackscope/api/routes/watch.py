@@ -58,6 +58,7 @@ async def watch(ws: WebSocket, settings, code: str) -> None:
     except WebSocketDisconnect:
         pass
     finally:
+        ended = viewer.closed and not viewer.overflowed  # closed by its share's end
         share.discard(viewer)
         viewer.close()
         if not task.done():
@@ -68,8 +69,8 @@ async def watch(ws: WebSocket, settings, code: str) -> None:
             pass
         except Exception:
             log.debug("viewer ended", exc_info=True)
-        if viewer.overflowed or share.ended:
+        if viewer.overflowed or ended:
             try:
-                await ws.close(code=1000 if share.ended else 1008)
+                await ws.close(code=1000 if ended else 1008)
             except (RuntimeError, OSError):
                 pass
