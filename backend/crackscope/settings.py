@@ -75,6 +75,9 @@ class Settings(BaseModel):
     live_idle_s: float = Field(120.0, gt=0, description=(
         "a live session with nothing running and no message for this long is closed "
         "(never a shared one: its presenter ends it)"))
+    presenter_slots: int = Field(0, ge=0, description=(
+        "live slots kept for presenter pages (opened with present=1): a class opening the "
+        "plain address cannot take the teacher's own"))
     share_grace_s: float = Field(600.0, gt=0, description=(
         "a shared session whose presenter's socket went is held this long for the presenter "
         "to come back (reload, network drop) with its token"))

@@ -17,6 +17,7 @@ import { presetStill } from './views/presetlabel.js';
 import { viewport as viewportOf, applyPresenter, relayoutPlots } from './views/picture.js';
 import { watchingLine, watchedSetup, followEps0, presenterColumns } from './views/viewer.js';
 import { bindKeys, pauseWhileHidden } from './views/pageevents.js';
+import { presenterToken, forgetToken, presenterUrl, mountSharePanel, mountViewerNotes } from './views/sharing.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
 // the page offers the scenes it can run as plain parameters
@@ -35,12 +36,14 @@ const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
 const controls = new Controls(SCENES, catalog.accuracy);
 // ?watch=CODE: this page watches a presenter's shared session (it drives nothing)
 const watchCode = new URLSearchParams(location.search).get('watch');
-const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}` : undefined);
+const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}`
+  : presenterUrl(LiveSocket.defaultUrl(), () => setup.present)); // a presenter's token, once shared, takes its run back
 const cue = document.getElementById('cue');
 document.getElementById('legend-bar').style.background = gradientCss();
 
 let started = null;
 let lastStats = null;
+let resuming = false; // a presenter's page took its shared run back: its state comes with the stats
 let everPlayed = false;
 const play = new PlayState((state, pending) => {
   controls.setPlaying(state === 'running', pending);
@@ -112,17 +115,19 @@ socket.on('hello', (h) => {
     showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
     return;
   }
+  if (h.resumed) { // the same run, code and points come back: nothing to start
+    resuming = true; // the share panel says so
+    return;
+  }
+  const lost = presenterToken();
+  if (lost) { forgetToken(); showMessage(`Shared session ${lost.code} has ended meanwhile; this page starts a new run.`, 'warn'); }
   showMessage(h.kernels_ready ? 'Connected; starting a simulation…'
     : 'The server is compiling its kernels (only on its first start after installing: up to a few minutes); the crack starts when they are ready.');
   waitForKernels(!h.kernels_ready); // the note and a disabled Play/Pause stay until a first frame
   start();
 });
-socket.on('shared', (m) => {
-  const link = `${location.origin}/?watch=${m.code}`;
-  showMessage(`Shared: code ${m.code}. Viewers open ${link}`);
-  navigator.clipboard?.writeText(link).catch(() => {});
-  app.shareCode = m.code;
-});
+mountSharePanel(socket, app, showMessage);
+mountViewerNotes(socket, showMessage, () => watchingLine(app.watching, setup, SCENES));
 socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   socket.close();
   controls.setEnabled(false);
@@ -132,7 +137,7 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   profilePlot.clear(false);
   vgPlot.clearLive(); // its points and lower bound went with it; job points stay
   controls.showNoRun();
-  showCaption('Nothing runs on this page any more. To watch again, open the presenter’s new link.');
+  showCaption('Nothing runs on this page any more. To watch again, type the presenter’s new code in the box above.');
   document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${sentence(m.message)}.`, 'warn');
 });
@@ -165,9 +170,10 @@ socket.on('started', (m) => {
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
   tipPlot.setLattice(m.params);
-  if (app.watching) { // show the presenter's parameters in the (disabled) controls
+  if (app.watching || resuming) { // show the presenter's parameters in the (disabled) controls
     setup = watchedSetup(setup, m, SCENES);
     controls.set(setup);
+    if (resuming) { controls.setEnabled(true); controls.showAccuracy(m.accuracy); writeSetup(setup); socket.send({ type: 'view', ...viewport() }); return; }
     showMessage(watchingLine(app.watching, setup, SCENES));
     play.finish('running');
     return;
@@ -204,6 +210,7 @@ socket.on('stats', (s) => {
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
+  if (resuming) { resuming = false; play.finish(s.state); everPlayed = true; }
   const followed = app.watching && followEps0(setup, started, s, SCENES);
   if (followed) {
     setup = followed;
@@ -291,7 +298,7 @@ function togglePresenter() {
 document.getElementById('presenter').addEventListener('click', togglePresenter);
 
 bindKeys(togglePresenter);
-pauseWhileHidden(socket, play);
+pauseWhileHidden(socket, play, () => !!app.shareCode);
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {

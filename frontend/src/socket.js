@@ -31,7 +31,7 @@ export class LiveSocket {
   connect() {
     this.busy = false;
     this.attempts++;
-    const ws = new WebSocket(this.url);
+    const ws = new WebSocket(typeof this.url === 'function' ? this.url() : this.url); // a function: asked anew each time
     ws.binaryType = 'arraybuffer';
     this.ws = ws;
     ws.onopen = () => this.emit('open');

@@ -101,7 +101,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_exception_handler(RequestValidationError, validation_error)
     if settings.trusted_hosts:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts)
-    app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
+    app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client,
+                               settings.presenter_slots)
     app.state.shares = ShareHub(max_shares=settings.max_shares, max_viewers=settings.max_viewers)
     app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
     app.state.presenters = Presenters(settings.share_grace_s, settings.host)

@@ -35,6 +35,7 @@ class Seat:
     def __init__(self, client: str, begin: Callable[[], None],
                  tell: Callable[[int, int], None]):
         self.client = client
+        self.presenter = False  # a presenter's page: it may take a reserved slot
         self._begin, self._tell = begin, tell
         self.waiting = False
         self._told: tuple[int, int] | None = None
@@ -65,8 +66,8 @@ class WaitingLine:
         """At a connection's first ``start``: None (the slot is taken: start its thread),
         ``"line"`` (in line now; the line starts it when its turn comes), or why not:
         ``"busy"`` (the line is full) or ``"client"`` (its client's cap)."""
-        if not self._line:
-            refused = self.slots.acquire(seat.client)
+        if not self._line or seat.presenter:  # a presenter passes the line to its own slot
+            refused = self.slots.acquire(seat.client, seat.presenter)
             if refused != "busy":
                 return refused
         if len(self._line) >= self.limit:
@@ -79,7 +80,7 @@ class WaitingLine:
     def hand_out(self) -> None:
         """Free slots to the first in line, in order; then tell everyone their place."""
         while self._line:
-            refused = self.slots.acquire(self._line[0].client)
+            refused = self.slots.acquire(self._line[0].client, self._line[0].presenter)
             if refused == "busy":
                 break
             seat = self._line.popleft()

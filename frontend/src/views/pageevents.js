@@ -12,11 +12,12 @@ export function bindKeys(togglePresenter) {
   });
 }
 
-// a hidden tab pauses its run and picks it up again when shown
-export function pauseWhileHidden(socket, play) {
+// a hidden tab pauses its run and picks it up again when shown; not a shared run: the
+// presenter's slides in another tab must not stop what the class watches
+export function pauseWhileHidden(socket, play, shared = () => false) {
   let resumeOnShow = false;
   document.addEventListener('visibilitychange', () => {
-    if (document.hidden && play.state === 'running') {
+    if (document.hidden && play.state === 'running' && !shared()) {
       resumeOnShow = true;
       socket.send({ type: 'pause' });
       play.request('paused');

@@ -132,7 +132,7 @@ async def live(ws: WebSocket, settings: SettingsDep) -> None:
             if first_start:
                 refused = line.ask(seat)
                 if refused is None:
-                    _begin(session, slots, client)
+                    _begin(session, slots, seat)
                 elif refused != "line":
                     await _turn_away(ws, session, slots, hub, refused)
                     break
@@ -169,10 +169,11 @@ def _new_presence(ws: WebSocket, settings) -> Presence:
         control_limit=settings.live_controls, idle_s=settings.live_idle_s,
         max_s=settings.live_max_s, memory_budget=settings.run_memory_budget(),
         nice=settings.live_nice, hold_s=settings.live_hold_s,
-        on_exit=lambda: _free_when_ended(loop, session, slots, line, client))
-    seat = Seat(client, begin=lambda: _begin(session, slots, client),
+        on_exit=lambda: _free_when_ended(loop, session, slots, line, seat))
+    seat = Seat(client, begin=lambda: _begin(session, slots, seat),
                 tell=lambda place, waiting: session.outbox.put_latest(  # never blocks
                     "busy", place_message(slots, len(hub.shares), place, waiting).model_dump_json()))
+    seat.presenter = ws.query_params.get("present") == "1"  # may take a slot kept for presenters
     slots.sessions.add(session)
     share = hub.new(session.want_sizes)  # published (given a code) when the presenter asks
 
@@ -187,30 +188,30 @@ def _new_presence(ws: WebSocket, settings) -> Presence:
     return presence
 
 
-def _begin(session: LiveSession, slots: LiveSlots, client: str) -> None:
+def _begin(session: LiveSession, slots: LiveSlots, seat: Seat) -> None:
     """Start the session's thread on the slot just taken for it."""
     try:
         session.start()
     except RuntimeError:  # no thread could start: the slot is not held
-        slots.release(client)
+        slots.release(seat.client, seat.presenter)
         raise
 
 
 def _free_when_ended(loop, session: LiveSession, slots: LiveSlots, line: WaitingLine,
-                     client: str) -> None:
+                     seat: Seat) -> None:
     """Called by the session's thread in its last lines: once it has ended, its slot is
     given back and handed to the first in line (so threads never outnumber slots)."""
     def ended() -> None:
         if session.alive:
             loop.call_later(0.002, ended)
             return
-        slots.release(client)
+        slots.release(seat.client, seat.presenter)
         line.hand_out()
 
     try:
         loop.call_soon_threadsafe(ended)
     except RuntimeError:  # the event loop has closed: the server has stopped
-        slots.release(client)
+        slots.release(seat.client, seat.presenter)
 
 
 async def _turn_away(ws: WebSocket, session: LiveSession, slots: LiveSlots, hub: ShareHub,
