@@ -12,7 +12,7 @@ import { readSetup, writeSetup, runParams } from './urlstate.js';
 import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
 import { PlayState } from './views/playstate.js';
-import { captionFor, headerLine, figureLines } from './views/captions.js';
+import { captionFor, headerLine as plainHeader, figureLines } from './views/captions.js';
 import { presetStill } from './views/presetlabel.js';
 import { viewport as viewportOf, applyPresenter, relayoutPlots } from './views/picture.js';
 import { watchingLine, watchedSetup, followEps0, presenterColumns } from './views/viewer.js';
@@ -41,6 +41,8 @@ const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${en
 const cue = document.getElementById('cue');
 document.getElementById('legend-bar').style.background = gradientCss();
 
+// the header's G/G0 line, with the steady solver's speed once its curve is here
+const headerLine = (s, sc) => plainHeader(s, sc, vgPlot.predictV(Math.round(s.L / s.d), (s.eps0 / s.eps_c) ** 2));
 let started = null;
 let lastStats = null;
 let resuming = false; // a presenter's page took its shared run back: its state comes with the stats
@@ -169,6 +171,10 @@ socket.on('started', (m) => {
   clearPanels();
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
+  vgPlot.loadCurve(Math.round(m.params.L / m.params.d)).then(() => { // the line the points will land on
+    const sc = SCENES[setup.scene]; // the header said no speed yet: now it can
+    if (!app.watching && started === m && document.getElementById('message').textContent === plainHeader(setup, sc)) showMessage(headerLine(setup, sc));
+  });
   tipPlot.setLattice(m.params);
   if (app.watching || resuming) { // show the presenter's parameters in the (disabled) controls
     setup = watchedSetup(setup, m, SCENES);

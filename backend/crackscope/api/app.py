@@ -20,7 +20,7 @@ from ..sweeps.service import JobService
 from . import client
 from .limits import BodyLimit, validation_error
 from .priority import yield_to_browsers
-from .routes import health, jobs, live, scenes
+from .routes import health, jobs, live, scenes, steady
 from .settings import Settings, get_settings
 from .waiting import WaitingLine
 
@@ -113,6 +113,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(live.router)
     app.include_router(jobs.router)
     app.include_router(scenes.router)
+    app.include_router(steady.router)
 
     @app.middleware("http")
     async def client_cookie(request: Request, call_next):

@@ -15,12 +15,35 @@ export class VGPlot {
     this.points = new Map();   // merge key -> point (repeated points merged)
     this.segments = new Map(); // live segment -> merge key
     this.live = null;
+    this.curves = new Map(); // L/d -> the steady solver's curve {G_over_G0, V_over_V0}
     this.dOverL = 1 / 200; // the run's d/L: the paper's before a run, null once it has gone
     this.dirty = true;
     Plotly().newPlot(el, this.traces(), this.layout(), CONFIG);
   }
 
+  // the steady solver's V/V0 at G/G0 = g for L/d = ratio (log-log between its points): 0
+  // below its lower bound, null where its curve is not known here
+  predictV(ratio, g) {
+    const c = this.curves.get(ratio);
+    if (!c) return null;
+    if (g <= c.lower_bound) return 0;
+    const G = c.G_over_G0, V = c.V_over_V0;
+    const i = G.findIndex((x) => x >= g);
+    if (i <= 0) return null; // between the bound and the curve's first point, or beyond its last
+    const f = Math.log(g / G[i - 1]) / Math.log(G[i] / G[i - 1]);
+    return Math.exp(Math.log(V[i - 1]) + f * Math.log(V[i] / V[i - 1]));
+  }
+
   setLattice({ d, L }) { this.dOverL = d / L; this.dirty = true; }
+
+  // the steady solver's curve at the run's L/d, from the server (computed once per L/d there)
+  loadCurve(ratio) {
+    if (this.curves.has(ratio) || !Number.isInteger(ratio)) return Promise.resolve();
+    this.curves.set(ratio, null);
+    return fetch(`/api/steady/curve?L_over_d=${ratio}`).then((r) => (r.ok ? r.json() : null))
+      .then((c) => { this.curves.set(ratio, c); this.dirty = true; })
+      .catch(() => this.curves.delete(ratio));
+  }
 
   // p: {segment, source: 'live'|'job', job?, G_over_G0, V, V_err, V_over_V0, arrested,
   //     params, accuracy, dt, step_limited?}
@@ -84,6 +107,11 @@ export class VGPlot {
         error_y: { type: 'data', array: g.pts.map((p) => (p.arrested ? 0 : p.V_err / (p.V / p.V_over_V0 || 1))), visible: true },
         text: g.pts.map((p) => hover(p)), hoverinfo: 'text',
       });
+    }
+    for (const r of ratios) {
+      const c = this.curves.get(r);
+      if (c) out.push({ x: c.G_over_G0, y: c.V_over_V0, mode: 'lines', name: `steady solver, L/d = ${r}`, showlegend: false,
+        hoverinfo: 'text', text: `steady solver (exact), L/d = ${r}`, line: { color: '#3d6ea5', width: 2.5 } });
     }
     out.push({ x: [1e-3, 1], y: [1e-3, 1], mode: 'lines', name: 'slope 1', showlegend: false, hoverinfo: 'skip',
       line: { color: '#6e7781', dash: 'dash', width: 1 } });

@@ -1,7 +1,11 @@
-// Bond strain / eps_c -> colour: blue (relaxed) .. green .. yellow .. red (at threshold).
-const STOPS = [
-  [0.0, [48, 64, 122]], [0.35, [38, 140, 160]], [0.6, [47, 180, 110]],
-  [0.82, [246, 215, 67]], [1.0, [232, 69, 60]],
+// Bond strain / eps_c -> colour: viridis (from 0.08 of its range, so that relaxed bonds stand
+// out from the black crack): purple (relaxed) .. blue .. green .. yellow (at threshold).  Its
+// lightness rises steadily and no two of its colours differ by red against green only, so a
+// colour-blind viewer and a washed-out projector read the same order.
+export const STOPS = [
+  [0, [72, 29, 111]], [0.125, [66, 65, 134]], [0.25, [51, 98, 141]], [0.375, [39, 126, 142]],
+  [0.5, [31, 154, 138]], [0.625, [49, 181, 123]], [0.75, [105, 205, 91]], [0.875, [178, 221, 45]],
+  [1, [253, 231, 37]],
 ];
 
 export function strainColor(s) {

@@ -13,11 +13,13 @@ export function captionFor(mode, zoom = 1) {
 // eps0 as the page shows it: four significant digits (a preset's may have many)
 export const showEps0 = (e) => String(Number(Number(e).toPrecision(4)));
 
-export function headerLine(s, scene) {
+// `v`: the steady solver's V/V0 at this G (null while its curve is not known)
+export function headerLine(s, scene, v = null) {
   const g = (s.eps0 / s.eps_c) ** 2;
   const lb = (2.4 * s.d) / s.L;
-  const where = g < lb ? 'below the lower bound: the crack should stop'
-    : g > 0.98 ? 'near the upper bound: V grows without bound' : 'between the bounds: a steady crack';
+  const steady = v > 0 ? `a steady crack at V/V0 = ${v.toPrecision(2)} (one bond every ${(1 / v).toPrecision(2)} τ)` : 'a steady crack';
+  const where = g < lb || v === 0 ? 'below the lower bound: no steady crack exists here, the tip stops'
+    : g > 0.98 ? 'near the upper bound: V grows without bound' : `between the bounds: ${steady}`;
   return `${scene ? `${scene.label}: ` : ''}ε0 = ${showEps0(s.eps0)}, G/G0 = ${g.toFixed(4)} (lower bound 2.4 d/L = ${lb.toFixed(4)}; ${where})`;
 }
 
