@@ -16,7 +16,7 @@ import { captionFor, headerLine as plainHeader, figureLines } from './views/capt
 import { presetStill } from './views/presetlabel.js';
 import { viewport as viewportOf, applyPresenter, relayoutPlots } from './views/picture.js';
 import { watchingLine, watchedSetup, followEps0, presenterColumns } from './views/viewer.js';
-import { bindKeys, pauseWhileHidden } from './views/pageevents.js';
+import { bindKeys, pauseWhileHidden, bindContrast } from './views/pageevents.js';
 import { presenterToken, forgetToken, presenterUrl, mountSharePanel, mountViewerNotes } from './views/sharing.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
@@ -216,7 +216,7 @@ socket.on('stats', (s) => {
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
-  if (resuming) { resuming = false; play.finish(s.state); everPlayed = true; }
+  if (resuming) { resuming = false; everPlayed = true; play.finish(s.state); } // no start cue: it ran before
   const followed = app.watching && followEps0(setup, started, s, SCENES);
   if (followed) {
     setup = followed;
@@ -304,6 +304,7 @@ function togglePresenter() {
 document.getElementById('presenter').addEventListener('click', togglePresenter);
 
 bindKeys(togglePresenter);
+bindContrast();
 pauseWhileHidden(socket, play, () => !!app.shareCode);
 
 let resizeTimer = null;

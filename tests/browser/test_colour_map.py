@@ -48,3 +48,44 @@ def test_the_strain_colour_map_is_ordered_in_lightness_for_every_viewer(live_ser
     assert max(steps) < 2.5 * min(steps), steps
     page.close()
     assert not problems, problems
+
+
+#: the text of the page a class reads, with the colour it is drawn in and the colour behind it
+TEXT_COLOURS_JS = """() => {
+  const rgb = (s) => (s.match(/[\\d.]+/g) || []).map(Number);
+  const behind = (e) => { for (; e; e = e.parentElement) { const c = rgb(getComputedStyle(e).backgroundColor);
+    if (c.length === 3 || c[3] > 0) return c.slice(0, 3); } return [255, 255, 255]; };
+  const out = [];
+  for (const sel of ['#message', '#caption', '.stats dt', '.stats dd', '#controls label', '.note', '.defs', '.plot-box figcaption', '.legend'])
+    for (const e of document.querySelectorAll(sel)) if (e.offsetParent !== null && e.textContent.trim())
+      out.push([sel, rgb(getComputedStyle(e).color).slice(0, 3), behind(e)]);
+  return out;
+}"""
+
+
+def luminance(rgb) -> float:
+    r, g, b = (linear(v) for v in rgb)
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def contrast(a, b) -> float:
+    hi, lo = sorted((luminance(a), luminance(b)), reverse=True)
+    return (hi + 0.05) / (lo + 0.05)
+
+
+def test_the_high_contrast_theme_gives_every_text_a_contrast_of_seven(live_server, chromium, artifacts):
+    """WCAG's enhanced contrast (7:1) for every text a class reads, which the default theme's
+    muted greys do not all reach; the choice stays for the next page of this browser."""
+    page, problems = open_page(chromium, f"{live_server}/?acc=preview", 1920, 1080)
+    low = [(s, round(contrast(c, b), 1)) for s, c, b in page.evaluate(TEXT_COLOURS_JS) if contrast(c, b) < 7]
+    assert low  # the default theme's muted type: the check below can fail
+    page.click("#contrast")
+    assert page.get_attribute("#contrast", "aria-pressed") == "true"
+    low = [(s, round(contrast(c, b), 1)) for s, c, b in page.evaluate(TEXT_COLOURS_JS) if contrast(c, b) < 7]
+    page.screenshot(path=str(artifacts / "high-contrast-1920x1080.png"))
+    assert not low, low
+    page.reload()
+    page.wait_for_function("document.documentElement.classList.contains('contrast')", timeout=30_000)
+    page.click("#contrast")  # and off again, for the pages after this test
+    page.close()
+    assert not problems, problems

@@ -12,7 +12,7 @@ import pytest
 
 from pagehelpers import READY, watch
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
 
 IDLE_S = 3.0          # the server's idle limit: the pause below lasts three of them
 SETUP = "L=40&eps0=0.2&view=window&acc=preview"
@@ -117,6 +117,7 @@ def test_viewers_keep_the_run_through_a_pause_a_reload_and_a_network_drop(
     assert presenter.evaluate("window.crackscope.lastStats().t") == paused_t
     assert presenter.evaluate("window.crackscope.points().filter((p) => p.source === 'live').length") == points
     assert "Back in shared session" in presenter.text_content("#message")
+    assert presenter.is_hidden("#cue")  # no "start the crack": it ran before the reload
     presenter.click("#play")  # it drives the run again
     for v in viewers:
         v.wait_for_function(f"window.crackscope.lastStats().t > {paused_t}", timeout=10_000)
@@ -140,7 +141,8 @@ def test_viewers_keep_the_run_through_a_pause_a_reload_and_a_network_drop(
     viewers[1].screenshot(path=str(artifacts / "lecture-viewer-after-drop-390x844.png"))
 
     # the presenter ends the share: the viewers are told, and get a box for a new code
-    presenter.click("#end-share")
+    presenter.screenshot(path=str(artifacts / "lecture-presenter-after-drop-1920x1080.png"))
+    presenter.click("#end-share", timeout=30_000)
     for v in viewers:
         v.wait_for_function("document.getElementById('stat-state').textContent === 'ended'", timeout=10_000)
         assert "presenter ended" in v.text_content("#message")

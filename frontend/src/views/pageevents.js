@@ -28,3 +28,16 @@ export function pauseWhileHidden(socket, play, shared = () => false) {
     }
   });
 }
+
+// the high-contrast theme, kept for this browser
+export function bindContrast(button = document.getElementById('contrast')) {
+  const apply = (on) => {
+    document.documentElement.classList.toggle('contrast', on);
+    button.setAttribute('aria-pressed', String(on));
+    try { localStorage.setItem('crackscope-contrast', on ? '1' : ''); } catch { /* private mode */ }
+  };
+  let stored = '';
+  try { stored = localStorage.getItem('crackscope-contrast') || ''; } catch { /* private mode */ }
+  apply(stored === '1');
+  button.addEventListener('click', () => apply(!document.documentElement.classList.contains('contrast')));
+}

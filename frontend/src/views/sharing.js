@@ -61,6 +61,7 @@ export function mountSharePanel(socket, app, say) {
     $('share-note').textContent = link.reachable ? ''
       : 'This server listens on this computer only: start it with --host 0.0.0.0 (docs: classroom start) for other screens to reach it.';
     panel.hidden = false;
+    document.body.classList.add('shared');
     $('share').hidden = true;
     app.qrModules = drawQR($('share-qr'), link.href);
   };
@@ -76,6 +77,7 @@ export function mountSharePanel(socket, app, say) {
     forgetToken();
     app.shareCode = null;
     panel.hidden = true;
+    document.body.classList.remove('shared');
     $('share').hidden = false;
     say(`The shared session ${m.code} has ended; this run goes on here only.`);
   });
