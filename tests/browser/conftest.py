@@ -14,7 +14,8 @@ def live_server():
     from crackscope.api.settings import Settings
     from crackscope.api.testing import running_server
 
-    with running_server(Settings(max_live=4)) as (url, app):
+    # a closed presenter's share is held only briefly here, so that its slot frees for the next test
+    with running_server(Settings(max_live=4, share_grace_s=5.0)) as (url, app):
         yield url
 
 

@@ -1,5 +1,5 @@
 """A presenter shares its run; a viewer tab follows its eps0, cannot drive, and is told
-when the presenter leaves (its read-out then says "ended", never "running")."""
+when the presenter ends the share (its read-out then says "ended", never "running")."""
 
 from __future__ import annotations
 
@@ -54,10 +54,11 @@ def test_viewer_tab_follows_the_presenter(live_server, chromium):
     assert label not in viewer.text_content("#message")
     assert presenter.input_value("#scene") == ""  # the presenter's own menu says custom too
 
-    presenter.close()
+    presenter.click("#end-share")  # the share ends when its presenter ends it
     viewer.wait_for_function(
-        "document.getElementById('message').textContent.includes('presenter left')", timeout=10_000)
-    assert viewer.text_content("#message").startswith("The presenter left")
+        "document.getElementById('message').textContent.includes('presenter ended')", timeout=10_000)
+    assert viewer.text_content("#message").startswith("The presenter ended")
+    presenter.close()
     # nothing runs any more, and the read-out says so
     assert viewer.text_content("#stat-state") == "ended"
     assert viewer.is_disabled("#play")
@@ -83,14 +84,15 @@ def test_a_viewer_at_a_laptops_size_gets_the_presenters_picture_and_a_clean_end(
     assert theirs[:2] == ours[:2] == [1, 201], (ours, theirs)
     assert viewer.text_content("#scene-note") != "" and viewer.text_content("#stat-x") != "–"
 
-    presenter.close()
+    presenter.click("#end-share")
     viewer.wait_for_function(
-        "document.getElementById('message').textContent.startsWith('The presenter left')", timeout=10_000)
+        "document.getElementById('message').textContent.startsWith('The presenter ended')", timeout=10_000)
     viewer.wait_for_timeout(600)  # frames already on their way are not drawn either
     for sel in ("#stat-t", "#stat-x", "#stat-v", "#stat-g", "#stat-breaks", "#stat-window"):
         assert viewer.text_content(sel) == "–", sel
     assert viewer.text_content("#scene-note") == "" and viewer.text_content("#stat-state") == "ended"
     viewer.screenshot(path=str(artifacts / "viewer-ended.png"))
+    presenter.close()
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems

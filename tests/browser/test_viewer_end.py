@@ -1,6 +1,6 @@
 """When the presenter leaves, a viewer's page offers nothing that acts on the ended run: every
 control of the panel disabled (but the V-G export of the job points that stay), no lower
-bound of the ended run on the V-G plot, and one plain message that the presenter left; its
+bound of the ended run on the V-G plot, and one plain message that the presenter ended the share; its
 URL and copied link keep the watch code."""
 
 from __future__ import annotations
@@ -36,13 +36,13 @@ def test_an_ended_viewer_page_offers_nothing_that_acts_on_the_ended_run(live_ser
     viewer.wait_for_function("/Link copied|watch=/.test(document.getElementById('message').textContent)", timeout=5_000)
     assert viewer.evaluate("new URLSearchParams(location.search).get('watch')") == code
 
-    presenter.close()
+    presenter.click("#end-share")
     viewer.wait_for_function("document.getElementById('stat-state').textContent === 'ended'", timeout=10_000)
     viewer.wait_for_function(f"!({BOUNDS_JS})().lines.some((t) => t.includes('L/d = 100'))", timeout=5_000)
     bounds = viewer.evaluate(BOUNDS_JS)
     assert bounds == {"lines": ["lower bound 2.4 d/L = 0.012 (L/d = 200)"], "labels": ["2.4 d/L<br>(L/d 200)"]}, bounds
     assert viewer.evaluate(ENABLED_JS) == ["export-csv"]  # the job point's CSV, nothing of the run
-    assert viewer.text_content("#message") == "The presenter left: this shared session has ended."
+    assert viewer.text_content("#message") == "The presenter ended this shared session."
     assert viewer.get_attribute("#message", "data-kind") == "warn"
     for w, h in ((1920, 1080), (1280, 800), (390, 844)):
         viewer.set_viewport_size({"width": w, "height": h})
@@ -59,6 +59,7 @@ def test_an_ended_viewer_page_offers_nothing_that_acts_on_the_ended_run(live_ser
     viewer.click("#presenter")  # and back: the page is still a viewer's, its view width still not its own
     assert viewer.evaluate(ENABLED_JS) == ["export-csv"]
     assert viewer.evaluate("new URLSearchParams(location.search).get('watch')") == code
+    presenter.close()
     viewer.close()
     problems = [p for p in problems if "WebSocket" not in p]
     assert not problems, problems
