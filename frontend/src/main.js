@@ -42,7 +42,8 @@ const cue = document.getElementById('cue');
 document.getElementById('legend-bar').style.background = gradientCss();
 
 // the header's G/G0 line, with the steady solver's speed once its curve is here
-const headerLine = (s, sc) => plainHeader(s, sc, vgPlot.predictV(Math.round(s.L / s.d), (s.eps0 / s.eps_c) ** 2));
+const steadyV = (s) => vgPlot.predictV(Math.round(s.L / s.d), (s.eps0 / s.eps_c) ** 2);
+const headerLine = (s, sc) => plainHeader(s, sc, steadyV(s));
 let started = null;
 let lastStats = null;
 let resuming = false; // a presenter's page took its shared run back: its state comes with the stats
@@ -129,7 +130,8 @@ socket.on('hello', (h) => {
   start();
 });
 mountSharePanel(socket, app, showMessage);
-mountViewerNotes(socket, showMessage, () => watchingLine(app.watching, setup, SCENES));
+const watching = () => watchingLine(app.watching, setup, SCENES, steadyV(setup));
+mountViewerNotes(socket, showMessage, watching);
 socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   socket.close();
   controls.setEnabled(false);
@@ -172,15 +174,17 @@ socket.on('started', (m) => {
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
   vgPlot.loadCurve(Math.round(m.params.L / m.params.d)).then(() => { // the line the points will land on
-    const sc = SCENES[setup.scene]; // the header said no speed yet: now it can
-    if (!app.watching && started === m && document.getElementById('message').textContent === plainHeader(setup, sc)) showMessage(headerLine(setup, sc));
+    const sc = SCENES[setup.scene], said = document.getElementById('message').textContent; // no speed yet: now it can
+    if (started !== m) return;
+    if (app.watching && said === watchingLine(app.watching, setup, SCENES)) showMessage(watching());
+    else if (!app.watching && said === plainHeader(setup, sc)) showMessage(headerLine(setup, sc));
   });
   tipPlot.setLattice(m.params);
   if (app.watching || resuming) { // show the presenter's parameters in the (disabled) controls
     setup = watchedSetup(setup, m, SCENES);
     controls.set(setup);
     if (resuming) { controls.setEnabled(true); controls.showAccuracy(m.accuracy); writeSetup(setup); socket.send({ type: 'view', ...viewport() }); return; }
-    showMessage(watchingLine(app.watching, setup, SCENES));
+    showMessage(watching());
     play.finish('running');
     return;
   }
@@ -221,7 +225,7 @@ socket.on('stats', (s) => {
   if (followed) {
     setup = followed;
     controls.set(setup);
-    showMessage(watchingLine(app.watching, setup, SCENES));
+    showMessage(watching());
   }
   document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
   play.observe(s.state);

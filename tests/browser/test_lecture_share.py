@@ -31,7 +31,7 @@ def lecture_server(tmp_path_factory):
     settings = Settings(max_live=2, live_idle_s=IDLE_S, share_grace_s=120.0,
                         db_path=tmp_path_factory.mktemp("lecture") / "j.db")
     with running_server(settings) as (url, app):
-        yield url
+        yield url, app
 
 
 def open_page(chromium, url: str, width: int, height: int):
@@ -71,6 +71,7 @@ def viewers_keep(viewers, code, before):
 @pytest.mark.parametrize("drop_s", [6, pytest.param(30, marks=pytest.mark.slow)])
 def test_viewers_keep_the_run_through_a_pause_a_reload_and_a_network_drop(
         lecture_server, chromium, artifacts, drop_s):
+    lecture_server, _ = lecture_server
     presenter, problems = open_page(chromium, f"{lecture_server}/?{SETUP}", 1920, 1080)
     code = share(presenter)
     link = presenter.evaluate("window.crackscope.shareLink")
@@ -153,3 +154,30 @@ def test_viewers_keep_the_run_through_a_pause_a_reload_and_a_network_drop(
         page.close()
     problems = [p for p in problems if "WebSocket" not in p and "ERR_INTERNET_DISCONNECTED" not in p]
     assert not problems, problems
+
+
+def test_the_link_names_the_servers_lan_address_not_the_loopback_one_typed(lecture_server, chromium):
+    """A server on every interface: the teacher typed 127.0.0.1, the link and its QR code name
+    the address the class can reach (this test's server listens on loopback only, so the link
+    is checked, not opened: tests/api/test_lan.py opens such an address)."""
+    from crackscope.api.lan import interface_addresses
+
+    url, app = lecture_server
+    lan = interface_addresses()
+    if not lan:
+        pytest.skip("this machine has no network interface besides loopback")
+    app.state.presenters.host = "0.0.0.0"
+    try:
+        presenter, problems = open_page(chromium, f"{url}/?{SETUP}", 1280, 800)
+        code = share(presenter)
+        port = url.rsplit(":", 1)[1]
+        link = f"http://{lan[0]}:{port}/?watch={code}"
+        assert presenter.evaluate("window.crackscope.shareLink") == link
+        assert presenter.text_content("#share-note") == ""  # no advice to restart it
+        assert decode_qr(presenter.locator("#share-qr").screenshot()) == link
+        presenter.click("#end-share")
+        presenter.wait_for_function("document.getElementById('share-panel').hidden", timeout=10_000)
+        presenter.close()
+    finally:
+        app.state.presenters.host = "127.0.0.1"
+    assert not [p for p in problems if "WebSocket" not in p], problems

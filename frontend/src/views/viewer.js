@@ -3,7 +3,8 @@
 import { headerLine } from './captions.js';
 import { presetStill } from './presetlabel.js';
 
-export const watchingLine = (code, setup, scenes) => `Watching shared session ${code}: ${headerLine(setup, scenes[setup.scene])}`;
+// `v`: the steady solver's V/V0 at the run's G, where known
+export const watchingLine = (code, setup, scenes, v = null) => `Watching shared session ${code}: ${headerLine(setup, scenes[setup.scene], v)}`;
 
 // the setup of the presenter's run just started (`started`)
 export const watchedSetup = (setup, m, scenes) => ({ ...setup, ...m.params, acc: m.accuracy, scene: presetStill(scenes, m.scene, m.params) });
