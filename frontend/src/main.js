@@ -50,7 +50,7 @@ let resuming = false; // a presenter's page took its shared run back: its state 
 let everPlayed = false;
 const play = new PlayState((state, pending) => {
   controls.setPlaying(state === 'running', pending);
-  cue.hidden = !(state === 'paused' && !everPlayed && !pending);
+  cue.hidden = !(state === 'paused' && !everPlayed && !pending && !app.watching); // a viewer starts nothing
 });
 const app = {
   frames: 0, unacked: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,

@@ -107,6 +107,7 @@ def test_viewers_keep_the_run_through_a_pause_a_reload_and_a_network_drop(
     for v, was in zip(viewers, before):
         now = v.evaluate(VIEWER_JS)
         assert now["ready"] and now["runs"] == was["runs"] and now["state"] == "paused", now
+        assert v.is_hidden("#cue")  # no "start the crack" on a page that drives nothing
     assert presenter.evaluate("window.crackscope.socket.ready")
 
     # the presenter reloads: the same run, its code and its points come back, still paused
