@@ -21,7 +21,7 @@ from . import client
 from .apidocs import add_docs
 from .limits import BodyLimit, HostCheck, RateLimit, SecurityHeaders, validation_error
 from .priority import yield_to_browsers
-from .routes import health, jobs, live, scenes
+from .routes import health, jobs, live, scenes, steady
 from .settings import Settings, get_settings
 from .waiting import WaitingLine
 
@@ -100,6 +100,7 @@ async def database_error(request: Request, exc: sqlite3.Error) -> JSONResponse:
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    from .presenters import Presenters
     from .share import ShareHub
     from .slots import LiveSlots
 
@@ -116,12 +117,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_exception_handler(sqlite3.Error, database_error)
     app.state.tokens = client.Tokens()  # its key: the job store's, once the lifespan opens it
     app.state.job_writes = RateLimit(settings.job_writes_per_s, settings.job_writes_burst)
-    app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client)
+    app.state.live = LiveSlots(settings.max_live, settings.max_live_per_client,
+                               settings.presenter_slots)
     app.state.shares = ShareHub(
         max_shares=settings.max_shares, max_viewers=settings.max_viewers,
         per_address=settings.max_shares_per_address,
         viewers_per_address=settings.max_viewers_per_address, max_sizes=settings.max_view_sizes)
     app.state.waiting = WaitingLine(settings.live_waiting, app.state.live)
+    app.state.presenters = Presenters(settings.share_grace_s, settings.host)
     app.state.jobs = None  # the lifespan's JobService
     app.dependency_overrides[get_settings] = lambda: settings
     app.dependency_overrides[jobs.get_jobs] = lambda: app.state.jobs
@@ -129,6 +132,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(live.router)
     app.include_router(jobs.router)
     app.include_router(scenes.router)
+    app.include_router(steady.router)
 
     @app.middleware("http")
     async def client_cookie(request: Request, call_next):

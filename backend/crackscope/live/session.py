@@ -111,6 +111,7 @@ class LiveSession:
         self.idle_s, self.max_s = idle_s, max_s
         self._on_exit = on_exit
         self._wake = wake
+        self.kept: Callable[[], bool] = lambda: False  # true: never idles out (a shared run)
         self.ended: str | None = None  # why the thread ended: closed | idle | failed
         self._last_control = self._run_since = time.monotonic()
         self.bytes_sent = 0       # counted by the sender on the event loop
@@ -252,6 +253,8 @@ class LiveSession:
         now = time.monotonic()
         if not self._running():
             self._run_since = now
+            if self.kept():
+                self._last_control = now
             if self.idle_s is not None and now - self._last_control > self.idle_s:
                 self.ended = "idle"
                 self.out.send(idle_error(self.idle_s))

@@ -14,6 +14,7 @@ from pydantic import ValidationError
 from ...live.controls import needs_simulation
 from ...live.session import idle_error
 from .. import schemas as S
+from ..presenters import share_message, shared_again
 from ..waiting import refusal
 from .livesocket import MAX_JSON_DEPTH, close_after_outbox, hello, json_depth, message_type, put
 
@@ -57,7 +58,9 @@ async def _next_message(conn: LiveConnection) -> dict | str:
 
 async def receive_loop(conn: LiveConnection) -> None:
     session, room = conn.session, conn.room
-    await conn.ws.send_text(hello(conn.settings))
+    await conn.ws.send_text(hello(conn.settings, resumed=conn.share.code if conn.resumed else None))
+    for text in shared_again(conn.presence, conn.presenters, conn.hub) if conn.resumed else ():
+        await conn.ws.send_text(text)
     while True:
         msg = await _next_message(conn)
         if msg == "turned":
@@ -89,10 +92,9 @@ async def route(conn: LiveConnection, text: str) -> bool:
         conn.flow.ack()
         conn.wake.set()
         return True
-    if kind == "share":
-        why = conn.hub.publish(conn.share, owner=conn.client)
-        await put(session, S.Shared(code=conn.share.code, max_viewers=conn.hub.max_viewers)
-                  if why is None else S.Error(message=why), room)
+    if kind in ("share", "end_share"):
+        await put(session, share_message(conn.presence, conn.presenters, conn.hub, kind,
+                                         owner=conn.client), room)
         return True
     try:
         parsed = S.CLIENT_MESSAGE.validate_json(text)

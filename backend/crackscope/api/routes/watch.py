@@ -87,10 +87,11 @@ async def _watch(ws: WebSocket, settings, code: str) -> None:
         await ws.send_text(hello(settings, watching=share.code))
         await first_ends(viewer.run(), _receive(ws, share, viewer))
     finally:
+        ended = viewer.closed and not viewer.overflowed  # closed by its share's end
         share.discard(viewer)
         viewer.close()
-    if viewer.overflowed or share.ended:
-        await ws.close(code=1000 if share.ended else 1008)
+    if viewer.overflowed or ended:
+        await ws.close(code=1000 if ended else 1008)
 
 
 def _why_not(share: Share | None, code: str) -> str:

@@ -12,11 +12,12 @@ import { readSetup, writeSetup, runParams } from './urlstate.js';
 import { exportFigurePNG, exportCSV } from './export.js';
 import { mountJobsPanel } from './views/jobs.js';
 import { PlayState } from './views/playstate.js';
-import { captionFor, headerLine, figureLines } from './views/captions.js';
+import { captionFor, headerLine as plainHeader, figureLines } from './views/captions.js';
 import { presetStill } from './views/presetlabel.js';
 import { viewport as viewportOf, applyPresenter, relayoutPlots } from './views/picture.js';
 import { watchingLine, watchedSetup, followEps0, presenterColumns } from './views/viewer.js';
-import { bindKeys, pauseWhileHidden } from './views/pageevents.js';
+import { bindKeys, pauseWhileHidden, bindContrast } from './views/pageevents.js';
+import { presenterToken, forgetToken, presenterUrl, mountSharePanel, mountViewerNotes } from './views/sharing.js';
 
 // the presets and the paper's parameters, from the server (crackscope/scenes/*.json);
 // the page offers the scenes it can run as plain parameters
@@ -35,16 +36,21 @@ const profilePlot = new ProfilePlot(document.getElementById('profile-plot'));
 const controls = new Controls(SCENES, catalog.accuracy);
 // ?watch=CODE: this page watches a presenter's shared session (it drives nothing)
 const watchCode = new URLSearchParams(location.search).get('watch');
-const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}` : undefined);
+const socket = new LiveSocket(watchCode ? `${LiveSocket.defaultUrl()}?watch=${encodeURIComponent(watchCode)}`
+  : presenterUrl(LiveSocket.defaultUrl(), () => setup.present)); // a presenter's token, once shared, takes its run back
 const cue = document.getElementById('cue');
 document.getElementById('legend-bar').style.background = gradientCss();
 
+// the header's G/G0 line, with the steady solver's speed once its curve is here
+const steadyV = (s) => vgPlot.predictV(Math.round(s.L / s.d), (s.eps0 / s.eps_c) ** 2);
+const headerLine = (s, sc) => plainHeader(s, sc, steadyV(s));
 let started = null;
 let lastStats = null;
+let resuming = false; // a presenter's page took its shared run back: its state comes with the stats
 let everPlayed = false;
 const play = new PlayState((state, pending) => {
   controls.setPlaying(state === 'running', pending);
-  cue.hidden = !(state === 'paused' && !everPlayed && !pending);
+  cue.hidden = !(state === 'paused' && !everPlayed && !pending && !app.watching); // a viewer starts nothing
 });
 const app = {
   frames: 0, unacked: 0, runs: 0, hello: null, drawn: 0, drawnFps: 0, setup: () => setup, started: () => started, lastStats: () => lastStats,
@@ -112,17 +118,20 @@ socket.on('hello', (h) => {
     showMessage(`Watching shared session ${h.watching}: the presenter drives it.`);
     return;
   }
+  if (h.resumed) { // the same run, code and points come back: nothing to start
+    resuming = true; // the share panel says so
+    return;
+  }
+  const lost = presenterToken();
+  if (lost) { forgetToken(); showMessage(`Shared session ${lost.code} has ended meanwhile; this page starts a new run.`, 'warn'); }
   showMessage(h.kernels_ready ? 'Connected; starting a simulation…'
     : 'The server is compiling its kernels (only on its first start after installing: up to a few minutes); the crack starts when they are ready.');
   waitForKernels(!h.kernels_ready); // the note and a disabled Play/Pause stay until a first frame
   start();
 });
-socket.on('shared', (m) => {
-  const link = `${location.origin}/?watch=${m.code}`;
-  showMessage(`Shared: code ${m.code}. Viewers open ${link}`);
-  navigator.clipboard?.writeText(link).catch(() => {});
-  app.shareCode = m.code;
-});
+mountSharePanel(socket, app, showMessage);
+const watching = () => watchingLine(app.watching, setup, SCENES, steadyV(setup));
+mountViewerNotes(socket, showMessage, watching);
 socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   socket.close();
   controls.setEnabled(false);
@@ -132,7 +141,7 @@ socket.on('ended', (m) => { // the presenter left: nothing runs here any more
   profilePlot.clear(false);
   vgPlot.clearLive(); // its points and lower bound went with it; job points stay
   controls.showNoRun();
-  showCaption('Nothing runs on this page any more. To watch again, open the presenter’s new link.');
+  showCaption('Nothing runs on this page any more. To watch again, type the presenter’s new code in the box above.');
   document.getElementById('stat-state').textContent = 'ended';
   showMessage(`${sentence(m.message)}.`, 'warn');
 });
@@ -164,11 +173,18 @@ socket.on('started', (m) => {
   clearPanels();
   view.setLattice(m.params);
   vgPlot.setLattice(m.params);
+  vgPlot.loadCurve(Math.round(m.params.L / m.params.d)).then(() => { // the line the points will land on
+    const sc = SCENES[setup.scene], said = document.getElementById('message').textContent; // no speed yet: now it can
+    if (started !== m) return;
+    if (app.watching && said === watchingLine(app.watching, setup, SCENES)) showMessage(watching());
+    else if (!app.watching && said === plainHeader(setup, sc)) showMessage(headerLine(setup, sc));
+  });
   tipPlot.setLattice(m.params);
-  if (app.watching) { // show the presenter's parameters in the (disabled) controls
+  if (app.watching || resuming) { // show the presenter's parameters in the (disabled) controls
     setup = watchedSetup(setup, m, SCENES);
     controls.set(setup);
-    showMessage(watchingLine(app.watching, setup, SCENES));
+    if (resuming) { controls.setEnabled(true); controls.showAccuracy(m.accuracy); writeSetup(setup); socket.send({ type: 'view', ...viewport() }); return; }
+    showMessage(watching());
     play.finish('running');
     return;
   }
@@ -204,11 +220,12 @@ socket.on('stats', (s) => {
   tipPlot.add(s.t, s.x_tip);
   vgPlot.setLive(s.G_over_G0, s.V_over_V0 || 0);
   showStats(s, started, app.watching ? null : (setup.eps0 / setup.eps_c) ** 2);
+  if (resuming) { resuming = false; everPlayed = true; play.finish(s.state); } // no start cue: it ran before
   const followed = app.watching && followEps0(setup, started, s, SCENES);
   if (followed) {
     setup = followed;
     controls.set(setup);
-    showMessage(watchingLine(app.watching, setup, SCENES));
+    showMessage(watching());
   }
   document.getElementById('stat-fps').textContent = app.drawnFps ? app.drawnFps.toFixed(0) : '–';
   play.observe(s.state);
@@ -291,7 +308,8 @@ function togglePresenter() {
 document.getElementById('presenter').addEventListener('click', togglePresenter);
 
 bindKeys(togglePresenter);
-pauseWhileHidden(socket, play);
+bindContrast();
+pauseWhileHidden(socket, play, () => !!app.shareCode);
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {

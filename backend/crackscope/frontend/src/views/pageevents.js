@@ -12,11 +12,12 @@ export function bindKeys(togglePresenter) {
   });
 }
 
-// a hidden tab pauses its run and picks it up again when shown
-export function pauseWhileHidden(socket, play) {
+// a hidden tab pauses its run and picks it up again when shown; not a shared run: the
+// presenter's slides in another tab must not stop what the class watches
+export function pauseWhileHidden(socket, play, shared = () => false) {
   let resumeOnShow = false;
   document.addEventListener('visibilitychange', () => {
-    if (document.hidden && play.state === 'running') {
+    if (document.hidden && play.state === 'running' && !shared()) {
       resumeOnShow = true;
       socket.send({ type: 'pause' });
       play.request('paused');
@@ -26,4 +27,17 @@ export function pauseWhileHidden(socket, play) {
       play.request('running');
     }
   });
+}
+
+// the high-contrast theme, kept for this browser
+export function bindContrast(button = document.getElementById('contrast')) {
+  const apply = (on) => {
+    document.documentElement.classList.toggle('contrast', on);
+    button.setAttribute('aria-pressed', String(on));
+    try { localStorage.setItem('crackscope-contrast', on ? '1' : ''); } catch { /* private mode */ }
+  };
+  let stored = '';
+  try { stored = localStorage.getItem('crackscope-contrast') || ''; } catch { /* private mode */ }
+  apply(stored === '1');
+  button.addEventListener('click', () => apply(!document.documentElement.classList.contains('contrast')));
 }
