@@ -1,13 +1,13 @@
 """A presenter connection's receive loop (``receive_loop``: read, check, time out) and its
 message router (``route``: connection messages, validation, what needs a simulation, the
-first ``start`` and its slot).  Each returns when the connection is to end; its owner
+first ``start`` and its slot), each given the connection (``live.LiveConnection``, which
+imports this module).  Each returns when the connection is to end; its owner
 (``live.LiveConnection.serve``) then ends the sender too."""
 
 from __future__ import annotations
 
 import asyncio
 import time
-from typing import TYPE_CHECKING
 
 from pydantic import ValidationError
 
@@ -18,13 +18,10 @@ from ..presenters import share_message, shared_again
 from ..waiting import refusal
 from .livesocket import MAX_JSON_DEPTH, close_after_outbox, hello, json_depth, message_type, put
 
-if TYPE_CHECKING:
-    from .live import LiveConnection
-
 TRY_AGAIN_LATER = 1013
 
 
-def _deadline(conn: LiveConnection) -> float | None:
+def _deadline(conn) -> float | None:
     """When the connection ends if nothing changes: before its first ``start`` it has
     ``live_idle_s`` from its opening to send one (pings and shares do not extend it), in
     line ``live_wait_s`` from joining; with a simulation, none (the session's own rules)."""
@@ -35,7 +32,7 @@ def _deadline(conn: LiveConnection) -> float | None:
     return None
 
 
-async def _next_message(conn: LiveConnection) -> dict | str:
+async def _next_message(conn) -> dict | str:
     """The next message, or why the connection ends without one: ``"idle"`` (its deadline
     passed), ``"turned"`` (the line turned it away)."""
     receive = asyncio.ensure_future(conn.ws.receive())
@@ -56,7 +53,7 @@ async def _next_message(conn: LiveConnection) -> dict | str:
         receive.cancel()  # owned here: never left behind
 
 
-async def receive_loop(conn: LiveConnection) -> None:
+async def receive_loop(conn) -> None:
     session, room = conn.session, conn.room
     await conn.ws.send_text(hello(conn.settings, resumed=conn.share.code if conn.resumed else None))
     for text in shared_again(conn.presence, conn.presenters, conn.hub) if conn.resumed else ():
@@ -85,7 +82,7 @@ async def receive_loop(conn: LiveConnection) -> None:
             return
 
 
-async def route(conn: LiveConnection, text: str) -> bool:
+async def route(conn, text: str) -> bool:
     """Act on one message; False when the connection is to end."""
     session, room, kind = conn.session, conn.room, message_type(text)
     if kind == "seen":  # the page drew (or dropped) a frame
@@ -132,6 +129,6 @@ async def route(conn: LiveConnection, text: str) -> bool:
     return True
 
 
-async def turn_away(conn: LiveConnection, refused: str) -> None:
+async def turn_away(conn, refused: str) -> None:
     await put(conn.session, refusal(conn.slots, len(conn.hub.shares), refused), conn.room)
     await close_after_outbox(conn.ws, conn.session, "busy", code=TRY_AGAIN_LATER)
