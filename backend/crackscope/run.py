@@ -21,7 +21,8 @@ from .observers.tip import (NO_FIT, SpeedFit, fallback_speed, fit_block, fit_spe
 from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
-from .steperror import MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run
+from .steperror import (MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run,
+                        single_run_sites_per_step, step_error_per_site, window_for_bound)
 from .starts import check_start, in_equilibrium_below_threshold, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 
@@ -156,6 +157,9 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
+    acc = window_for_bound(p, acc)
+    if not acc.extrapolate and acc.sites_per_step is not None:
+        acc = acc.with_(sites_per_step=single_run_sites_per_step(acc, step_error_per_site(p)))
     preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile)
@@ -189,7 +193,7 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool 
         # arrest is decided by the static tip field, which does not depend on dt
         coarse.accuracy = acc.name
         return coarse
-    if coarse.sites_per_step < SLOW_SITES_PER_STEP:
+    if coarse.sites_per_step < SLOW_SITES_PER_STEP and coarse.step_bound <= acc.V_bound / 2:
         coarse.accuracy = acc.name
         coarse.message = _join(coarse.message, "not extrapolated: the step error "
                                f"({coarse.step_bound:.2%}) is below the bound for this slow crack")
@@ -224,9 +228,9 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool 
 
 def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
     """One run instead of the Richardson pair where the crack's speed is known beforehand
-    (the steady start) and one run whose step error 1/2 V dt/d is at most half the bound
-    takes fewer steps than the pair's two runs (3 steps of the coarse one per coarse step);
-    None otherwise."""
+    (the steady start) and one run whose step error C V dt/d (``step_error_per_site``) is
+    at most half the bound takes fewer steps than the pair's two runs (3 steps of the
+    coarse one per coarse step); None otherwise."""
     if acc.start != "steady" or acc.sites_per_step is None or not math.isfinite(acc.V_bound):
         return None
     if p.eps0 >= p.eps_c:
@@ -235,14 +239,15 @@ def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
     if not 0 < V < math.inf:
         return None
     stable = reduced_stable_step(p) * p.eta / p.k
-    dt_single = min(SINGLE_DT_FRAC * stable, acc.V_bound * p.d / V)
+    per_site = step_error_per_site(p)
+    dt_single = min(SINGLE_DT_FRAC * stable, 0.5 * acc.V_bound * p.d / (per_site * V))
     dt_coarse = min(acc.dt_frac * stable, acc.sites_per_step * p.d / V)
     if 1.0 / dt_single > 3.0 / dt_coarse:
         return None
     # the ceiling is the step itself (rung 0); the controller's limit leaves room for a V
     # measured a little above the solver's before it halves the step
     return acc.with_(extrapolate=False, dt_frac=dt_single / stable,
-                     sites_per_step=SINGLE_MARGIN * acc.V_bound)
+                     sites_per_step=SINGLE_MARGIN * 0.5 * acc.V_bound / per_site)
 
 
 def _halved(c: float | None, level: int) -> float | None:

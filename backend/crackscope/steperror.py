@@ -2,16 +2,19 @@
 pair and its asymptotic check, and the breaks off the crack line.
 
 Forward Euler's error in V is first order in the tip advance per step
-``s = V dt/d``: ``|dV/V| <= STEP_ERROR_PER_SITE * s`` from the slow end to
-0.998 eps_c (docs/accuracy.md has the measurements).  A pair at dt and dt/r
-cancels the first-order term; what is left is about twice the square of the
-fine run's first-order error, which the pair itself measures.
+``s = V dt/d``: ``|dV/V| <= step_error_per_site(p) * s``, which is
+STEP_ERROR_PER_SITE except on the slow branch of a crack whose speed is very
+sensitive to its load (near the lower bound of a thin strip; docs/accuracy.md
+derives it and has the measurements).  A pair at dt and dt/r cancels the
+first-order term; what is left is about twice the square of the fine run's
+first-order error, which the pair itself measures.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,7 +24,18 @@ from .params import RunParams
 #: |dV/V| <= STEP_ERROR_PER_SITE * V dt/d for one run (measured: 0.25 at the slow
 #: end, 0.3 at 0.99 eps_c, 0.41 at 0.998 eps_c).
 STEP_ERROR_PER_SITE = 0.5
-#: Above this tip advance per step the step sets V (at one site per step V = d/dt).
+#: Euler's steady state is the travelling wave with a one-sided difference of width
+#: s = V dt/d in place of d/ds (the grid solver's upwind difference, mirrored), so it
+#: moves the tip strain by about b s, b = d ln S/dh of the upwind grid, and V at fixed G
+#: by 2 e b s, e = d ln V/d ln G (G/G0 = 1/S^2).  b measured with the grid solver: at
+#: most 0.083 at L/d = 11 (c = 0.2-0.9; less below) and 0.092 at L/d = 51 (c = 0.33).
+UPWIND_STEP_COEFFICIENT = 0.1
+#: The slow branch, where that term can outgrow STEP_ERROR_PER_SITE: G/G0 up to this.
+#: Above it e is large only near eps_c, where b -> 0 and each break's delay by up to
+#: a step sets the error (-s/2 at the top).
+SLOW_BRANCH_G = 0.5
+#: Above this tip advance per step the step sets V (at one site per step V = d/dt) and
+#: the error is no longer first order in s: no bound is stated there.
 LIMITED_SITES_PER_STEP = 0.25
 #: A pair is asymptotic when the fine run's first-order error it implies is at
 #: most this (then the first-order term dominates and cancels).
@@ -41,18 +55,92 @@ STALL_TIP_INTERVALS = 50.0
 STALL_BEAD_TIMES = 20.0
 
 
-def is_step_limited(sites_per_step: float, acc) -> bool:
+@functools.lru_cache(maxsize=64)
+def elasticity(p: RunParams) -> float:
+    """d ln V / d ln G of the steady crack at ``p.eps0`` (the exact solver); inf at or
+    below the lower bound (V -> 0 there while G stays finite), 0 at and above eps_c."""
+    from .starts import START_QUADRATURE, steady_speed
+    from .steady import tip_strain_wh
+
+    if p.eps0 >= p.eps_c:
+        return 0.0
+    c = steady_speed(p)[0]
+    if not c > 0:
+        return math.inf
+    h = 1e-3
+    dlnS = math.log(tip_strain_wh(c * (1 + h), p.n, START_QUADRATURE)
+                    / tip_strain_wh(c * (1 - h), p.n, START_QUADRATURE))
+    return -h / dlnS if dlnS < 0 else math.inf
+
+
+def step_error_per_site(p: RunParams) -> float:
+    """The coefficient C of ``|dV/V| <= C V dt/d`` for one run of ``p`` (see
+    UPWIND_STEP_COEFFICIENT): STEP_ERROR_PER_SITE, or on the slow branch the larger
+    2 e UPWIND_STEP_COEFFICIENT."""
+    if p.G_over_G0 > SLOW_BRANCH_G:
+        return STEP_ERROR_PER_SITE
+    return max(STEP_ERROR_PER_SITE, 2.0 * elasticity(p) * UPWIND_STEP_COEFFICIENT)
+
+
+#: The moving window's share: a window ending ``B`` strip heights behind the tip (or
+#: ``B/2`` ahead) moves the tip strain of a slow crack by about exp(-2 pi B) (the
+#: steady solver truncated: 1.4e-3 at 1 L behind, 3e-4 at 0.5 L ahead, 2.5e-6 at 2 L /
+#: 2 L, L/d = 11, c = 0.01), and V by 2 e times that; a window is widened until that is
+#: at most this share of the preset's bound.
+WINDOW_SHARE = 0.25
+
+
+def window_error(window, e: float) -> float:
+    """Estimated |dV/V| from the window's truncation, for a crack of elasticity ``e``."""
+    return 2.0 * e * math.exp(-2.0 * math.pi * min(window.behind, 2.0 * window.ahead))
+
+
+def window_for_bound(p: RunParams, acc):
+    """``acc`` with its window widened (behind and ahead in proportion) so that its
+    truncation costs V at most WINDOW_SHARE of the bound; unchanged off the slow branch,
+    for the full strip, at and below the lower bound and without a bound."""
+    w = acc.window
+    if w is None or p.G_over_G0 > SLOW_BRANCH_G or not math.isfinite(acc.V_bound):
+        return acc
+    e = elasticity(p)
+    if not math.isfinite(e) or window_error(w, e) <= WINDOW_SHARE * acc.V_bound:
+        return acc
+    reach = math.log(2.0 * e / (WINDOW_SHARE * acc.V_bound)) / (2.0 * math.pi)
+    scale = reach / min(w.behind, 2.0 * w.ahead)
+    return acc.with_(window=replace(w, behind=w.behind * scale, ahead=w.ahead * scale))
+
+
+def _as_params(params) -> RunParams:
+    return params if isinstance(params, RunParams) else RunParams(**params)
+
+
+def is_step_limited(sites_per_step: float, acc, per_site: float = STEP_ERROR_PER_SITE) -> bool:
     """The step may set V beyond the preset's stated bound."""
     return (sites_per_step > LIMITED_SITES_PER_STEP
-            or STEP_ERROR_PER_SITE * sites_per_step > acc.V_bound)
+            or per_site * sites_per_step > acc.V_bound)
 
 
-def single_run_sites_per_step(acc) -> float | None:
+def step_bound(sites_per_step: float, per_site: float) -> float:
+    """The step's bound on |dV/V|: none (inf) where the step sets V."""
+    if sites_per_step > LIMITED_SITES_PER_STEP:
+        return math.inf
+    return per_site * sites_per_step
+
+
+#: A single run plans its step error at most this share of the bound (V measured a
+#: little above the planned one must not flag it).
+SINGLE_RUN_SHARE = 0.8
+
+
+def single_run_sites_per_step(acc, per_site: float = STEP_ERROR_PER_SITE) -> float | None:
     """The tip advance per step at which one run, without a Richardson pair (a
-    live session), meets the preset's bound."""
+    live session, ``preview``), meets the preset's bound (``per_site``: the
+    ``step_error_per_site`` of the point; the live explorer takes the default)."""
     if acc.sites_per_step is None:
         return None
-    return min(acc.sites_per_step, acc.V_bound / STEP_ERROR_PER_SITE)
+    if per_site == STEP_ERROR_PER_SITE:
+        return min(acc.sites_per_step, acc.V_bound / STEP_ERROR_PER_SITE)
+    return min(acc.sites_per_step, SINGLE_RUN_SHARE * acc.V_bound / per_site)
 
 
 def judge_single_run(r, acc, *, at_floor: bool = False) -> None:
@@ -62,9 +150,10 @@ def judge_single_run(r, acc, *, at_floor: bool = False) -> None:
         r.step_bound = 0.0 if r.V == 0 else math.nan
         return
     d = r.params["d"]
+    per_site = step_error_per_site(_as_params(r.params))
     r.sites_per_step = r.V * r.dt / d
-    r.step_bound = STEP_ERROR_PER_SITE * r.sites_per_step
-    r.step_limited = at_floor or is_step_limited(r.sites_per_step, acc)
+    r.step_bound = step_bound(r.sites_per_step, per_site)
+    r.step_limited = at_floor or is_step_limited(r.sites_per_step, acc, per_site)
     r.V_err = math.hypot(r.stat_err, r.step_bound * r.V)
 
 
@@ -88,7 +177,8 @@ def extrapolate_pair(coarse, fine) -> Pair:
     asymptotic = (r > 1.0 + 1e-9 and Vc > 0 and Vf > 0 and corr <= ASYMPTOTIC_CORRECTION
                   and coarse.sites_per_step <= LIMITED_SITES_PER_STEP
                   and fine.sites_per_step <= LIMITED_SITES_PER_STEP)
-    first_order = max(corr, 0.5 * STEP_ERROR_PER_SITE * fine.sites_per_step)
+    per_site = step_error_per_site(_as_params(fine.params))
+    first_order = max(corr, 0.5 * per_site * fine.sites_per_step)
     return Pair(V, r, corr, RESIDUAL_FACTOR * first_order**2, asymptotic,
                 r / (r - 1.0), 1.0 / (r - 1.0))
 

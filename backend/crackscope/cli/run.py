@@ -33,7 +33,9 @@ def run_parser() -> T.Parser:
                     help="the largest step, as a fraction in (0, 1] of the stable step "
                          "(default: the preset's)")
     ap.add_argument("--fixed-step", action="store_true",
-                    help="keep the step at --dt-frac instead of following the crack")
+                    help="one run with the step kept at --dt-frac (default: the preset's "
+                         "ceiling) instead of following the crack: no Richardson pair, for "
+                         "convergence studies")
     ap.add_argument("--until-steady", type=T.finite, default=None, metavar="TOL",
                     help="stop once V is stable to this relative tolerance in (0, 1) "
                          "(default: the preset's)")
@@ -65,7 +67,7 @@ def cmd_run(args) -> int:
 
     acc = get_accuracy(args.accuracy)
     if args.fixed_step:
-        acc = acc.with_(sites_per_step=None)
+        acc = acc.with_(sites_per_step=None, extrapolate=False)
     bar = T.Bar(f"eps0={p.eps0:g}", enabled=T.progress_on(args))
     try:
         r = run_point(p, acc, dt_frac=args.dt_frac, until_steady=args.until_steady,
@@ -75,6 +77,10 @@ def cmd_run(args) -> int:
                       start=args.start)
     finally:
         bar.close()
+    if args.fixed_step:
+        r.message = "; ".join(filter(None, [r.message, f"fixed step: one run at dt_frac "
+                                            f"{acc.dt_frac if args.dt_frac is None else args.dt_frac:g}, "
+                                            "no Richardson pair"]))
     if r.step_limited:
         T.say(f"crackscope run: warning: {step_warning(r.to_dict())}")
     if args.history:
@@ -90,8 +96,15 @@ def cmd_run(args) -> int:
 
 def step_warning(r: dict) -> str:
     return (f"V is limited by the time step: the tip moves {r['sites_per_step']:.3g} sites per "
-            f"step, estimated step error {100 * r['step_bound']:.3g} % of V"
+            f"step, {bound_words(r['step_bound'])}"
             + (f" ({r['message']})" if r.get("message") else ""))
+
+
+def bound_words(step_bound) -> str:
+    """The step's error bound in words: none where the step sets V (``inf``)."""
+    if step_bound in ("inf", None) or step_bound == float("inf"):
+        return "no error bound (the step sets V: at one site per step V = d/dt)"
+    return f"estimated step error ≤ {100 * step_bound:.3g} % of V"
 
 
 def history_csv(t, x) -> str:
@@ -113,8 +126,8 @@ def summary(r: dict) -> str:
         f"G/G0          {g('G_over_G0')}   (G = {g('G')}, G0 = {g('G0')})",
         f"breaks        {r['breaks_stretch']} stretch, {r['breaks_shear']} shear",
         f"steps         {r['steps']}  (dt = {g('dt')}, simulated time {g('sim_time')})",
-        f"step          {g('sites_per_step', '.3g')} sites per step, step error ≤ "
-        f"{g('step_bound', '.2%')}" + ("  STEP-LIMITED" if r.get("step_limited") else ""),
+        f"step          {g('sites_per_step', '.3g')} sites per step, "
+        f"{bound_words(r.get('step_bound'))}" + ("  STEP-LIMITED" if r.get("step_limited") else ""),
         f"wall time     {g('wall_s', '.3f')} s   accuracy {r['accuracy']}, start "
         f"{r.get('start', 'homogeneous')}",
     ])
