@@ -16,6 +16,7 @@ import os
 import numpy as np
 
 from .lattice import state_nbytes
+from .params import check_beads
 from .starts import field_bytes
 
 #: Share of the machine's memory the runs of one process may take together.
@@ -101,9 +102,15 @@ def describe_bytes(b: float) -> str:
 def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
                  budget: float | None = None, start: str = "homogeneous") -> dict[str, int]:
     """The estimate of ``run_bytes``; RunRefused when it is over ``budget`` bytes
-    (None: ``default_memory_budget()``)."""
+    (None: ``default_memory_budget()``) or when it holds more beads than
+    ``params.max_beads()`` (the beads it allocates, not the whole strip's)."""
     est = run_bytes(p, dtype=dtype, effects=effects, window=window,
                     event_capacity=event_capacity, start=start)
+    try:
+        check_beads(est["columns"] * est["rows"], "moving window" if window is not None
+                    else "lattice")
+    except ValueError as e:
+        raise RunRefused(str(e), field="L") from None
     limit = default_memory_budget() if budget is None else budget
     if est["total"] > limit:
         where = "moving window" if window is not None else "strip"

@@ -14,8 +14,25 @@ from .settings import get_settings
 
 
 def max_beads() -> int:
-    """Largest lattice a run may ask for: ``Settings.max_beads`` (``CRACKSCOPE_MAX_BEADS``)."""
+    """Most beads a run may allocate: ``Settings.max_beads`` (``CRACKSCOPE_MAX_BEADS``)."""
     return get_settings().max_beads
+
+
+def check_beads(beads: int, what: str) -> None:
+    """ValueError where ``beads`` (of ``what``) exceed ``max_beads()``."""
+    if beads > max_beads():
+        raise ValueError(f"{what} of {beads} beads exceeds the limit of {max_beads()} "
+                         "(CRACKSCOPE_MAX_BEADS)")
+
+
+def fewest_beads(p: "RunParams") -> int:
+    """The fewest beads any run of ``p`` allocates: the narrowest preset's moving window
+    (or the strip, where it is narrower).  What a run allocates is checked again before
+    it starts (``footprint.check_memory``)."""
+    from .accuracy import PRESETS  # the presets' windows; accuracy does not import params
+
+    widths = [sum(a.window.columns(p)) for a in PRESETS.values() if a.window is not None]
+    return min([p.columns, *widths]) * (p.n + 1)
 
 
 #: Every parameter and every derived scale lies within this range, so that a run's sums
@@ -96,12 +113,8 @@ class RunParams(BaseModel):
             raise ValueError(f"L/d must be at least 4, got {n}")
         if not self.a0 < self.W:
             raise ValueError(f"a0 must be smaller than W, got a0={self.a0:g}, W={self.W:g}")
-        beads = (w + 1) * (n + 1)
-        if beads > max_beads():
-            raise ValueError(
-                f"lattice of {beads} beads exceeds the limit of {max_beads()} "
-                "(CRACKSCOPE_MAX_BEADS)"
-            )
+        check_beads(fewest_beads(self), "even the narrowest moving window" if
+                    fewest_beads(self) < (w + 1) * (n + 1) else "lattice")
         return self
 
     # -- lattice counts -------------------------------------------------

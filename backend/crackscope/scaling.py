@@ -1,8 +1,10 @@
 """The exponent nu of V ~ G^nu in the scaling regime, and how nu - 1 falls with d/L.
 
-Scaling regime (docs/steady.md): 3 G_lb < G/G0 < 0.5, G_lb the exact V -> 0
-limit; seven G/G0 log-spaced across it; nu = least-squares slope of log V
-against log G through the central three (the paper's rule) and through all seven.
+Two definitions of the regime (docs/steady.md).  Sliding: 3 G_lb < G/G0 < 0.5,
+G_lb the exact V -> 0 limit (it moves down with d/L); fixed: 0.02 < G/G0 < 0.2
+(FIXED_WINDOW).  Seven G/G0 log-spaced across either; nu = least-squares slope
+of log V against log G through the central three (the paper's rule) and through
+all seven.
 """
 
 from __future__ import annotations
@@ -70,9 +72,53 @@ WIDE_STRIP_A0 = (1.0 + math.sqrt(2.0)) / 2
 WIDE_STRIP_B = 0.99455
 
 
+def wide_strip_c(G: float) -> float:
+    """c = V eta/(k d) of the two-term wide-strip law at G/G0 = G (below its maximum,
+    G/G0 = 0.435 at c = 0.653; None above it: the law holds only for small c)."""
+    law = lambda c: WIDE_STRIP_A0 * c - WIDE_STRIP_B * c**1.5 - G  # noqa: E731
+    top = (2 * WIDE_STRIP_A0 / (3 * WIDE_STRIP_B)) ** 2
+    if law(top) < 0:
+        return None
+    return optimize.brentq(law, 1e-300, top, xtol=1e-300, rtol=1e-14)
+
+
+def slopes(G, c) -> tuple[float, float]:
+    """(nu through the central three, nu through all) of log c against log G."""
+    G, c = np.log(np.asarray(G, float)), np.log(np.asarray(c, float))
+    k = len(G) // 2
+    return (float(np.polyfit(G[k - 1:k + 2], c[k - 1:k + 2], 1)[0]),
+            float(np.polyfit(G, c, 1)[0]))
+
+
 def wide_strip_nu(n: int, points: int = 7) -> float:
     """nu by the paper's rule if the curve were the two-term wide-strip law (no lower bound)."""
     G = regime(n, points)[points // 2 - 1:points // 2 + 2]
-    law = lambda c, g: WIDE_STRIP_A0 * c - WIDE_STRIP_B * c**1.5 - g  # noqa: E731
-    c = [optimize.brentq(law, 1e-300, 0.3, args=(float(g),), xtol=1e-300, rtol=1e-14) for g in G]
-    return float(np.polyfit(np.log(G), np.log(c), 1)[0])
+    return slopes(G, [wide_strip_c(float(g)) for g in G])[0]
+
+
+#: The fixed definition of the scaling regime (G/G0): it does not move with d/L.
+FIXED_WINDOW = (0.02, 0.2)
+
+
+def fixed_G(points: int = 7) -> list[float]:
+    return [float(f"{g:.12g}") for g in np.geomspace(*FIXED_WINDOW, points)]
+
+
+def fixed_exponent(n: int, c) -> dict:
+    """nu on the fixed window at L/d = n from the exact c at ``fixed_G()``: central
+    three, all seven and the end points; None where the window reaches the lower bound."""
+    G = fixed_G(len(c))
+    if G[0] <= static_tip_strain(n) ** -2:
+        return {"L_over_d": n, "nu": None, "nu_all": None, "nu_ends": None}
+    nu3, nu_all = slopes(G, c)
+    ends = math.log(c[-1] / c[0]) / math.log(G[-1] / G[0])
+    return {"L_over_d": n, "nu": nu3, "nu_all": nu_all, "nu_ends": ends}
+
+
+def wide_strip_fixed_nu(points: int = 7) -> dict:
+    """The two-term law's nu on the fixed window (what the fixed window tends to)."""
+    G = fixed_G(points)
+    c = [wide_strip_c(g) for g in G]
+    nu3, nu_all = slopes(G, c)
+    return {"nu": nu3, "nu_all": nu_all,
+            "nu_ends": math.log(c[-1] / c[0]) / math.log(G[-1] / G[0])}

@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .params import RunParams
+from .params import RunParams, check_beads
 from .wiener_hopf import chain_compliance, crack_halves, static_tip_strain  # noqa: F401
 
 
@@ -79,6 +79,7 @@ def _equilibrium(n: int, nc: int, m: int, cut: tuple[int, int], eps0d: float) ->
 def static_field(p: RunParams, eps0: float | None = None):
     """(u, ws): the equilibrium displacements (columns x rows) and stretch weights."""
     e = p.eps0 if eps0 is None else eps0
+    check_beads(p.beads, "lattice")  # the whole strip is solved
     return _equilibrium(p.n, p.columns, p.crack_row, (0, p.crack_cols), e * p.d)
 
 

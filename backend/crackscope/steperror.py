@@ -129,7 +129,7 @@ def step_bound(sites_per_step: float, per_site: float) -> float:
 
 #: A single run plans its step error at most this share of the bound (V measured a
 #: little above the planned one must not flag it).
-SINGLE_RUN_SHARE = 0.8
+SINGLE_RUN_SHARE = 0.7
 
 
 def single_run_sites_per_step(acc, per_site: float = STEP_ERROR_PER_SITE) -> float | None:

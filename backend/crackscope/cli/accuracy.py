@@ -15,7 +15,10 @@ from . import toolkit as T
 
 
 def parser(name: str = "accuracy") -> T.Parser:
-    ladders = "; ".join(f"{k}: L = {v.L:g}, eps0/eps_c = {', '.join(map(str, v.ratios))} "
+    ladders = "; ".join(f"{k}: L = {', '.join(f'{L:g}' for L in (v.L, *v.more_L))}, "
+                        + (f"G/G_lb - 1 = {', '.join(map(str, v.above_lower_bound))} and "
+                           if v.above_lower_bound else "")
+                        + f"eps0/eps_c = {', '.join(map(str, v.ratios))} "
                         f"(about {v.expected_s / 60:.0f} min on two cores)"
                         for k, v in LADDERS.items())
     ap = T.Parser("accuracy", "Run every accuracy preset and fixed-step settings along the V-G "
@@ -32,8 +35,8 @@ def main(args) -> int:
     from ..accuracy_table import line, measure, settings, table_markdown, write_outputs
 
     ladder = LADDERS[args.ladder]
-    n = len(ladder.ratios) * len(settings(ladder))
-    T.say(f"crackscope accuracy: {n} runs ({args.ladder} ladder, L = {ladder.L:g}), expected "
+    n = len(ladder.points()) * len(settings(ladder))
+    T.say(f"crackscope accuracy: {n} runs ({args.ladder} ladder), expected "
           f"about {ladder.expected_s / 60:.0f} min on two cores; results in {args.out}/")
     os.makedirs(args.out, exist_ok=True)
     rows = []

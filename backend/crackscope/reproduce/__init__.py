@@ -21,10 +21,10 @@ ORDER = ("point", "shape", "trace", "exponent", "static", "steady_curve", "stead
 
 
 def _modules():
-    from . import beyond, fig1, fig2, fig3, fig4, fig5, inertia, k1, upper
+    from . import beyond, fig1, fig2, fig3, fig4, fig5, inertia, k1, thinstrip, upper
 
     return [("fig1", fig1), ("fig2", fig2), ("fig3", fig3), ("fig4", fig4), ("fig5", fig5),
-            ("k1", k1), ("beyond", beyond), ("inertia", inertia), ("upper", upper)]
+            ("k1", k1), ("beyond", beyond), ("inertia", inertia), ("upper", upper), ("thin_strip", thinstrip)]
 
 
 def run_reproduction(plan, out: Path, store: Path, *, dask: str | None = None,

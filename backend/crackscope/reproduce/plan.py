@@ -64,6 +64,7 @@ class Plan:
     inertia_G: tuple = (0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99)
     curve_n: tuple = (25, 50, 100, 200, 400, 800, 1600)
     upper_G: tuple = (0.9, 0.95, 0.98, 0.99, 0.996)  # time stepping near the upper bound
+    thin_strip_n: tuple = (100, 400, 10**4)    # nu by both windows (thinstrip.py)
     workers: int = 2
 
     @property
@@ -93,6 +94,7 @@ FULL = Plan(
     exponent_n=(100, 200, 400), ts_exponent_n=(100, 200),
     beyond_n=(800, 1600, 3200, 10**4, 31623, 10**5, 10**6, 10**7, 10**8),
     check_n=800, check_points=((0.3, (0.5, 0.25)), (0.5, (0.5,))),
+    thin_strip_n=(100, 200, 400, 10**3, 10**4, 10**5, 10**6, 10**7, 10**8),
 )
 
 
@@ -106,6 +108,6 @@ TINY = Plan(
     static_n=(8, 24, 32), exact_n=(8, 16, 32), k1_n=16, k1_rounds=2, exponent_n=(40,),
     limits_n=(10, 1000),
     ts_exponent_n=(), inertia_L=16.0, inertia_mass=(16.0,), inertia_G=(0.5, 0.9),
-    curve_n=(16,), upper_G=(0.9, 0.99),
+    curve_n=(16,), upper_G=(0.9, 0.99), thin_strip_n=(40, 400),
 )
 PLANS = {"quick": QUICK, "full": FULL, "tiny": TINY}

@@ -119,6 +119,9 @@ def write(out: Path, figs: list[dict], nums: dict, meta: dict) -> dict:
     (out / "numbers.json").write_text(jsonsafe.dumps(doc, indent=1))
     md = markdown_table(rows)
     (out / "table.md").write_text(md + "\n")
+    for name, part in nums.items():  # a part's own table (thin_strip.md)
+        if isinstance(part, dict) and isinstance(part.get("markdown"), str):
+            (out / f"{name}.md").write_text(part["markdown"] + "\n")
     for f in figs:
         to_png(f, out / f"{f['id']}.png")
     import plotly.io as pio
