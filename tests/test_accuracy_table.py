@@ -21,7 +21,7 @@ def test_default_ladder_states_its_cost_and_meets_the_bounds(tmp_path, capsys):
     assert main(["accuracy", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err.splitlines()
     ladder = LADDERS["quick"]
-    n = len(ladder.ratios) * len(settings(ladder))
+    n = len(ladder.points()) * len(settings(ladder))
     assert f"{n} runs" in err[0] and "expected about" in err[0]
     doc = json.loads((tmp_path / "accuracy.json").read_text())
     assert doc["complete"] and len(doc["rows"]) == n

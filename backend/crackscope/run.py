@@ -124,6 +124,7 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
+    acc = window_for_bound(p, acc)  # as run_point widens it
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,

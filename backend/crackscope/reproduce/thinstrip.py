@@ -59,7 +59,7 @@ def _f(v, digits=4) -> str:
 
 
 def markdown(rows, law_fixed) -> str:
-    out = ["| L/d | G_lb | sliding top G/G0 | ν sliding (central 3) | ν sliding (all 7) | "
+    out = ["| L/d | G_lb | sliding: top of central 3 | ν sliding (central 3) | ν sliding (all 7) | "
            "ν sliding, two-term law | ν fixed 0.02–0.2 (central 3) | (all 7) | (end points) |",
            "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -67,8 +67,8 @@ def markdown(rows, law_fixed) -> str:
                    f"{_f(r['nu_sliding'])} | {_f(r['nu_sliding_all7'])} | "
                    f"{_f(r['nu_sliding_law'])} | {_f(r['nu_fixed'])} | "
                    f"{_f(r['nu_fixed_all7'])} | {_f(r['nu_fixed_ends'])} |")
-    out.append(f"| two-term law G/G0 = {WIDE_STRIP_A0:.4f} c − {WIDE_STRIP_B:.4f} c^1.5 | | | "
-               f"→ 1 | | | {_f(law_fixed['nu'])} | {_f(law_fixed['nu_all'])} | "
+    out.append(f"| two-term law G/G0 = {WIDE_STRIP_A0:.4f} c − {WIDE_STRIP_B:.4f} c^1.5 | – | – "
+               f"| – | – | → 1 | {_f(law_fixed['nu'])} | {_f(law_fixed['nu_all'])} | "
                f"{_f(law_fixed['nu_ends'])} |")
     return "\n".join(out)
 
