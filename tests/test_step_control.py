@@ -70,7 +70,7 @@ def test_the_cli_warns_of_a_step_limited_speed(capsys):
     assert main(argv) == 0
     out = capsys.readouterr()
     r = json.loads(out.out)
-    assert r["step_limited"] is True and r["step_bound"] > 0.05
+    assert r["step_limited"] is True and r["step_bound"] == "inf"  # the step sets V: no bound
     assert "limited by the time step" in out.err and len(out.err.strip().splitlines()) == 1
 
 

@@ -106,11 +106,6 @@ def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
     ``params.max_beads()`` (the beads it allocates, not the whole strip's)."""
     est = run_bytes(p, dtype=dtype, effects=effects, window=window,
                     event_capacity=event_capacity, start=start)
-    try:
-        check_beads(est["columns"] * est["rows"], "moving window" if window is not None
-                    else "lattice")
-    except ValueError as e:
-        raise RunRefused(str(e), field="L") from None
     limit = default_memory_budget() if budget is None else budget
     if est["total"] > limit:
         where = "moving window" if window is not None else "strip"
@@ -119,6 +114,11 @@ def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
             f"{est['columns']} columns x {est['rows']} rows, {np.dtype(dtype).name}), over "
             f"the memory budget of {describe_bytes(limit)} (CRACKSCOPE_MEMORY_BUDGET); "
             "use a smaller L/d", field="L")
+    try:
+        check_beads(est["columns"] * est["rows"], "moving window" if window is not None
+                    else "lattice")
+    except ValueError as e:
+        raise RunRefused(str(e), field="L") from None
     return est
 
 

@@ -76,10 +76,14 @@ def elasticity(p: RunParams) -> float:
 def step_error_per_site(p: RunParams) -> float:
     """The coefficient C of ``|dV/V| <= C V dt/d`` for one run of ``p`` (see
     UPWIND_STEP_COEFFICIENT): STEP_ERROR_PER_SITE, or on the slow branch the larger
-    2 e UPWIND_STEP_COEFFICIENT."""
+    2 e UPWIND_STEP_COEFFICIENT (at and below the lower bound, where no steady crack runs,
+    STEP_ERROR_PER_SITE)."""
     if p.G_over_G0 > SLOW_BRANCH_G:
         return STEP_ERROR_PER_SITE
-    return max(STEP_ERROR_PER_SITE, 2.0 * elasticity(p) * UPWIND_STEP_COEFFICIENT)
+    e = elasticity(p)
+    if math.isinf(e):  # at or below the lower bound: no steady crack, arrest is static
+        return STEP_ERROR_PER_SITE
+    return max(STEP_ERROR_PER_SITE, 2.0 * e * UPWIND_STEP_COEFFICIENT)
 
 
 #: The moving window's share: a window ending ``B`` strip heights behind the tip (or
