@@ -113,8 +113,9 @@ class RunParams(BaseModel):
             raise ValueError(f"L/d must be at least 4, got {n}")
         if not self.a0 < self.W:
             raise ValueError(f"a0 must be smaller than W, got a0={self.a0:g}, W={self.W:g}")
-        check_beads(fewest_beads(self), "even the narrowest moving window" if
-                    fewest_beads(self) < (w + 1) * (n + 1) else "lattice")
+        fewest = fewest_beads(self)
+        check_beads(fewest, "even the narrowest moving window" if fewest < (w + 1) * (n + 1)
+                    else "lattice")
         return self
 
     # -- lattice counts -------------------------------------------------
