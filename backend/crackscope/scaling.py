@@ -73,8 +73,8 @@ WIDE_STRIP_B = 0.99455
 
 
 def wide_strip_c(G: float) -> float:
-    """c = V eta/(k d) of the two-term wide-strip law at G/G0 = G (below its maximum,
-    G/G0 = 0.435 at c = 0.653; None above it: the law holds only for small c)."""
+    """c = V eta/(k d) of the two-term wide-strip law at G/G0 = G (up to its maximum,
+    G/G0 = 0.2635 at c = 0.655; None above it: the law holds only for small c)."""
     law = lambda c: WIDE_STRIP_A0 * c - WIDE_STRIP_B * c**1.5 - G  # noqa: E731
     top = (2 * WIDE_STRIP_A0 / (3 * WIDE_STRIP_B)) ** 2
     if law(top) < 0:

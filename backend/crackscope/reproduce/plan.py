@@ -108,6 +108,6 @@ TINY = Plan(
     static_n=(8, 24, 32), exact_n=(8, 16, 32), k1_n=16, k1_rounds=2, exponent_n=(40,),
     limits_n=(10, 1000),
     ts_exponent_n=(), inertia_L=16.0, inertia_mass=(16.0,), inertia_G=(0.5, 0.9),
-    curve_n=(16,), upper_G=(0.9, 0.99), thin_strip_n=(40, 400),
+    curve_n=(16,), upper_G=(0.9, 0.99), thin_strip_n=(40,),
 )
 PLANS = {"quick": QUICK, "full": FULL, "tiny": TINY}

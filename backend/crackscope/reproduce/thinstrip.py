@@ -10,10 +10,13 @@ with G/G0 = A0 c - B c^1.5: A0 = (1 + sqrt 2)/2 and B measured, not derived.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..scaling import (FIXED_WINDOW, WIDE_STRIP_A0, WIDE_STRIP_B, fixed_exponent, fixed_G,
                        wide_strip_fixed_nu, wide_strip_nu)
+from ..wiener_hopf import static_tip_strain
 
 #: The master curve: the exact solver at L/d = 1e12 over these c = V eta/(k d).
 MASTER = {"n": 10**12, "c": [float(f"{c:.6g}") for c in np.geomspace(1e-6, 1.0, 13)]}
@@ -23,9 +26,14 @@ def _ns(ctx) -> tuple:
     return ctx.plan.thin_strip_n
 
 
+def _fixed_ns(ctx) -> list:
+    """The L/d whose lower bound lies below the fixed window."""
+    return [n for n in _ns(ctx) if fixed_G()[0] > static_tip_strain(n) ** -2]
+
+
 def tasks(ctx):
     return ([("exponent", {"n": n}) for n in _ns(ctx)]
-            + [("steady_G", {"n": n, "G": fixed_G()}) for n in _ns(ctx)]
+            + [("steady_G", {"n": n, "G": fixed_G()}) for n in _fixed_ns(ctx)]
             + [("steady_curve", MASTER)])
 
 
@@ -34,7 +42,8 @@ def build(ctx):
     law_fixed = wide_strip_fixed_nu()
     for n in _ns(ctx):
         sliding = ctx.task("exponent", {"n": n})
-        fixed = fixed_exponent(n, ctx.task("steady_G", {"n": n, "G": fixed_G()})["c"])
+        fixed = (fixed_exponent(n, ctx.task("steady_G", {"n": n, "G": fixed_G()})["c"])
+                 if n in _fixed_ns(ctx) else fixed_exponent(n, [math.nan] * len(fixed_G())))
         rows.append({"L_over_d": n, "G_lb": sliding["G_lb"],
                      "sliding_top_G": sliding["G_over_G0"][4],
                      "nu_sliding": sliding["nu"], "nu_sliding_all7": sliding["nu_all"],
@@ -55,7 +64,7 @@ def build(ctx):
 
 
 def _f(v, digits=4) -> str:
-    return "–" if v is None else f"{v:.{digits}f}"
+    return "–" if v is None or not math.isfinite(v) else f"{v:.{digits}f}"
 
 
 def markdown(rows, law_fixed) -> str:
