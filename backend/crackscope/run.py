@@ -22,7 +22,8 @@ from .footprint import check_memory, check_numbers
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
 from .steperror import (MAX_REFINE, OffLineBreaks, extrapolate_pair, judge_single_run,
-                        single_run_sites_per_step, step_error_per_site, window_for_bound)
+                        dtype_for_bound, single_run_sites_per_step, step_error_per_site,
+                        window_for_bound)
 from .starts import check_start, in_equilibrium_below_threshold, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 
@@ -124,7 +125,7 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
-    acc = window_for_bound(p, acc)  # as run_point widens it
+    acc = dtype_for_bound(p, window_for_bound(p, acc))  # as run_point does
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
@@ -158,7 +159,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
-    acc = window_for_bound(p, acc)
+    acc = dtype_for_bound(p, window_for_bound(p, acc))
     if not acc.extrapolate and acc.sites_per_step is not None:
         acc = acc.with_(sites_per_step=single_run_sites_per_step(acc, step_error_per_site(p)))
     preflight(p, acc, effects=effects, memory_budget=memory_budget)

@@ -114,6 +114,30 @@ def window_for_bound(p: RunParams, acc):
     return acc.with_(window=replace(w, behind=w.behind * scale, ahead=w.ahead * scale))
 
 
+#: The dtype's share: a bond's distance to threshold, (eps_c - eps0) d near eps_c, is
+#: resolved to about eps(dtype) times the largest displacement eps0 L; a preset whose
+#: dtype leaves more than this share of its bound there runs in float64.
+PRECISION_SHARE = 0.25
+
+
+def precision_error(p: RunParams, dtype) -> float:
+    """Relative resolution of a bond's distance to threshold in ``dtype`` (inf at eps_c)."""
+    margin = (p.eps_c - p.eps0) * p.d
+    if margin <= 0:
+        return math.inf
+    return float(np.finfo(dtype).eps) * p.eps0 * p.L / margin
+
+
+def dtype_for_bound(p: RunParams, acc):
+    """``acc``, in float64 where its dtype cannot resolve the bonds' distance to threshold
+    within PRECISION_SHARE of its bound (float32 within about 1e-3 of eps_c)."""
+    if acc.dtype == "float64" or p.eps0 >= p.eps_c or not math.isfinite(acc.V_bound):
+        return acc
+    if precision_error(p, acc.np_dtype) <= PRECISION_SHARE * acc.V_bound:
+        return acc
+    return acc.with_(dtype="float64")
+
+
 def _as_params(params) -> RunParams:
     return params if isinstance(params, RunParams) else RunParams(**params)
 
