@@ -5,6 +5,7 @@ and with a fixed step; and the bead limit counts what a run allocates."""
 import json
 import math
 
+import numpy as np
 import pytest
 
 from crackscope.accuracy import PRESETS
@@ -16,7 +17,8 @@ from crackscope.run import preflight, run_point
 from crackscope.scaling import fixed_exponent
 from crackscope.steady import steady_for_G
 from crackscope.stepper import Effects
-from crackscope.steperror import STEP_ERROR_PER_SITE, elasticity, step_error_per_site
+from crackscope.steperror import (STEP_ERROR_PER_SITE, dtype_for_bound, elasticity,
+                                  precision_error, step_error_per_site)
 
 #: L/d = 11 just above its lower bound (G/G_lb = 1.0045, elasticity 66): the worst point
 THIN = (11.0, 0.453)
@@ -49,6 +51,15 @@ def test_every_preset_holds_its_bound_at_the_thin_strips_lower_bound(preset):
     row = measure_point(*THIN, PRESETS[preset])
     assert row.stop_reason == "steady"
     assert row.holds, row
+
+
+def test_float32_gives_way_where_it_cannot_resolve_the_distance_to_threshold():
+    """preview (float32) at 0.9999 eps_c on the paper's strip read -31 % against its 5 %."""
+    row = measure_point(200.0, 0.9999, PRESETS["preview"])
+    assert row.stop_reason == "steady" and abs(row.rel_error) <= PRESETS["preview"].V_bound
+    p = strip(200, 0.9999)
+    assert precision_error(p, np.float32) > 0.2 > precision_error(p, np.float64) * 1e6
+    assert dtype_for_bound(strip(20, 0.998), PRESETS["preview"]).dtype == "float32"
 
 
 def test_no_bound_is_stated_where_the_step_sets_V():
