@@ -52,7 +52,7 @@ LADDERS = {
     # every preset's bound, from just above the lower bound (where the crack's speed is
     # most sensitive to its load) to 0.9999 eps_c, on a thin, a middle and the paper's strip
     "bounds": Ladder(L=11, more_L=(50, 200), above_lower_bound=(0.003, 0.03, 0.3),
-                     ratios=(0.7, 0.9, 0.99, 0.9999), fixed=(), expected_s=3600),
+                     ratios=(0.7, 0.9, 0.99, 0.9999), fixed=(), expected_s=7200),
 }
 
 
