@@ -11,6 +11,7 @@ from crackscope.lattice import elastic_energy
 from crackscope.observers.tip import tip_history
 from crackscope.params import RunParams
 from crackscope.run import run_point
+from crackscope.steady import steady_for_G
 from crackscope.stepper import Effects, Simulation
 
 
@@ -135,13 +136,16 @@ def test_standard_extrapolates_in_dt_and_beats_either_step():
     assert abs(r.V / reference - 1) < 0.2 * abs(v[0.25] / reference - 1)
 
 
-def test_slow_crack_skips_the_extrapolation():
+def test_a_slow_crack_near_the_lower_bound_runs_the_pair():
+    """Near the lower bound (elasticity 15) one run's step error is beyond 1/2 V dt/d, so
+    neither the skip for slow cracks nor one run in place of the pair is taken
+    (docs/accuracy.md, "Where 1/2 V dt/d fails")."""
     p = RunParams(L=20, W=200, a0=30, eps0=0.35 * math.sqrt(2.4 / 20))  # near the bound
     acc = PRESETS["standard"].with_(window=None, steady_tol=None)
-    r = run_point(p, acc, max_tip=60, start="homogeneous")
-    assert r.V > 0 and r.V * r.dt / p.d < 0.01
-    assert r.V_dt is None and "not extrapolated" in r.message
-    # from the steady start its speed is known: one run, planned so, in place of the pair
-    r = run_point(p, acc, max_tip=60)
-    assert r.V > 0 and r.V * r.dt / p.d <= 1.25 * acc.V_bound
-    assert r.V_dt is None and "one run at" in r.message
+    V_ref = steady_for_G(p, p.G_over_G0).V
+    for start in ("homogeneous", None):
+        r = run_point(p, acc, max_tip=60, start=start)
+        assert r.V_dt is not None and not r.step_limited
+        coarse_error = r.V_dt[0] / V_ref - 1
+        assert coarse_error > 0.5 * r.V_dt[0] * r.dt / p.d  # the old estimate's bound
+        assert abs(r.V / V_ref - 1) <= acc.V_bound
