@@ -1,6 +1,7 @@
 """Moving window, steady stop and precision: the speed work must not move V."""
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -15,7 +16,9 @@ from crackscope.run import run_point
 from crackscope.stepper import Simulation, Window
 
 L = 30
-STD = PRESETS["standard"].with_(extrapolate=False)  # one dt: these tests are about the window
+# one dt and no stated bound (so no step, window or dtype chosen for one): these tests are
+# about the window
+STD = PRESETS["standard"].with_(extrapolate=False, V_bound=math.inf)
 LONG = STD.with_(steady_tol=None)  # windowed, no steady stop
 
 
