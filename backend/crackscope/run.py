@@ -125,7 +125,7 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
-    acc = dtype_for_bound(p, window_for_bound(p, acc))  # as run_point does
+    acc = _fit_to_bound(p, acc)  # as run_point does
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
@@ -159,9 +159,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
-    acc = dtype_for_bound(p, window_for_bound(p, acc))
-    if not acc.extrapolate and acc.sites_per_step is not None:
-        acc = acc.with_(sites_per_step=single_run_sites_per_step(acc, step_error_per_site(p)))
+    acc = _fit_to_bound(p, acc)
     preflight(p, acc, effects=effects, memory_budget=memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile)
@@ -169,6 +167,16 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         return _run_once(p, acc, progress=progress, **kw)
     # a step ceiling given explicitly is kept: no single run at a larger step
     return _run_extrapolated(p, acc, progress=progress, single_ok=dt_frac is None, **kw)
+
+
+def _fit_to_bound(p: RunParams, acc: Accuracy) -> Accuracy:
+    """The window, dtype and (for one run) the tip advance per step that the accuracy's
+    stated bound needs at this point (``steperror``: near a thin strip's lower bound and
+    near eps_c the preset's own may not meet it)."""
+    acc = dtype_for_bound(p, window_for_bound(p, acc))
+    if not acc.extrapolate and acc.sites_per_step is not None:
+        acc = acc.with_(sites_per_step=single_run_sites_per_step(acc, step_error_per_site(p)))
+    return acc
 
 
 def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool = True,
