@@ -121,11 +121,17 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
               start: str | None = None) -> dict:
     """Refuse (RunRefused) a point before it allocates: its numbers in the accuracy's
     dtype at the finest step it may take, and its memory estimate (returned) from
-    ``start`` (default: the accuracy's)."""
+    ``start`` (default: the accuracy's), with a window at least as wide as ``run_point``
+    gives it near the lower bound (``steperror.window_for_bound``)."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
-    acc = _fit_to_bound(p, acc)  # as run_point does
+    # at least the window and the dtype run_point chooses for the bound (no solver here)
+    acc = dtype_for_bound(p, window_for_bound(p, acc, estimate=True))
+    return _check_fits(p, acc, effects, memory_budget)
+
+
+def _check_fits(p: RunParams, acc: Accuracy, effects: Effects, memory_budget) -> dict:
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
@@ -160,7 +166,7 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
     if full_strip:
         acc = acc.with_(window=None)
     acc = _fit_to_bound(p, acc)
-    preflight(p, acc, effects=effects, memory_budget=memory_budget)
+    _check_fits(p, acc, effects, memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile)
     if not acc.extrapolate:

@@ -99,14 +99,25 @@ def window_error(window, e: float) -> float:
     return 2.0 * e * math.exp(-2.0 * math.pi * min(window.behind, 2.0 * window.ahead))
 
 
-def window_for_bound(p: RunParams, acc):
+def elasticity_bound(p: RunParams) -> float:
+    """An upper bound on ``elasticity(p)`` from the distance to the lower bound alone (no
+    root: for a memory estimate before a job is queued): measured e (G/G_lb - 1) <= 1.5
+    for G/G_lb <= 2 and e <= 3.5 in the middle of the curve, L/d = 11 ... 200."""
+    from .wiener_hopf import static_tip_strain
+
+    above = p.G_over_G0 * static_tip_strain(p.n) ** 2 - 1.0
+    return 2.0 / above + 4.0 if above > 0 else math.inf
+
+
+def window_for_bound(p: RunParams, acc, *, estimate: bool = False):
     """``acc`` with its window widened (behind and ahead in proportion) so that its
     truncation costs V at most WINDOW_SHARE of the bound; unchanged off the slow branch,
-    for the full strip, at and below the lower bound and without a bound."""
+    for the full strip, at and below the lower bound and without a bound.  ``estimate``:
+    with ``elasticity_bound`` in place of the solver's elasticity (at least as wide)."""
     w = acc.window
     if w is None or p.G_over_G0 > SLOW_BRANCH_G or not math.isfinite(acc.V_bound):
         return acc
-    e = elasticity(p)
+    e = elasticity_bound(p) if estimate else elasticity(p)
     if not math.isfinite(e) or window_error(w, e) <= WINDOW_SHARE * acc.V_bound:
         return acc
     reach = math.log(2.0 * e / (WINDOW_SHARE * acc.V_bound)) / (2.0 * math.pi)
