@@ -67,7 +67,8 @@ def fit_nu_minus_1(n, nu) -> dict:
 
 
 #: The wide strip's V -> 0 law G/G0 = A0 c - B c^(3/2) (c = V eta/(k d); docs/steady.md):
-#: A0 = (1 + sqrt 2)/2 and B measured at L/d = 1e12 (reproduce task slope_at_0).
+#: A0 = (1 + sqrt 2)/2 (derived: docs/steady.md) and B fitted at L/d = 1e12 (reproduce
+#: task slope_at_0).
 WIDE_STRIP_A0 = (1.0 + math.sqrt(2.0)) / 2
 WIDE_STRIP_B = 0.99455
 

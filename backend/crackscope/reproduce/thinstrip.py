@@ -5,7 +5,7 @@ Sliding window: seven G/G0 log-spaced from 3 G_lb to 0.5, the central three (the
 paper's rule, ``beyond`` uses the same tasks); its top point slides towards G -> 0 as
 (d/L)^(1/3).  Fixed window: seven G/G0 log-spaced from 0.02 to 0.2 (``scaling.FIXED_WINDOW``).
 The master curve is the wide strip's (L/d = 1e12: independent of L/d once c L/d >~ 100),
-with G/G0 = A0 c - B c^1.5: A0 = (1 + sqrt 2)/2 and B measured, not derived.
+with G/G0 = A0 c - B c^1.5: A0 = (1 + sqrt 2)/2 derived (docs/steady.md), B fitted.
 """
 
 from __future__ import annotations
@@ -54,8 +54,8 @@ def build(ctx):
     c = np.array(master["c"])
     law = WIDE_STRIP_A0 * c - WIDE_STRIP_B * c**1.5
     numbers = {"rows": rows, "fixed_window": list(FIXED_WINDOW),
-               "law": {"A0": WIDE_STRIP_A0, "A0_form": "(1 + sqrt 2)/2, measured to 1e-10 "
-                       "(not derived)", "B": WIDE_STRIP_B, "B_form": "fitted at L/d = 1e12"},
+               "law": {"A0": WIDE_STRIP_A0, "A0_form": "(1 + sqrt 2)/2: derived (the plateau's "
+                       "1/2 times the lattice's k1 = 1 + sqrt 2), measured to 1e-10", "B": WIDE_STRIP_B, "B_form": "fitted at L/d = 1e12"},
                "law_nu_fixed": law_fixed, "master": {**master, "law_G_over_G0": law.tolist()},
                "paper_fits": "sliding: the paper's three central points of its scaling "
                              "regime d/L << G/G0 << 1, whose ends move with d/L",
