@@ -71,6 +71,7 @@ class Row:
     step_bound: float
     wall_s: float
     V_bound: float = math.inf     # the preset's stated bound (inf: a fixed-step row)
+    rel_V_err: float = math.nan   # the run's own error bar V_err / V (step and statistics)
 
     @property
     def holds(self) -> bool:
@@ -95,7 +96,8 @@ def measure_point(L: float, ratio: float, acc: Accuracy, V_ref: float | None = N
     r = run_point(p, acc)
     return Row(L, ratio, p.G_over_G0, acc.name, r.V, V_ref, r.V / V_ref - 1.0, r.stop_reason,
                r.step_limited, r.sites_per_step, r.step_bound, r.wall_s,
-               acc.V_bound if acc.sites_per_step is not None else math.inf)
+               acc.V_bound if acc.sites_per_step is not None else math.inf,
+               r.V_err / r.V if r.V else math.nan)
 
 
 def measure(ladder: Ladder, done=lambda row: None) -> list[Row]:
