@@ -4,6 +4,7 @@ and with a fixed step; and the bead limit counts what a run allocates."""
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -101,9 +102,11 @@ def test_the_fixed_window_is_undefined_below_the_lower_bound():
 
 
 @pytest.mark.slow
-def test_the_bounds_ladder_every_preset_every_point():
-    """L/d = 11, 50, 200 from just above the lower bound to 0.9999 eps_c (about an hour)."""
-    rows = measure(LADDERS["bounds"])
+@pytest.mark.parametrize("L", [11.0, 50.0, 200.0])
+def test_the_bounds_ladder_every_preset_every_point(L):
+    """From just above the lower bound to 0.9999 eps_c, every preset: within its stated bound
+    or flagged (L/d = 11: about a minute, 50: ten, 200: hours, near its lower bound)."""
+    rows = measure(replace(LADDERS["bounds"], L=L, more_L=()))
     bad = [r for r in rows if not r.holds]
     assert not bad, bad
 
