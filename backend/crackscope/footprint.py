@@ -16,6 +16,7 @@ import os
 import numpy as np
 
 from .lattice import state_nbytes
+from .params import check_beads
 from .starts import field_bytes
 
 #: Share of the machine's memory the runs of one process may take together.
@@ -97,7 +98,8 @@ def describe_bytes(b: float) -> str:
 def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
                  budget: float | None = None, start: str = "homogeneous") -> dict[str, int]:
     """The estimate of ``run_bytes``; RunRefused when it is over ``budget`` bytes
-    (None: ``default_memory_budget()``)."""
+    (None: ``default_memory_budget()``) or when it holds more beads than
+    ``p.max_beads`` (the beads it allocates, not the whole strip's)."""
     est = run_bytes(p, dtype=dtype, effects=effects, window=window,
                     event_capacity=event_capacity, start=start)
     limit = default_memory_budget() if budget is None else budget
@@ -108,6 +110,11 @@ def check_memory(p, *, dtype, effects, window, event_capacity: int = 4096,
             f"{est['columns']} columns x {est['rows']} rows, {np.dtype(dtype).name}), over "
             f"the memory budget of {describe_bytes(limit)} (CRACKSCOPE_MEMORY_BUDGET); "
             "use a smaller L/d", field="L")
+    try:
+        check_beads(est["columns"] * est["rows"], "moving window" if window is not None
+                    else "lattice", p.max_beads)
+    except ValueError as e:
+        raise RunRefused(str(e), field="L") from None
     return est
 
 

@@ -8,12 +8,30 @@ from __future__ import annotations
 
 import math
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator,
+                      model_validator)
 
 #: Largest lattice a run may ask for (beads) unless its caller gives another limit
 #: (``RunParams.limited``; the server and the CLI give ``Settings.max_beads``).  Enough
 #: for d = 0.25 at the paper's L = 200 and W = 1600 (6401 x 801 beads).
 DEFAULT_MAX_BEADS = 6_000_000
+
+
+def check_beads(beads: int, what: str, limit: int = DEFAULT_MAX_BEADS) -> None:
+    """ValueError where ``beads`` (of ``what``) exceed ``limit``."""
+    if beads > limit:
+        raise ValueError(f"{what} of {beads} beads exceeds the limit of {limit} "
+                         "(CRACKSCOPE_MAX_BEADS)")
+
+
+def fewest_beads(p: "RunParams") -> int:
+    """The fewest beads any run of ``p`` allocates: the narrowest preset's moving window
+    (or the strip, where it is narrower).  What a run allocates is checked again before
+    it starts (``footprint.check_memory``)."""
+    from .accuracy import PRESETS  # the presets' windows; accuracy does not import params
+
+    widths = [sum(a.window.columns(p)) for a in PRESETS.values() if a.window is not None]
+    return min([p.columns, *widths]) * (p.n + 1)
 
 
 #: Every parameter and every derived scale lies within this range, so that a run's sums
@@ -84,6 +102,8 @@ class RunParams(BaseModel):
     def _in_range(cls, v: float) -> float:
         return check_scale(v)
 
+    _max_beads: int = PrivateAttr(DEFAULT_MAX_BEADS)
+
     @classmethod
     def limited(cls, max_beads: int, **fields) -> "RunParams":
         """RunParams from ``fields``, refused beyond ``max_beads`` beads."""
@@ -99,13 +119,11 @@ class RunParams(BaseModel):
             raise ValueError(f"L/d must be at least 4, got {n}")
         if not self.a0 < self.W:
             raise ValueError(f"a0 must be smaller than W, got a0={self.a0:g}, W={self.W:g}")
-        beads = (w + 1) * (n + 1)
         limit = (info.context or {}).get("max_beads", DEFAULT_MAX_BEADS)
-        if beads > limit:
-            raise ValueError(
-                f"lattice of {beads} beads exceeds the limit of {limit} "
-                "(CRACKSCOPE_MAX_BEADS)"
-            )
+        fewest = fewest_beads(self)
+        check_beads(fewest, "even the narrowest moving window" if fewest < (w + 1) * (n + 1)
+                    else "lattice", limit)
+        self._max_beads = limit
         return self
 
     # -- lattice counts -------------------------------------------------
@@ -121,7 +139,7 @@ class RunParams(BaseModel):
 
     @property
     def beads(self) -> int:
-        """Beads of the whole strip (the bead limit's measure)."""
+        """Beads of the whole strip."""
         return self.columns * (self.n + 1)
 
     @property
@@ -186,15 +204,17 @@ class RunParams(BaseModel):
         """eps_c·d: the bond stretch at which a bond breaks."""
         return self.eps_c * self.d
 
-    @property
-    def beads(self) -> int:
-        return self.columns * (self.n + 1)
-
     def with_(self, **changes) -> "RunParams":
         """A copy with some fields changed, validated again (it may be as large as this
         one, or as the default limit)."""
-        return RunParams.limited(max(DEFAULT_MAX_BEADS, self.beads),
+        return RunParams.limited(max(self.max_beads, self.beads),
                                  **{**self.model_dump(), **changes})
+
+    @property
+    def max_beads(self) -> int:
+        """The most beads a run of these parameters may allocate (the limit they were
+        validated against: ``limited``)."""
+        return self._max_beads
 
     def lower_bound_G_over_G0(self, k1: float = 2.4) -> float:
         return k1 * self.d / self.L

@@ -19,7 +19,9 @@ from .footprint import check_memory, check_numbers
 from .observers.tip import SpeedFit, fallback_speed, fit_block, ligament_jumps
 from .params import RunParams
 from .stepcontrol import StepController, prior_speed
-from .steperror import MAX_REFINE, extrapolate_pair, judge_single_run, stall_time
+from .steperror import (MAX_REFINE, dtype_for_bound, extrapolate_pair, judge_single_run,
+                        single_run_sites_per_step, stall_time, step_error_per_site,
+                        window_for_bound)
 from .starts import check_start, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 from .trackers import (ARREST_RELAXATION_TIMES, MAX_PATH_L, Budget, EventLog,  # noqa: F401
@@ -112,10 +114,17 @@ def preflight(p: RunParams, accuracy: str | Accuracy = "standard", *,
               start: str | None = None) -> dict:
     """Refuse (RunRefused) a point before it allocates: its numbers in the accuracy's
     dtype at the finest step it may take, and its memory estimate (returned) from
-    ``start`` (default: the accuracy's)."""
+    ``start`` (default: the accuracy's), with a window at least as wide as ``run_point``
+    gives it near the lower bound (``steperror.window_for_bound``)."""
     acc = get_accuracy(accuracy) if isinstance(accuracy, str) else accuracy
     if start is not None:
         acc = acc.with_(start=check_start(start))
+    # at least the window and the dtype run_point chooses for the bound (no solver here)
+    acc = dtype_for_bound(p, window_for_bound(p, acc, estimate=True))
+    return _check_fits(p, acc, effects, memory_budget)
+
+
+def _check_fits(p: RunParams, acc: Accuracy, effects: Effects, memory_budget) -> dict:
     finest = acc.dt_frac / (2 ** (MAX_REFINE + 1) if acc.extrapolate else 1)
     check_numbers(p, acc.np_dtype, finest * reduced_stable_step(p, effects.mass))
     return check_memory(p, dtype=acc.np_dtype, effects=effects, window=acc.window,
@@ -151,7 +160,8 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         acc = acc.with_(steady_tol=until_steady)
     if full_strip:
         acc = acc.with_(window=None)
-    preflight(p, acc, effects=effects, memory_budget=memory_budget)
+    acc = _fit_to_bound(p, acc)
+    _check_fits(p, acc, effects, memory_budget)
     kw = dict(effects=effects, max_sim_time=max_sim_time, max_tip=max_tip, cancel=cancel,
               keep_history=keep_history, memory_budget=memory_budget, profile=profile,
               pick_threads=pick_threads)
@@ -159,6 +169,16 @@ def run_point(p: RunParams, accuracy: str | Accuracy = "standard", *,
         return _run_once(p, acc, progress=progress, **kw)
     # a step ceiling given explicitly is kept: no single run at a larger step
     return _run_extrapolated(p, acc, progress=progress, single_ok=dt_frac is None, **kw)
+
+
+def _fit_to_bound(p: RunParams, acc: Accuracy) -> Accuracy:
+    """The window, dtype and (for one run) the tip advance per step that the accuracy's
+    stated bound needs at this point (``steperror``: near a thin strip's lower bound and
+    near eps_c the preset's own may not meet it)."""
+    acc = dtype_for_bound(p, window_for_bound(p, acc))
+    if not acc.extrapolate and acc.sites_per_step is not None:
+        acc = acc.with_(sites_per_step=single_run_sites_per_step(acc, step_error_per_site(p)))
+    return acc
 
 
 def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool = True,
@@ -185,7 +205,7 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool 
         # arrest is decided by the static tip field, which does not depend on dt
         coarse.accuracy = acc.name
         return coarse
-    if coarse.sites_per_step < SLOW_SITES_PER_STEP:
+    if coarse.sites_per_step < SLOW_SITES_PER_STEP and coarse.step_bound <= acc.V_bound / 2:
         coarse.accuracy = acc.name
         coarse.message = _join(coarse.message, "not extrapolated: the step error "
                                f"({coarse.step_bound:.2%}) is below the bound for this slow crack")
@@ -220,9 +240,9 @@ def _run_extrapolated(p: RunParams, acc: Accuracy, *, progress, single_ok: bool 
 
 def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
     """One run instead of the Richardson pair where the crack's speed is known beforehand
-    (the steady start) and one run whose step error 1/2 V dt/d is at most half the bound
-    takes fewer steps than the pair's two runs (3 steps of the coarse one per coarse step);
-    None otherwise."""
+    (the steady start) and one run whose step error C V dt/d (``step_error_per_site``) is
+    at most half the bound takes fewer steps than the pair's two runs (3 steps of the
+    coarse one per coarse step); None otherwise."""
     if acc.start != "steady" or acc.sites_per_step is None or not math.isfinite(acc.V_bound):
         return None
     if p.eps0 >= p.eps_c:
@@ -231,14 +251,15 @@ def _single_in_place_of_pair(p: RunParams, acc: Accuracy) -> Accuracy | None:
     if not 0 < V < math.inf:
         return None
     stable = reduced_stable_step(p) * p.eta / p.k
-    dt_single = min(SINGLE_DT_FRAC * stable, acc.V_bound * p.d / V)
+    per_site = step_error_per_site(p)
+    dt_single = min(SINGLE_DT_FRAC * stable, 0.5 * acc.V_bound * p.d / (per_site * V))
     dt_coarse = min(acc.dt_frac * stable, acc.sites_per_step * p.d / V)
     if 1.0 / dt_single > 3.0 / dt_coarse:
         return None
     # the ceiling is the step itself (rung 0); the controller's limit leaves room for a V
     # measured a little above the solver's before it halves the step
     return acc.with_(extrapolate=False, dt_frac=dt_single / stable,
-                     sites_per_step=SINGLE_MARGIN * acc.V_bound)
+                     sites_per_step=SINGLE_MARGIN * 0.5 * acc.V_bound / per_site)
 
 
 def _halved(c: float | None, level: int) -> float | None:

@@ -147,6 +147,9 @@ def write(out: Path, figs: list[dict], nums: dict, meta: dict,
     rows = table(nums)
     chk = checks(nums)
     (out / "table.md").write_text(markdown_table(rows) + "\n")
+    for name, part in nums.items():  # a part's own table (thin_strip.md)
+        if isinstance(part, dict) and isinstance(part.get("markdown"), str):
+            (out / f"{name}.md").write_text(part["markdown"] + "\n")
     axes = {f["id"]: figure_axes(f) for f in figs}
     for f in figs:
         to_png(f, out / f"{f['id']}.png", axes[f["id"]])
