@@ -73,7 +73,9 @@ class Settings(BaseModel):
         "workers and the live sessions in the server)"))
     max_body_bytes: int = Field(1 << 20, ge=1024, description="request body size before 413")
     max_jobs_per_client: int = Field(8, ge=1, description=(
-        "unfinished jobs one client (X-Crackscope-Client header, else its address) may hold"))
+        "unfinished jobs one client (its issued owner token) may hold"))
+    max_jobs_per_address: int = Field(16, ge=1, description=(
+        "unfinished jobs of one client address, whatever ids or tokens its requests bring"))
     live_controls: int = Field(64, ge=4, description=(
         "control messages waiting per live client before it is closed (1008)"))
     live_idle_s: float = Field(120.0, gt=0, description=(

@@ -53,6 +53,7 @@ def attack(url: str, victims: list[tuple[str, dict]]) -> dict:
 
 def test_no_client_cancels_or_lists_another_clients_jobs(tmp_path):
     env = {"CRACKSCOPE_WORKERS": "1", "CRACKSCOPE_MAX_JOBS_PER_CLIENT": "8",
+           "CRACKSCOPE_MAX_JOBS_PER_ADDRESS": "64",  # every browser here is on 127.0.0.1
            "CRACKSCOPE_MAX_QUEUED_JOBS": "64"}
     with running(tmp_path, env) as srv:
         victims, owners = [], []

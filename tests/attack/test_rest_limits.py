@@ -44,17 +44,33 @@ def test_422_quotes_only_an_excerpt(tmp_path):
 
 
 def test_per_client_cap_on_unfinished_jobs(tmp_path):
-    env = {"CRACKSCOPE_MAX_JOBS_PER_CLIENT": "2", "CRACKSCOPE_MAX_QUEUED_JOBS": "32"}
+    """A client is its issued token, capped at MAX_JOBS_PER_CLIENT; ids and tokens are free
+    to mint, so the address is capped too (MAX_JOBS_PER_ADDRESS): fresh ids or no token at
+    every submit do not take the queue, and another address still gets in."""
+    env = {"CRACKSCOPE_MAX_JOBS_PER_CLIENT": "2", "CRACKSCOPE_MAX_JOBS_PER_ADDRESS": "4",
+           "CRACKSCOPE_MAX_QUEUED_JOBS": "32"}
     with running(tmp_path, env) as srv:
         c = httpx.Client(base_url=srv.url, timeout=30)
         slow = lambda i: tiny_spec([0.13 + 0.001 * i], accuracy="standard")  # noqa: E731
-        mine = {"X-Crackscope-Client": "alice-browser-1"}
-        assert [c.post("/api/jobs", json=slow(i), headers=mine).status_code
-                for i in range(3)] == [201, 201, 429]
-        r = c.post("/api/jobs", json=slow(3), headers=mine)
-        assert r.status_code == 429 and "alice" in r.json()["detail"]
+        first = c.post("/api/jobs", json=slow(0))
+        assert first.status_code == 201
+        mine = {"X-Crackscope-Token": first.json()["token"]}
+        c.cookies.clear()
+        codes = [c.post("/api/jobs", json=slow(i), headers=mine).status_code
+                 for i in (1, 2)]
+        assert codes == [201, 429]
+        r = c.post("/api/jobs", json=slow(2), headers=mine)
+        assert r.status_code == 429 and "CRACKSCOPE_MAX_JOBS_PER_CLIENT" in r.json()["detail"]
         assert r.headers["Retry-After"]
-        # another client (a cookie id), and a client known only by its address, still get in
-        cookie = {"Cookie": "crackscope_client=bob-browser-1"}
-        assert c.post("/api/jobs", json=slow(4), headers=cookie).status_code == 201
-        assert c.post("/api/jobs", json=slow(5)).status_code == 201
+        # fresh ids and fresh tokens from the same address: two more, then the address is full
+        fresh = []
+        for i in range(3, 9):
+            c.cookies.clear()
+            fresh.append(c.post("/api/jobs", json=slow(i), headers={
+                "X-Crackscope-Client": f"fresh-id-{i:04d}"}).status_code)
+        assert fresh == [201, 201, 429, 429, 429, 429], fresh
+        assert "CRACKSCOPE_MAX_JOBS_PER_ADDRESS" in c.post(
+            "/api/jobs", json=slow(9)).json()["detail"]
+        other = httpx.Client(base_url=srv.url, timeout=30,
+                             transport=httpx.HTTPTransport(local_address="127.0.0.2"))
+        assert other.post("/api/jobs", json=slow(10)).status_code == 201

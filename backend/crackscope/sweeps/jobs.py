@@ -47,10 +47,12 @@ class JobRunner:
                  max_points_per_job: int | None = None, point_timeout_s: float | None = None,
                  max_attempts: int = 3, poll_s: float = 0.1,
                  memory_budget: float | None = None, max_jobs_per_client: int | None = None,
-                 lease_s: float = 30.0, log_every_s: float = 60.0):
+                 max_jobs_per_address: int | None = None, lease_s: float = 30.0,
+                 log_every_s: float = 60.0):
         self.store, self.executor = store, executor
         self.memory_budget = memory_budget
-        self.max_jobs_per_client = max_jobs_per_client
+        self.max_jobs_per_client = max_jobs_per_client  # per owner token
+        self.max_jobs_per_address = max_jobs_per_address
         self.lease = Lease(store, lease_s)
         self.max_queued_jobs = max_queued_jobs
         self.max_points_per_job = max_points_per_job
@@ -90,7 +92,8 @@ class JobRunner:
                                              spec.accuracy, __version__, new,
                                              max_active=self.max_queued_jobs, owner=owner,
                                              spec_hash=sh, submitter=submitter,
-                                             max_per_submitter=self.max_jobs_per_client)
+                                             max_per_submitter=self.max_jobs_per_address,
+                                             max_per_owner=self.max_jobs_per_client)
         with self._lock:
             self._cancelled.discard(jid)
         self._wake.set()

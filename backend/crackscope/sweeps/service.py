@@ -66,7 +66,8 @@ class JobService:
                                 max_points_per_job=self.max_points_per_job,
                                 point_timeout_s=self.point_timeout_s,
                                 memory_budget=s.run_memory_budget(),
-                                max_jobs_per_client=s.max_jobs_per_client, lease_s=s.lease_s)
+                                max_jobs_per_client=s.max_jobs_per_client,
+                                max_jobs_per_address=s.max_jobs_per_address, lease_s=s.lease_s)
         self.runner.start()
         log.info("sweep jobs: store %s, executor %s", self.db_path, self.executor.describe())
 

@@ -97,22 +97,23 @@ class Store:
                    code_version: str, points: list[NewPoint], *,
                    max_active: int | None = None, owner: str | None = None,
                    spec_hash: str | None = None, submitter: str | None = None,
-                   max_per_submitter: int | None = None) -> tuple[dict, bool]:
+                   max_per_submitter: int | None = None,
+                   max_per_owner: int | None = None) -> tuple[dict, bool]:
         """Insert a job and its points in one transaction; (job, created).
 
         An identical job that exists already is returned as is (``created`` False),
         except a cancelled or failed one, which is queued again (its finished points
         stay finished, its failed ones are retried; ``points`` may then be empty).
         ``max_active``: raise QueueFull when that many jobs are queued or running
-        already, and when ``submitter`` (the key the per-client limit counts by) holds
-        ``max_per_submitter`` unfinished jobs.  ``owner``: whom the job belongs to.
+        already, when ``owner`` (whom the job belongs to) holds ``max_per_owner`` unfinished
+        jobs, and when ``submitter`` (the client's address) holds ``max_per_submitter``.
         """
         now = time.time()
         with self.tx() as db:
             row = db.execute("SELECT * FROM jobs WHERE id=?", (job_id,)).fetchone()
             if row is not None and row["status"] not in ("cancelled", "failed"):
                 return self._job_dict(row), False
-            check_room(db, max_active, submitter, max_per_submitter)
+            check_room(db, max_active, submitter, max_per_submitter, owner, max_per_owner)
             if row is not None:  # requeue a cancelled or failed job
                 db.execute("UPDATE jobs SET status='queued', updated_at=?, finished_at=NULL, "
                            "error=NULL, submitter=? WHERE id=?", (now, submitter, job_id))

@@ -21,7 +21,7 @@ from ...sweeps.views import job_view, results_csv
 from ...sweeps.service import JobService
 from ...sweeps.spec import SpecError, SweepSpec
 from ...sweeps.store import STATUSES, QueueFull
-from ..client import limit_key
+from ..client import address_key
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
@@ -102,7 +102,7 @@ def submit_job(spec: SweepSpec, svc: WritableJobsDep, request: Request, response
         token = tokens.issue()
     try:
         job, created = svc.runner.submit(spec, owner=clients.Tokens.owner(token),
-                                         submitter=limit_key(request))
+                                         submitter=address_key(request))
     except SpecError as exc:
         return JSONResponse({"detail": [exc.as_detail()]}, status_code=422)
     except QueueFull as exc:
