@@ -42,8 +42,27 @@ def chromium():
 
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield browser
+        yield SuiteBrowser(browser)
         browser.close()
+
+
+class SuiteBrowser:
+    """The session's Chromium.  Its pages pass the page's Content-Security-Policy by
+    default, because Playwright evaluates the tests' string predicates
+    (``wait_for_function``) with ``eval``, which the policy refuses; ``strict=True``
+    keeps the policy, for the tests of what it lets the page do."""
+
+    def __init__(self, browser):
+        self._browser = browser
+
+    def new_page(self, *, strict: bool = False, **kw):
+        return self._browser.new_page(bypass_csp=not strict, **kw)
+
+    def new_context(self, *, strict: bool = False, **kw):
+        return self._browser.new_context(bypass_csp=not strict, **kw)
+
+    def __getattr__(self, name):
+        return getattr(self._browser, name)
 
 
 def pytest_collection_modifyitems(config, items):

@@ -15,8 +15,8 @@ from attackhelpers import alive, running, tiny_spec, tree, wait_job, wait_until
 #: a tall strip: from the paper's homogeneous start a point runs for tens of seconds here
 #: (from the standard preset's own steady start it would be done in about four)
 LONG = {"L": 200, "W": 1600, "a0": 400}
-#: a lattice of 7e6 beads (preview window of 3500 columns x 2001 rows)
-LARGE = {"L": 2000, "W": 2900, "a0": 400}
+#: the largest moving window the default bead limit lets `preview` allocate at eps0 = 0.2
+LARGE = {"L": 1800, "W": 2900, "a0": 400}  # 3228 x 1801 beads
 
 
 def _corrupt(kind: str, tmp) -> str:
@@ -114,5 +114,5 @@ def test_cancel_stops_a_large_point_within_a_second(tmp_path):
         wait_until(lambda: c.get(f"/api/jobs/{job['id']}").json()["progress"]["running"] == 0,
                    10.0, 0.02)
         stopped = time.monotonic() - t0
-    print(f"cancel of a 7.0e6-bead point took {stopped:.2f} s")
+    print(f"cancel of a 5.8e6-bead point took {stopped:.2f} s")
     assert stopped < 1.0

@@ -101,8 +101,8 @@ def message(page) -> str:
 
 
 def test_own_jobs_only_and_only_own_cancelled(server, chromium):
-    mine = chromium.new_page()
-    theirs = chromium.new_page(viewport={"width": 390, "height": 844})
+    mine = chromium.new_page(strict=True)  # the page under its own policy
+    theirs = chromium.new_page(strict=True, viewport={"width": 390, "height": 844})
     refused = []  # what the page's Content-Security-Policy blocked
     for pg in (mine, theirs):
         pg.on("console", lambda m: refused.append(m.text)
