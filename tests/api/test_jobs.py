@@ -179,7 +179,9 @@ def test_unreachable_dask_is_503_not_a_dead_server(job_env, monkeypatch):
 
 def test_point_timeout_fails_the_job_keeps_the_rest(job_env, monkeypatch):
     with TestClient(create_app(job_env.model_copy(update={"point_timeout_s": 1.0}))) as c:
-        spec = {**LONG, "values": [0.15, 0.5]}  # a long point and an instant one
+        # a point of many seconds on any machine (precise, the paper's strip, just above its
+        # lower bound) and an instant one
+        spec = {**LONG, "base": {"L": 200, "W": 1600, "a0": 400}, "values": [0.06, 0.5]}
         jid = c.post("/api/jobs", json=spec).json()["id"]
         job = wait_job(c, jid, timeout=30)
         assert job["status"] == "failed" and "1 of 2 points failed" in job["error"]

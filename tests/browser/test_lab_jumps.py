@@ -26,11 +26,35 @@ def marker_x(png: bytes) -> float | None:
     return float(xs.mean()) if len(xs) else None
 
 
+#: the view's jumps this far apart (wall s) leave several screenshots between two of them
+JUMP_PERIOD_S = 3.0
+
+
+def slow_to_jumps_apart(page, period_s: float) -> None:
+    """Where the machine runs the crack so fast that the view jumps more often than every
+    ``period_s``, turn the page's speed down (its Speed slider) until it does not: the shots
+    then resolve the stretch between two jumps on any machine."""
+    starts, t0 = [], time.monotonic()
+    while len(starts) < 3 and time.monotonic() - t0 < 3 * period_s:
+        c0 = page.evaluate(STATE_JS)[0]
+        if not starts or starts[-1][1] != c0:
+            starts.append((time.monotonic(), c0))
+        page.wait_for_timeout(20)
+    if len(starts) < 3:
+        return  # slower than that already
+    period = (starts[-1][0] - starts[1][0]) / (len(starts) - 2)
+    factor = max(0.02, min(1.0, round(period / period_s / 0.02) * 0.02))
+    page.evaluate("f => { const s = document.getElementById('speed'); s.value = f; "
+                  "s.dispatchEvent(new Event('input', {bubbles: true})); "
+                  "s.dispatchEvent(new Event('change', {bubbles: true})); }", factor)
+
+
 @pytest.mark.parametrize("query,w,h", [("acc=preview", 1920, 1080), ("acc=preview&present=1", 1280, 800)])
 def test_the_tip_crosses_the_still_lattice_between_rare_jumps(live_server, chromium, artifacts, query, w, h):
     page, problems = open_page(chromium, f"{live_server}/?{query}", w, h)
     page.wait_for_function("window.crackscope.view.lastGeom && window.crackscope.view.frame.tip > 450",
                            timeout=40_000)
+    slow_to_jumps_apart(page, JUMP_PERIOD_S)
     canvas = page.locator("#network")
     shots = []  # (marker x as a fraction of the canvas's width, stretch start, its columns)
     t0, unsure = time.monotonic(), 0  # shots during which the view jumped: which stretch they show is unknown

@@ -1,5 +1,5 @@
-"""The page's frame decoder (``frontend/src/protocol.js``) pinned to the server's frame
-layout (``observers/frames.py``): its constants are the server's, and Node running the
+"""The page's frame decoder (``crackscope/frontend/src/protocol.js``) pinned to the server's
+frame layout (``observers/frames.py``): its constants are the server's, and Node running the
 page's own ``decodeFrame`` on frames the server encoded reads what ``decode_frame`` reads."""
 
 from __future__ import annotations
@@ -8,16 +8,16 @@ import json
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from crackscope.observers import frames as F
 from crackscope.params import RunParams
+from crackscope.settings import FRONTEND_DIR
 from crackscope.stepper import Simulation, Window
 
-PROTOCOL_JS = Path(__file__).resolve().parents[2] / "frontend" / "src" / "protocol.js"
+PROTOCOL_JS = FRONTEND_DIR / "src" / "protocol.js"
 
 DECODE = r"""
 import { readFileSync } from 'node:fs';
