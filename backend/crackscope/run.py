@@ -26,7 +26,7 @@ from .starts import check_start, steady_speed
 from .stepper import Effects, Simulation, reduced_stable_step
 from .trackers import (ARREST_RELAXATION_TIMES, MAX_PATH_L, Budget, EventLog,  # noqa: F401
                        FollowStep, NonFinite, PathEnd, Progress, SteadyFit, Stop, TipLooks,
-                       TipStops)
+                       TipStops, V_MIN_D_OVER_L)
 
 STOP_REASONS = ("completed", "steady", "arrested", "shattered", "instant", "non_finite",
                 "limit")
@@ -45,7 +45,6 @@ CHUNK_BEAD_UPDATES = 1e8
 #: lower bound at L/d = 40, moves 0.35 (d/L) V0), and a run gets BUDGET_TRANSIENT strip
 #: relaxation times plus the time to cover BUDGET_PATH_L strip heights (a windowed run)
 #: or the strip (the full strip) at that speed; past it the run stops with ``limit``.
-V_MIN_D_OVER_L = 0.1
 BUDGET_TRANSIENT = 4.0
 BUDGET_PATH_L = 2.0
 MOVING = ("steady", "completed", "limit")
@@ -347,7 +346,7 @@ def _trackers(sim: Simulation, acc: Accuracy, ceiling_dt: float | None, max_tip:
     # leave out the far-edge zone of a full strip
     steady = SteadyFit(p, log, block=block, tol=acc.steady_tol,
                        x_max=math.inf if windowed else p.W - p.L)
-    tip_stops = TipStops(p, stall_after=stall_time(p, prior))
+    tip_stops = TipStops(p, stall_after=stall_time(p, prior), built=sf is not None)
     trackers = [log, NonFinite(), PathEnd(p, windowed=windowed, max_tip=max_tip), tip_stops,
                 TipLooks(0.5 * block / p.d)]  # sites between two looks
     ctl = None

@@ -1,6 +1,6 @@
 """The arrest preset, scripted (``live/scripted.py``, so it repeats exactly): the stop
-comes at the first step the rule holds (the tip idle for the strip's relaxation time),
-says when, and the last stats before the stop show that same instant."""
+comes at the first step the rule holds (``trackers.arrest_time``: below the lower bound,
+a few bonds' time at the slowest speed the model allows), says when, and the last stats before the stop show that same instant."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import pytest
 
 from crackscope.live.messages import as_page_writes
 from crackscope.live.scripted import ScriptedSession
-from crackscope.run import ARREST_RELAXATION_TIMES, run_point
+from crackscope.live.work import ARREST_RULE_WORDS
+from crackscope.run import run_point
 from crackscope.steperror import single_run_sites_per_step
 from crackscope.window import Window
 
@@ -25,13 +26,14 @@ def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
     stop, = run.of_type("stopped")
     assert stop["reason"] == "arrested"
     t_last = session.segment.t_last_tip
-    due = ARREST_RELAXATION_TIMES * p.relaxation_time
+    due = session.run.tip_stops.arrest_after
+    assert session.run.tip_stops.arrest_rule == "below_bound" and due < p.relaxation_time
     assert stop["t"] == sim.t and stop["idle"] == pytest.approx(sim.t - t_last, abs=1e-9)
     assert due <= stop["idle"] < due + 1.5 * sim.dt  # the first step past the rule, not a chunk on
     tau = p.eta / p.E
     assert f"at t/τ = {as_page_writes(sim.t / tau)} " in stop["message"]
     since = "the start" if t_last <= 0 else f"t/τ = {as_page_writes(t_last / tau)}"
-    assert f"not moved since {since}, for the strip's relaxation time " \
+    assert f"not moved since {since}, for {ARREST_RULE_WORDS['below_bound']} " \
         f"({as_page_writes(due / tau)} τ, τ = η/E)" in stop["message"]
     after = run.messages[run.messages.index(stop) + 1:]
     stats = [m for m in after if m["type"] == "stats"]

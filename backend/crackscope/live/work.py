@@ -17,7 +17,8 @@ from ..observers.tip import ligament_jumps, tip_moves
 from ..stepcontrol import StepController, prior_speed
 from ..steperror import is_step_limited, single_run_sites_per_step, stall_time
 from ..stepper import Simulation
-from ..trackers import (ARREST_RELAXATION_TIMES, Chunk, FollowStep, NonFinite, Stop, TipStops,
+from ..trackers import (ARREST_BELOW_BOUND_BONDS, ARREST_RELAXATION_TIMES, ARREST_STEADY_BREAKS,
+                        Chunk, FollowStep, NonFinite, Stop, TipStops,
                         Tracker, notify)
 from . import messages as M
 from .output import LiveOutput
@@ -59,6 +60,15 @@ class LiveFeed(Tracker):
                 f"the tip passed {bonds} intact crack-layer bond(s) between x = "
                 f"{first.min() * d:g} and {broke.max() * d:g}: a ligament left behind it")))
 
+#: How a stop message names the arrest rule that held (``trackers.arrest_time``).
+ARREST_RULE_WORDS = {
+    "relaxation": ("" if ARREST_RELAXATION_TIMES == 1 else f"{ARREST_RELAXATION_TIMES:g} × ")
+    + "the strip's relaxation time",
+    "below_bound": "the time the slowest crack the model allows takes for "
+    f"{ARREST_BELOW_BOUND_BONDS:g} bonds (no steady crack below the lower bound)",
+    "steady_breaks": f"{ARREST_STEADY_BREAKS:g} break intervals d/V of the steady crack",
+}
+
 
 class LiveRun:
     """One live lattice (a start or a reset builds a new one): its segments, its state
@@ -79,7 +89,7 @@ class LiveRun:
         self.segment = self._segment()
         # the lattice's damage outlives a change of eps0: one TipStops for the whole run
         self.tip_stops = TipStops(sim.p, stall_after=self._stall_after(), forget_behind=True,
-                                  t_last_tip=sim.t)
+                                  t_last_tip=sim.t, built=sim.start_field is not None)
         self.feed = LiveFeed(self)
         self.trackers: list[Tracker] = [self.feed, NonFinite(), self.tip_stops]
         if self.ctl is not None:
@@ -181,8 +191,7 @@ class LiveRun:
                     f"{stop.message}, where it stayed for t/τ = {self._over_tau(idle)} until "
                     f"t/τ = {self._over_tau(t)}")
         since = t - idle
-        relax = f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}" \
-            f"the strip's relaxation time"
+        relax = ARREST_RULE_WORDS[self.tip_stops.arrest_rule]
         return (f"at t/τ = {self._over_tau(t)} the tip had not moved since "
                 f"{'the start' if since <= 0 else f't/τ = {self._over_tau(since)}'}, for {relax} "
                 f"({self._over_tau(self.tip_stops.arrest_after)} τ, τ = η/E): the crack "
