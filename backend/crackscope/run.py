@@ -346,7 +346,7 @@ def _trackers(sim: Simulation, acc: Accuracy, ceiling_dt: float | None, max_tip:
     # leave out the far-edge zone of a full strip
     steady = SteadyFit(p, log, block=block, tol=acc.steady_tol,
                        x_max=math.inf if windowed else p.W - p.L)
-    tip_stops = TipStops(p, stall_after=stall_time(p, prior), built=sf is not None)
+    tip_stops = TipStops(p, stall_after=stall_time(p, prior))
     trackers = [log, NonFinite(), PathEnd(p, windowed=windowed, max_tip=max_tip), tip_stops,
                 TipLooks(0.5 * block / p.d)]  # sites between two looks
     ctl = None

@@ -23,21 +23,17 @@ from .observers.tip import NO_FIT, SpeedFit, fit_speed, is_steady, tip_history, 
 from .starts import steady_speed
 from .steperror import OffLineBreaks
 
-#: A run is arrested after this many strip relaxation times (L/d)^2 eta/k
-#: without a tip move: about ten times the slowest mode's time constant; sooner by
-#: ``arrest_time`` (docs/physics.md, "When a crack is arrested").
+#: The arrest rule (``arrest_time``, docs/physics.md "When a crack is arrested"): at
+#: most this many strip relaxation times (L/d)^2 eta/k without a tip move (about ten
+#: times the slowest mode's time constant); below the lower bound this many bonds at
+#: the slowest speed the model allows, V_MIN_D_OVER_L (d/L) V0 (the slowest steady
+#: crack measured, just above the bound at L/d = 40, moves 0.35 (d/L) V0); above it
+#: this many break intervals d/V of the steady crack, and this many bead times eta/k.
 ARREST_RELAXATION_TIMES = 1.0
-#: Below the lower bound: arrested after the time the slowest running crack the model
-#: allows, V_MIN_D_OVER_L (d/L) V0, takes for this many bonds.
 ARREST_BELOW_BOUND_BONDS = 3.0
-#: Above it, with the crack's own field: after this many of the steady crack's break
-#: intervals d/V (the steady solver's V) ...
-ARREST_STEADY_BREAKS = 5.0
-#: ... and never sooner than this many bead relaxation times eta/k.
-ARREST_BEAD_TIMES = 20.0
-#: The slowest running crack the model allows, in (d/L) V0 (the slowest steady crack
-#: measured, just above the lower bound at L/d = 40, moves 0.35 (d/L) V0).
 V_MIN_D_OVER_L = 0.1
+ARREST_STEADY_BREAKS = 5.0
+ARREST_BEAD_TIMES = 20.0
 #: A windowed run (an unbounded strip) ends after this much tip path, in L,
 #: if it has not become steady: stop reason "limit", said in the message.
 MAX_PATH_L = 48.0
@@ -112,42 +108,36 @@ class NonFinite(Tracker):
         return None
 
 
-def arrest_time(p, *, built: bool) -> tuple[float, str]:
+def arrest_time(p, *, moved: bool) -> tuple[float, str]:
     """How long a tip may stay put before the run is arrested, and the rule that set
-    it.  ``below_bound`` (no steady crack, ``starts.steady_speed`` V = 0):
-    ARREST_BELOW_BOUND_BONDS bonds at the slowest speed the model allows.
-    ``steady_breaks``, above it once the lattice carries the crack's own field
-    (``built``: a steady or relaxed start, or a tip that moved before a change of
-    eps0): ARREST_STEADY_BREAKS break intervals d/V of the steady crack at this load,
-    so a steady crack is never called arrested.  ``relaxation``: never later than
-    ARREST_RELAXATION_TIMES relaxation times, and so for a homogeneous start above the
-    bound, which builds its tip field over that time (the paper's rule)."""
+    it: ``below_bound`` (no steady crack, ``starts.steady_speed`` V = 0),
+    ``steady_breaks`` above it once the tip has ``moved`` since the start or the last
+    change of eps0 (so a steady crack is never called arrested), else ``relaxation``
+    (a homogeneous start, or a field scaled down by a change of eps0, rebuilds its
+    tip's concentration over up to that time)."""
     relax = ARREST_RELAXATION_TIMES * p.relaxation_time
-    if p.eps0 >= p.eps_c:
-        return relax, "relaxation"
-    _, V = steady_speed(p)
+    rule, due, (_, V) = "relaxation", relax, steady_speed(p)
     if V <= 0:
         rule, due = "below_bound", ARREST_BELOW_BOUND_BONDS * p.L / (V_MIN_D_OVER_L * p.V0)
-    elif built and math.isfinite(V):
+    elif moved and math.isfinite(V):
         rule, due = "steady_breaks", max(ARREST_STEADY_BREAKS * p.d / V,
                                          ARREST_BEAD_TIMES * p.eta / p.k)
-    else:
-        return relax, "relaxation"
     return (due, rule) if due < relax else (relax, "relaxation")
 
 
 class TipStops(Tracker):
-    """Arrest and shatter: a tip idle for ``arrest_time`` is arrested; one idle for ``stall_after`` after the lattice broke off its line
+    """Arrest and shatter: a tip idle for ``arrest_time`` is arrested; one idle for
+    ``stall_after`` after the lattice broke off its line
     (or that has ``OffLineBreaks.limit`` bonds broken off it, or a branch ahead of it
     that the window cannot follow) has shattered (``OffLineBreaks.verdict``).  With
     ``forget_behind`` (an endless live run) damage the tip has left an L behind is
-    forgotten.  ``built``: the start carries the crack's field (``arrest_time``)."""
+    forgotten.  ``arrest_time`` is asked again at each tip move."""
 
     def __init__(self, p, *, stall_after: float = math.inf, forget_behind: bool = False,
-                 t_last_tip: float = 0.0, built: bool = False):
+                 t_last_tip: float = 0.0):
         self.off_line = OffLineBreaks(p)
-        self.built = built
-        self.arrest_after, self.arrest_rule = arrest_time(p, built=built)
+        self.p = p
+        self.arrest_after, self.arrest_rule = arrest_time(p, moved=False)
         self.stall_after = stall_after
         self.forget_behind = forget_behind
         self.t_last_tip = t_last_tip
@@ -155,9 +145,9 @@ class TipStops(Tracker):
 
     def restart(self, p, t: float, stall_after: float) -> None:
         """A new eps0 at time ``t``: the tip's idle time counts from here (the damage
-        is the lattice's and stays, and so does the field of a tip that has moved)."""
-        self.built = self.built or self.tip != p.crack_cols
-        self.arrest_after, self.arrest_rule = arrest_time(p, built=self.built)
+        is the lattice's and stays)."""
+        self.p = p
+        self.arrest_after, self.arrest_rule = arrest_time(p, moved=False)
         self.stall_after, self.t_last_tip = stall_after, t
 
     def _allowed(self, sim) -> float:
@@ -171,6 +161,8 @@ class TipStops(Tracker):
         self.off_line.add(ev)
         t, tips = tip_moves(ev, self.tip)
         if len(t):
+            if self.arrest_rule == "relaxation":  # the tip moved since the start or change
+                self.arrest_after, self.arrest_rule = arrest_time(self.p, moved=True)
             self.t_last_tip, self.tip = float(t[-1]), int(tips[-1])
             if self.forget_behind:
                 self.off_line.forget_behind(sim.x_tip)

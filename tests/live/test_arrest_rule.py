@@ -55,17 +55,18 @@ def test_a_crack_moved_below_the_bound_arrests_within_a_few_bond_times():
     assert run.of_type("point")[-1]["arrested"]
 
 
-@pytest.mark.parametrize("L", [11, 20])
-def test_a_slow_steady_crack_just_above_the_bound_is_not_arrested(L):
-    """G = 1.1 G_lb: the batch run (the steady start) becomes steady, and a live crack
-    moved there from 3 G_lb runs on for 3 relaxation times (many times the
-    rule's ARREST_STEADY_BREAKS intervals d/V)."""
-    p = RunParams(L=L, W=8 * L, a0=2 * L, eps0=eps0_at(L, 1.1))
+@pytest.mark.parametrize("L, of_bound", [(11, 1.1), (20, 1.1), (100, 1.23)])
+def test_a_slow_steady_crack_just_above_the_bound_is_not_arrested(L, of_bound):
+    """Just above the bound: the batch run (the steady start) becomes steady, and a
+    live crack moved there from 3 G_lb runs on for 3 relaxation times (many times the
+    rule's ARREST_STEADY_BREAKS intervals d/V), though the field scaled down by the
+    move first rebuilds its concentration (at L/d = 100 for about 10 d/V)."""
+    p = RunParams(L=L, W=8 * L, a0=2 * L, eps0=eps0_at(L, of_bound))
     _, V = steady_speed(p)
     batch = run_point(p, "quick")
     assert batch.stop_reason == "steady", batch.message
     assert batch.V == pytest.approx(V, rel=0.1)
-    run, t_change = moved_to(L, running=3.0, then=1.1, run_for=3.0)
+    run, t_change = moved_to(L, running=3.0, then=of_bound, run_for=3.0)
     sim, stops = run.session.sim, run.session.run.tip_stops
     assert not run.of_type("stopped") and run.session.state == "running"
     assert stops.arrest_rule == "steady_breaks"

@@ -89,7 +89,7 @@ class LiveRun:
         self.segment = self._segment()
         # the lattice's damage outlives a change of eps0: one TipStops for the whole run
         self.tip_stops = TipStops(sim.p, stall_after=self._stall_after(), forget_behind=True,
-                                  t_last_tip=sim.t, built=sim.start_field is not None)
+                                  t_last_tip=sim.t)
         self.feed = LiveFeed(self)
         self.trackers: list[Tracker] = [self.feed, NonFinite(), self.tip_stops]
         if self.ctl is not None:
