@@ -1,5 +1,8 @@
-"""The arrest preset in the page: the stop's message, the t/τ read-out and the Play
-button agree, and they change when the stop arrives (not a stats period or a frame later)."""
+"""The arrest preset in the page: below the lower bound the header says at once that no
+steady crack exists there; the stop's message, the t/τ read-out and the Play button
+agree, and they change when the stop arrives (not a stats period or a frame later),
+which is a few bonds' time of the slowest crack after the start (``trackers.arrest_time``),
+not the strip's relaxation time."""
 
 from __future__ import annotations
 
@@ -27,9 +30,11 @@ RECORD = """() => {
 }"""
 
 
-def test_the_arrest_message_read_out_and_button_agree_when_the_stop_arrives(live_server, chromium):
+def test_the_arrest_message_read_out_and_button_agree_when_the_stop_arrives(live_server, chromium,
+                                                                          artifacts):
     page, problems = open_page(chromium, f"{live_server}/?scene=arrest", 1280, 800)
     assert page.text_content("#stat-state") == "running"
+    assert "below the lower bound: no steady crack exists here" in page.text_content("#message")
     page.evaluate(RECORD)
     page.wait_for_function("document.getElementById('stat-state').textContent === 'arrested'",
                            timeout=60_000)
@@ -42,5 +47,10 @@ def test_the_arrest_message_read_out_and_button_agree_when_the_stop_arrives(live
     final = log[-1]
     assert final["play"] == "Play" and final["state"] == "arrested" and final["t"] == stop["stop_t"]
     assert f"t/τ = {stop['stop_t']} the tip had not moved" in final["message"], final["message"]
+    assert "no steady crack exists below it" in final["message"], final["message"]
+    started = page.evaluate("window.crackscope.started().derived")
+    tau = started["tau"]
+    assert float(stop["stop_t"]) * tau < 0.5 * started["relaxation_time"]  # not the old rule
+    page.screenshot(path=artifacts / "arrest_page_1280x800.png")
     page.close()
     assert not problems, problems

@@ -8,7 +8,7 @@ import pytest
 
 from crackscope.live.messages import as_page_writes
 from crackscope.live.scripted import ScriptedSession
-from crackscope.live.work import ARREST_RULE_WORDS
+from crackscope.live.work import ARREST_RULE_WORDS, NO_STEADY_CRACK
 from crackscope.run import run_point
 from crackscope.steperror import single_run_sites_per_step
 from crackscope.window import Window
@@ -35,6 +35,7 @@ def test_the_arrest_stops_when_due_and_its_message_and_stats_agree():
     since = "the start" if t_last <= 0 else f"t/τ = {as_page_writes(t_last / tau)}"
     assert f"not moved since {since}, for {ARREST_RULE_WORDS['below_bound']} " \
         f"({as_page_writes(due / tau)} τ, τ = η/E)" in stop["message"]
+    assert stop["message"].endswith(f"{NO_STEADY_CRACK})")
     after = run.messages[run.messages.index(stop) + 1:]
     stats = [m for m in after if m["type"] == "stats"]
     assert stats and stats[0]["t"] == stop["t"] and stats[0]["state"] == "arrested"

@@ -64,10 +64,12 @@ class LiveFeed(Tracker):
 ARREST_RULE_WORDS = {
     "relaxation": ("" if ARREST_RELAXATION_TIMES == 1 else f"{ARREST_RELAXATION_TIMES:g} × ")
     + "the strip's relaxation time",
-    "below_bound": "the time the slowest crack the model allows takes for "
-    f"{ARREST_BELOW_BOUND_BONDS:g} bonds (no steady crack below the lower bound)",
+    "below_bound": "the time in which the slowest crack the model allows breaks "
+    f"{ARREST_BELOW_BOUND_BONDS:g} bonds",
     "steady_breaks": f"{ARREST_STEADY_BREAKS:g} break intervals d/V of the steady crack",
 }
+
+NO_STEADY_CRACK = ": no steady crack exists below it"
 
 
 class LiveRun:
@@ -192,11 +194,12 @@ class LiveRun:
                     f"t/τ = {self._over_tau(t)}")
         since = t - idle
         relax = ARREST_RULE_WORDS[self.tip_stops.arrest_rule]
+        below = self.tip_stops.arrest_rule == "below_bound"
         return (f"at t/τ = {self._over_tau(t)} the tip had not moved since "
                 f"{'the start' if since <= 0 else f't/τ = {self._over_tau(since)}'}, for {relax} "
                 f"({self._over_tau(self.tip_stops.arrest_after)} τ, τ = η/E): the crack "
                 f"arrested at G/G0 = {p.G_over_G0:.4g} (lower bound 2.4 d/L = "
-                f"{p.lower_bound_G_over_G0():.4g})")
+                f"{p.lower_bound_G_over_G0():.4g}{NO_STEADY_CRACK if below else ''})")
 
     def _over_tau(self, t: float) -> str:
         """A time in units of τ = η/E, written as the page writes its t/τ read-out."""
