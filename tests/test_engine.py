@@ -12,6 +12,7 @@ from crackscope.observers.tip import tip_history
 from crackscope.params import RunParams
 from crackscope.run import run_point
 from crackscope.steady import steady_for_G
+from crackscope.trackers import arrest_time
 from crackscope.stepper import Effects, Simulation
 
 
@@ -109,7 +110,8 @@ def test_below_lower_bound_arrests():
     p = LOWER.with_(eps0=LOWER.eps_c * math.sqrt(1.5 * LOWER.d / LOWER.L))
     r = run_point(p, "standard", full_strip=True, start="homogeneous")
     assert r.stop_reason == "arrested" and r.V == 0.0
-    assert r.sim_time >= p.relaxation_time
+    due, rule = arrest_time(p, moved=False)  # no steady crack: a few bonds' time, not L²
+    assert rule == "below_bound" and due <= r.sim_time < p.relaxation_time
     # the preset's start is the static equilibrium here, below threshold: arrested at once
     fast = run_point(p, "standard", full_strip=True)
     assert fast.stop_reason == "arrested" and fast.steps == 0
