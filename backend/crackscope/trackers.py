@@ -23,12 +23,10 @@ from .observers.tip import NO_FIT, SpeedFit, fit_speed, is_steady, tip_history, 
 from .starts import steady_speed
 from .steperror import OffLineBreaks
 
-#: The arrest rule (``arrest_time``, docs/physics.md "When a crack is arrested"): at
-#: most this many strip relaxation times (L/d)^2 eta/k without a tip move (about ten
-#: times the slowest mode's time constant); below the lower bound this many bonds at
-#: the slowest speed the model allows, V_MIN_D_OVER_L (d/L) V0 (the slowest steady
-#: crack measured, just above the bound at L/d = 40, moves 0.35 (d/L) V0); above it
-#: this many break intervals d/V of the steady crack, and this many bead times eta/k.
+#: The arrest rule (``arrest_time``, docs/physics.md): at most this many strip relaxation
+#: times (L/d)^2 eta/k without a tip move; below the lower bound this many bonds at the
+#: slowest speed the model allows, V_MIN_D_OVER_L (d/L) V0 (below the slowest steady crack
+#: measured); above it this many steady break intervals d/V, and this many bead times eta/k.
 ARREST_RELAXATION_TIMES = 1.0
 ARREST_BELOW_BOUND_BONDS = 3.0
 V_MIN_D_OVER_L = 0.1
@@ -110,11 +108,10 @@ class NonFinite(Tracker):
 
 def arrest_time(p, *, moved: bool) -> tuple[float, str]:
     """How long a tip may stay put before the run is arrested, and the rule that set
-    it: ``below_bound`` (no steady crack, ``starts.steady_speed`` V = 0),
-    ``steady_breaks`` above it once the tip has ``moved`` since the start or the last
-    change of eps0 (so a steady crack is never called arrested), else ``relaxation``
-    (a homogeneous start, or a field scaled down by a change of eps0, rebuilds its
-    tip's concentration over up to that time)."""
+    it: ``below_bound`` (no steady crack: ``starts.steady_speed`` V = 0); ``steady_breaks``
+    above it once the tip has ``moved`` since the start or the last change of eps0 (a
+    steady crack is never called arrested); else ``relaxation`` (a homogeneous start, or
+    a field scaled down by a change of eps0, rebuilds its concentration over that time)."""
     relax = ARREST_RELAXATION_TIMES * p.relaxation_time
     rule, due, (_, V) = "relaxation", relax, steady_speed(p)
     if V <= 0:
@@ -127,28 +124,32 @@ def arrest_time(p, *, moved: bool) -> tuple[float, str]:
 
 class TipStops(Tracker):
     """Arrest and shatter: a tip idle for ``arrest_time`` is arrested; one idle for
-    ``stall_after`` after the lattice broke off its line
-    (or that has ``OffLineBreaks.limit`` bonds broken off it, or a branch ahead of it
-    that the window cannot follow) has shattered (``OffLineBreaks.verdict``).  With
+    ``stall_after`` after the lattice broke off its line (or that has ``OffLineBreaks.limit``
+    bonds off it, or a branch ahead the window cannot follow) has shattered.  With
     ``forget_behind`` (an endless live run) damage the tip has left an L behind is
-    forgotten.  ``arrest_time`` is asked again at each tip move."""
+    forgotten.  Where ``arrest_time`` shortens at the tip's first move since the start
+    or a change of eps0, a chunk ends at that move (the stop comes at the step due)."""
 
     def __init__(self, p, *, stall_after: float = math.inf, forget_behind: bool = False,
                  t_last_tip: float = 0.0):
         self.off_line = OffLineBreaks(p)
-        self.p = p
-        self.arrest_after, self.arrest_rule = arrest_time(p, moved=False)
-        self.stall_after = stall_after
-        self.forget_behind = forget_behind
-        self.t_last_tip = t_last_tip
-        self.tip = p.crack_cols
+        self.stall_after, self.forget_behind = stall_after, forget_behind
+        self.t_last_tip, self.tip = t_last_tip, p.crack_cols
+        self._rule(p, moved=False)
 
     def restart(self, p, t: float, stall_after: float) -> None:
         """A new eps0 at time ``t``: the tip's idle time counts from here (the damage
         is the lattice's and stays)."""
-        self.p = p
-        self.arrest_after, self.arrest_rule = arrest_time(p, moved=False)
+        self._rule(p, moved=False)
         self.stall_after, self.t_last_tip = stall_after, t
+
+    def _rule(self, p, *, moved: bool) -> None:
+        self.p = p
+        self.arrest_after, self.arrest_rule = arrest_time(p, moved=moved)
+        self.shortens_at_move = not moved and arrest_time(p, moved=True)[0] < self.arrest_after
+
+    def tip_horizon(self, sim) -> float:
+        return sim.tip_count + 1 if self.shortens_at_move else math.inf
 
     def _allowed(self, sim) -> float:
         return self.off_line.idle_allowed(sim.x_tip, self.stall_after, self.arrest_after)
@@ -161,8 +162,8 @@ class TipStops(Tracker):
         self.off_line.add(ev)
         t, tips = tip_moves(ev, self.tip)
         if len(t):
-            if self.arrest_rule == "relaxation":  # the tip moved since the start or change
-                self.arrest_after, self.arrest_rule = arrest_time(self.p, moved=True)
+            if self.shortens_at_move:
+                self._rule(self.p, moved=True)
             self.t_last_tip, self.tip = float(t[-1]), int(tips[-1])
             if self.forget_behind:
                 self.off_line.forget_behind(sim.x_tip)
