@@ -7,7 +7,8 @@ session's own chunks and trackers, no socket, no pacing).
 
 ``--from-eps0 0``: a fresh start at each eps0 (the homogeneous start) instead of a move
 from a crack that ran 2 L at ``--from-eps0``.  Prints one row per eps0: G/G_lb, the rule
-that held, its time, the simulated time (in τ = η/E) and wall seconds to the stop.
+that held, its time, the simulated time run (in τ = η/E: to the stop, or to the cap
+while still running) and its wall seconds.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ def main() -> None:
     print(f"L/d = {a.L:g}, {a.accuracy}, "
           f"{'fresh start' if a.from_eps0 <= 0 else f'moved from eps0 = {a.from_eps0:g}'}, "
           f"load {os.getloadavg()[0]:.1f}")
-    print("eps0    G/G_lb  state     rule           rule t/τ  to stop t/τ  wall s")
+    print("eps0    G/G_lb  state     rule           rule t/τ  ran t/τ      wall s")
     for eps0 in map(float, a.eps0.split(",")):
         session, t, wall, stops = time_to_arrest(a.L, eps0, a.from_eps0, a.accuracy,
                                                  a.max_relaxation_times)
