@@ -17,7 +17,8 @@ from ..observers.tip import ligament_jumps, tip_moves
 from ..stepcontrol import StepController, prior_speed
 from ..steperror import is_step_limited, single_run_sites_per_step, stall_time
 from ..stepper import Simulation
-from ..trackers import (ARREST_RELAXATION_TIMES, Chunk, FollowStep, NonFinite, Stop, TipStops,
+from ..trackers import (ARREST_BELOW_BOUND_BONDS, ARREST_RELAXATION_TIMES, ARREST_STEADY_BREAKS,
+                        Chunk, FollowStep, NonFinite, Stop, TipStops,
                         Tracker, notify)
 from . import messages as M
 from .output import LiveOutput
@@ -58,6 +59,17 @@ class LiveFeed(Tracker):
             x_to=float(broke.max()) * d, message=(
                 f"the tip passed {bonds} intact crack-layer bond(s) between x = "
                 f"{first.min() * d:g} and {broke.max() * d:g}: a ligament left behind it")))
+
+#: How a stop message names the arrest rule that held (``trackers.arrest_time``).
+ARREST_RULE_WORDS = {
+    "relaxation": ("" if ARREST_RELAXATION_TIMES == 1 else f"{ARREST_RELAXATION_TIMES:g} × ")
+    + "the strip's relaxation time",
+    "below_bound": "the time in which the slowest crack the model allows breaks "
+    f"{ARREST_BELOW_BOUND_BONDS:g} bonds",
+    "steady_breaks": f"{ARREST_STEADY_BREAKS:g} break intervals d/V of the steady crack",
+}
+
+NO_STEADY_CRACK = ": no steady crack exists below it"
 
 
 class LiveRun:
@@ -181,13 +193,13 @@ class LiveRun:
                     f"{stop.message}, where it stayed for t/τ = {self._over_tau(idle)} until "
                     f"t/τ = {self._over_tau(t)}")
         since = t - idle
-        relax = f"{'' if ARREST_RELAXATION_TIMES == 1 else f'{ARREST_RELAXATION_TIMES:g} × '}" \
-            f"the strip's relaxation time"
+        relax = ARREST_RULE_WORDS[self.tip_stops.arrest_rule]
+        below = self.tip_stops.arrest_rule == "below_bound"
         return (f"at t/τ = {self._over_tau(t)} the tip had not moved since "
                 f"{'the start' if since <= 0 else f't/τ = {self._over_tau(since)}'}, for {relax} "
                 f"({self._over_tau(self.tip_stops.arrest_after)} τ, τ = η/E): the crack "
                 f"arrested at G/G0 = {p.G_over_G0:.4g} (lower bound 2.4 d/L = "
-                f"{p.lower_bound_G_over_G0():.4g})")
+                f"{p.lower_bound_G_over_G0():.4g}{NO_STEADY_CRACK if below else ''})")
 
     def _over_tau(self, t: float) -> str:
         """A time in units of τ = η/E, written as the page writes its t/τ read-out."""
