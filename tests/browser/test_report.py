@@ -109,7 +109,8 @@ def axis_problems(fig: dict) -> list[str]:
         if not values:
             continue
         d_lo, d_hi = min(values), max(values)
-        span = max(d_hi - d_lo, 1e-12)
+        # one value (a single strip in a small plan) has no span: its own size is the scale
+        span = d_hi - d_lo if d_hi > d_lo else max(abs(d_hi), 1e-12)
         for c in lines:
             if c is None or c < d_lo - (2 if log else span) or c > d_hi + (2 if log else span):
                 problems.append(f"{name}: a reference line at {c} is far from the data "
