@@ -99,10 +99,14 @@ def test_a_run_probes_in_short_slots():
     sim = Simulation(p, pick_threads=True)
     if len(sim._threads.ladder) < 2:
         pytest.skip("one core: no thread counts to probe")
-    for _ in range(4):
+    for _ in range(2):  # the first call's rate is not recorded (it may load the kernels)
         sim.advance(max_steps=2000)
-    assert sim.steps == 8000
     picker, beads = sim._threads, sim.state.buf[0].size
+    # calls far longer than a slot on this machine, however fast it steps
+    call = max(2000, int(200 * SLOT_S * max(picker._rate.values()) / beads))
+    for _ in range(2):
+        sim.advance(max_steps=call)
+    assert sim.steps > 4000 + call  # (the crack may reach the strip's end in the last call)
     one_thread_slots = PROBE_ORDER.count(-1) * (picker.probes + 1)
     most_per_slot = 4 * SLOT_S * max(picker._rate.values()) / beads + 1
-    assert 0 < picker.steps_on[1] <= one_thread_slots * most_per_slot < 2000
+    assert 0 < picker.steps_on[1] <= one_thread_slots * most_per_slot < call
