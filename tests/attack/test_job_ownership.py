@@ -53,7 +53,8 @@ def attack(url: str, victims: list[tuple[str, dict]]) -> dict:
 
 def test_no_client_cancels_or_lists_another_clients_jobs(tmp_path):
     env = {"CRACKSCOPE_WORKERS": "1", "CRACKSCOPE_MAX_JOBS_PER_CLIENT": "8",
-           "CRACKSCOPE_MAX_JOBS_PER_ADDRESS": "64",  # every browser here is on 127.0.0.1
+           # every browser here is on 127.0.0.1: its address's caps are not what is tested
+           "CRACKSCOPE_MAX_JOBS_PER_ADDRESS": "64", "CRACKSCOPE_JOB_WRITES_BURST": "1000",
            "CRACKSCOPE_MAX_QUEUED_JOBS": "64"}
     with running(tmp_path, env) as srv:
         victims, owners = [], []
@@ -87,7 +88,7 @@ def test_no_client_cancels_or_lists_another_clients_jobs(tmp_path):
         jid, spec = victims[0]
         assert owners[0].delete(f"/api/jobs/{jid}").status_code == 200
         again = httpx.post(f"{srv.url}/api/jobs", json=spec)
-        assert again.status_code == 201 and again.json()["id"] != jid
+        assert again.status_code == 201 and again.json()["id"] != jid, again.text
         assert owners[0].get(f"/api/jobs/{jid}").json()["status"] == "cancelled"
         # the CLI's token cancels its own job (and only it)
         assert cli.delete(f"/api/jobs/{cli_job}").status_code == 403
