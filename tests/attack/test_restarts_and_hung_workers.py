@@ -17,8 +17,10 @@ import psutil
 import pytest
 from attackhelpers import Server, running, tiny_spec, wait_job, wait_until
 
-#: points of about a second or two each on one worker
-SWEEP = tiny_spec([0.15 + 0.004 * i for i in range(12)], accuracy="standard")
+#: points of a second or two each on one worker, on the paper's strip: long enough to be
+#: caught mid-computation (progress is reported every 0.2 s) on a fast machine too
+SWEEP = tiny_spec([0.15 + 0.004 * i for i in range(12)], accuracy="standard",
+                  L=200, W=1600, a0=400)
 #: one point that runs for minutes
 ENDLESS = tiny_spec([0.06], accuracy="precise", L=100, W=800, a0=100)
 
